@@ -30,6 +30,27 @@ enum BenchWhat {
     /// The composition score at lower aesthetic resolutions against 240×240: time per view
     /// and rank agreement (Spearman ρ) over random valid poses.
     Aesthetics(AestheticsBenchArgs),
+    /// Latency of `suggest_tour` with a trained policy: p50 / p95 over N requests, each
+    /// a 15-step rollout with one observation render, one aesthetic render and one
+    /// policy forward per step, plus the dense path.
+    Tour(TourBenchArgs),
+}
+
+/// Arguments of `gait bench tour`.
+#[derive(Args)]
+struct TourBenchArgs {
+    /// The policy: a folder with policy.onnx + policy.json.
+    #[arg(long)]
+    policy: std::path::PathBuf,
+    /// Scene to plan on.
+    #[arg(long, default_value = "builtin:room")]
+    scene: String,
+    /// Requests timed (after 3 untimed warm-up requests).
+    #[arg(long, default_value_t = 100)]
+    requests: usize,
+    /// Start candidates sampled per request; 0 gives each request a start pose.
+    #[arg(long, value_delimiter = ',', default_value = "0,32")]
+    start_candidates: Vec<usize>,
 }
 
 /// Arguments of `gait bench aesthetics`.
@@ -291,11 +312,59 @@ fn run_aesthetics(args: AestheticsBenchArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The `q`-quantile (0..=1) of sorted `v`, nearest rank.
+fn quantile(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let rank = (q * sorted.len() as f64).ceil() as usize;
+    sorted[rank.clamp(1, sorted.len()) - 1]
+}
+
+fn run_tour(args: TourBenchArgs) -> anyhow::Result<()> {
+    use gait_runtime::plan::{suggest_tour, Actor, TourRequest};
+    anyhow::ensure!(args.requests > 0, "--requests must be at least 1");
+    let scene = gait_importers::load_scene(&args.scene).with_context(|| format!("cannot load scene {}", args.scene))?;
+    let policy = gait_runtime::Policy::open(&args.policy)?;
+    let config = policy.tour_config(&EnvConfig::default(), &scene.fingerprint()).with_context(|| format!("policy {} does not fit scene {}", args.policy.display(), args.scene))?;
+    let env_scene = std::sync::Arc::new(EnvScene::new(&scene, &config, None).with_context(|| format!("cannot set up the environment on {}", args.scene))?);
+    let starts: Vec<Pose5> = (0..args.requests as u64 + 3).filter_map(|i| env_scene.collision().sample_start_pose(i)).collect();
+    anyhow::ensure!(!starts.is_empty(), "no valid start pose in {}", args.scene);
+    println!("adapter: {}", gait_runtime::render::adapter_name()?);
+    println!();
+    println!("policy {} on {}: observation {0}×{0}, aesthetic {1}×{1}", config.observation_size, config.aesthetic_size);
+    println!();
+    println!("| start | requests | p50 ms | p95 ms | mean ms | min ms | max ms |");
+    println!("| --- | ---: | ---: | ---: | ---: | ---: | ---: |");
+    for &candidates in &args.start_candidates {
+        let mut times = Vec::with_capacity(args.requests);
+        for i in 0..args.requests + 3 {
+            let request = TourRequest {
+                start: (candidates == 0).then(|| starts[i % starts.len()]),
+                start_candidates: candidates.max(1),
+                seed: i as u64,
+                ..TourRequest::default()
+            };
+            let t0 = Instant::now();
+            suggest_tour(&env_scene, &config, &request, Some(&policy as &dyn Actor))?;
+            if i >= 3 {
+                times.push(t0.elapsed().as_secs_f64() * 1e3);
+            }
+        }
+        times.sort_by(f64::total_cmp);
+        let mean = times.iter().sum::<f64>() / times.len().max(1) as f64;
+        let label = if candidates == 0 { "given".to_string() } else { format!("best of {candidates} sampled") };
+        println!("| {label} | {} | {:.1} | {:.1} | {mean:.1} | {:.1} | {:.1} |", times.len(), quantile(&times, 0.5), quantile(&times, 0.95), times[0], times[times.len() - 1]);
+    }
+    Ok(())
+}
+
 pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     match args.what {
         BenchWhat::Render(a) => run_render(a),
         BenchWhat::Collide(a) => run_collide(a),
         BenchWhat::Env(a) => run_env(a),
         BenchWhat::Aesthetics(a) => run_aesthetics(a),
+        BenchWhat::Tour(a) => run_tour(a),
     }
 }

@@ -5,7 +5,9 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod bench;
+mod export;
 mod info;
+mod progress;
 mod render;
 mod rollout;
 mod shots;

@@ -8,6 +8,9 @@ use gait_runtime::env::{EnvConfig, EnvScene};
 use gait_runtime::plan::{suggest_shots, ShotOptions};
 use serde_json::json;
 
+use crate::export;
+use crate::progress;
+
 /// Arguments of `gait shots`.
 #[derive(Args)]
 pub struct ShotsArgs {
@@ -36,6 +39,9 @@ pub struct ShotsArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
+    /// Write shots.json, shots/shot_NN.png and contact_sheet.png to this folder.
+    #[arg(long)]
+    out: Option<std::path::PathBuf>,
 }
 
 pub fn run(args: ShotsArgs) -> anyhow::Result<()> {
@@ -46,15 +52,22 @@ pub fn run(args: ShotsArgs) -> anyhow::Result<()> {
     let config = EnvConfig { aesthetic_size: args.aesthetic_size, ..EnvConfig::default() };
     let env_scene = Arc::new(EnvScene::new(&scene, &config, None).with_context(|| format!("cannot prepare scene {}", args.scene))?);
     let options = ShotOptions { samples: args.samples, generations: args.generations, aesthetic_size: args.aesthetic_size, seed: args.seed, ..ShotOptions::default() };
-    let shots = suggest_shots(&env_scene, args.k, &[], args.min_separation, &options).with_context(|| format!("cannot suggest shots of {}", args.scene))?;
+    let spinner = progress::spinner("suggesting shots");
+    let shots = suggest_shots(&env_scene, args.k, &[], args.min_separation, &options);
+    spinner.finish_and_clear();
+    let shots = shots.with_context(|| format!("cannot suggest shots of {}", args.scene))?;
+    let report = json!({
+        "scene": args.scene,
+        "units": { "position": "m", "angles": "rad" },
+        "min_separation": args.min_separation,
+        "shots": shots,
+    });
+    let written = match &args.out {
+        Some(dir) => export::write_shots(dir, &args.scene, &env_scene, args.aesthetic_size, &report, &shots)?,
+        None => Vec::new(),
+    };
     if args.json {
-        let r = json!({
-            "scene": args.scene,
-            "units": { "position": "m", "angles": "rad" },
-            "min_separation": args.min_separation,
-            "shots": shots,
-        });
-        println!("{}", serde_json::to_string_pretty(&r)?);
+        println!("{}", serde_json::to_string_pretty(&report)?);
         return Ok(());
     }
     println!("{} shots of {} (min separation {} normalized)", shots.len(), args.scene, args.min_separation);
@@ -65,6 +78,9 @@ pub fn run(args: ShotsArgs) -> anyhow::Result<()> {
     }
     if shots.len() < args.k {
         println!("(only {} distinct valid views found among {} samples)", shots.len(), args.samples);
+    }
+    for path in &written {
+        println!("wrote {}", path.display());
     }
     Ok(())
 }

@@ -7,11 +7,12 @@ use std::time::Duration;
 use anyhow::{bail, Context};
 use clap::Args;
 use gait_runtime::env::{EnvConfig, EnvScene};
-use gait_runtime::plan::{suggest_tour, Actor, Interpolation, PlannerMode, PlannerOptions, Tour, TourRequest};
+use gait_runtime::export::tour_document;
+use gait_runtime::plan::{suggest_tour_with_progress, Actor, Interpolation, PlannerMode, PlannerOptions, TourRequest};
 use gait_runtime::policy::Policy;
-use gait_runtime::render::{Outputs, RenderSettings};
-use serde_json::json;
 
+use crate::export::{self, TourExportOptions};
+use crate::progress;
 use crate::render::parse_pose_option;
 
 /// Arguments of `gait tour`.
@@ -57,12 +58,13 @@ pub struct TourArgs {
     /// Print the tour as JSON instead of a table.
     #[arg(long)]
     json: bool,
-    /// Also write the tour as JSON to this file.
+    /// Write every export to this folder: tour.json, tour.usda, tour.glb, keyframes/,
+    /// contact_sheet.png, map.png, frames/ and tour.mp4 (with ffmpeg on PATH).
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Also render every keyframe to DIR/keyframe_NN.png (at --aesthetic-size).
-    #[arg(long)]
-    frames_dir: Option<PathBuf>,
+    /// Side in pixels of the dense frames written with --out (0: no frames, no MP4).
+    #[arg(long, default_value_t = 256)]
+    frame_size: u32,
     /// A trained policy: a folder with policy.onnx + policy.json, or the .onnx file (its
     /// manifest beside it). Without one, CMA-ES plans.
     #[arg(long)]
@@ -71,17 +73,6 @@ pub struct TourArgs {
     /// policies); the other manifest checks still apply.
     #[arg(long, requires = "policy")]
     any_scene: bool,
-}
-
-/// The tour as `gait tour --json` prints it: the runtime's `Tour` plus the request's
-/// context. Units: meters, radians; normalized poses and exclusions in policy units.
-pub fn tour_json(scene_spec: &str, config: &EnvConfig, tour: &Tour) -> serde_json::Value {
-    json!({
-        "scene": scene_spec,
-        "units": { "position": "m", "angles": "rad", "normalized": "camera domain to [-1,1], yaw/pi, pitch/(pi/2)" },
-        "env": config,
-        "tour": tour,
-    })
 }
 
 pub fn run(args: TourArgs) -> anyhow::Result<()> {
@@ -125,23 +116,20 @@ pub fn run(args: TourArgs) -> anyhow::Result<()> {
     };
     // With a policy it is rolled out; without one CMA-ES plans.
     let actor = policy.as_ref().map(|p| p as &dyn Actor);
-    let tour = suggest_tour(&env_scene, &config, &request, actor).with_context(|| format!("cannot plan a tour of {}", args.scene))?;
-    let report = tour_json(&args.scene, &config, &tour);
-    if let Some(path) = &args.out {
-        std::fs::write(path, serde_json::to_string_pretty(&report)?).with_context(|| format!("cannot write {}", path.display()))?;
-    }
-    if let Some(dir) = &args.frames_dir {
-        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-        let poses = tour.keyframe_poses();
-        let views = env_scene.renderer().render(&poses, &RenderSettings::square(args.aesthetic_size, Outputs { color: true, depth: false, ids: false }))?;
-        for i in 0..views.count {
-            let path = dir.join(format!("keyframe_{i:02}.png"));
-            let rgb = views.rgb_of(i).unwrap_or(&[]);
-            image::save_buffer(&path, rgb, views.width, views.height, image::ExtendedColorType::Rgb8).with_context(|| format!("cannot write {}", path.display()))?;
-        }
-    }
+    let bar = progress::bar(if actor.is_some() { "policy" } else { "CMA-ES" }, 0);
+    let tour = suggest_tour_with_progress(&env_scene, &config, &request, actor, &mut |p| {
+        bar.set_length(p.total);
+        bar.set_position(p.done);
+    });
+    bar.finish_and_clear();
+    let tour = tour.with_context(|| format!("cannot plan a tour of {}", args.scene))?;
+    let written = match &args.out {
+        Some(dir) => export::write_tour(dir, &args.scene, &scene, &env_scene, &config, &tour, &TourExportOptions { frame_size: args.frame_size })?,
+        None => Vec::new(),
+    };
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        let document = tour_document(&args.scene, &scene.fingerprint(), &env_scene.domain(), &config, &tour);
+        println!("{}", serde_json::to_string_pretty(&document)?);
         return Ok(());
     }
     println!("tour of {} ({:?}, {} keyframes, {} dense frames, {:.1} s at {:.0} fps)", args.scene, tour.source, tour.keyframes.len(), tour.frames.len(), tour.duration_s, tour.fps);
@@ -168,11 +156,8 @@ pub fn run(args: TourArgs) -> anyhow::Result<()> {
     if repaired > 0 {
         println!("dense path: {repaired} of {} segments repaired to stay out of geometry", tour.repairs.len());
     }
-    if let Some(path) = &args.out {
+    for path in &written {
         println!("wrote {}", path.display());
-    }
-    if let Some(dir) = &args.frames_dir {
-        println!("wrote {} keyframe renders to {}", tour.keyframes.len(), dir.display());
     }
     Ok(())
 }

@@ -116,25 +116,36 @@ fn scratch(name: &str) -> std::path::PathBuf {
 const SMALL_TOUR: [&str; 12] = ["--scene", "builtin:room", "--popsize", "6", "--generations", "1", "--start-candidates", "2", "--aesthetic-size", "64", "--plan-size", "32"];
 
 #[test]
-fn tour_prints_keyframes_writes_json_and_renders() {
+fn tour_prints_keyframes_and_writes_every_export() {
     let dir = scratch("tour");
-    let out_json = dir.join("tour.json");
-    let frames = dir.join("frames");
     let mut args = vec!["tour"];
     args.extend(SMALL_TOUR);
-    let (o, f) = (out_json.to_str().unwrap(), frames.to_str().unwrap());
-    args.extend(["--seed", "4", "--smooth", "--out", o, "--frames-dir", f]);
+    let o = dir.to_str().unwrap();
+    args.extend(["--seed", "4", "--smooth", "--out", o, "--frame-size", "32"]);
     let out = gait(&args);
     assert!(out.status.success(), "gait tour failed: {}", String::from_utf8_lossy(&out.stderr));
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("total return"), "{text}");
     assert_eq!(text.lines().filter(|l| l.split_whitespace().next().is_some_and(|w| w.parse::<usize>().is_ok())).count(), 16, "16 keyframe rows: {text}");
-    let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out_json).unwrap()).unwrap();
+    let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("tour.json")).unwrap()).unwrap();
+    assert_eq!(r["format"], "gait.tour");
     assert_eq!(r["tour"]["keyframes"].as_array().unwrap().len(), 16);
     assert_eq!(r["tour"]["frames"].as_array().unwrap().len(), 151);
     assert_eq!(r["tour"]["interpolation"], "Smooth");
-    let pngs = std::fs::read_dir(&frames).unwrap().filter(|e| e.as_ref().unwrap().path().extension().is_some_and(|x| x == "png")).count();
-    assert_eq!(pngs, 16);
+    let pngs = |sub: &str| std::fs::read_dir(dir.join(sub)).unwrap().filter(|e| e.as_ref().unwrap().path().extension().is_some_and(|x| x == "png")).count();
+    assert_eq!(pngs("keyframes"), 16);
+    assert_eq!(pngs("frames"), 151);
+    let frame = image::open(dir.join("frames/frame_150.png")).unwrap();
+    assert_eq!((frame.width(), frame.height()), (32, 32));
+    for file in ["tour.usda", "tour.glb", "contact_sheet.png", "map.png"] {
+        assert!(std::fs::metadata(dir.join(file)).is_ok_and(|m| m.len() > 100), "{file} written");
+        assert!(text.contains(&format!("wrote {}", dir.join(file).display())), "{file} reported: {text}");
+    }
+    let usda = std::fs::read_to_string(dir.join("tour.usda")).unwrap();
+    assert!(usda.starts_with("#usda 1.0") && usda.contains("150: ("), "151 samples");
+    let mp4 = dir.join("tour.mp4").exists();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(mp4 || err.contains("ffmpeg is not on PATH"), "an MP4 or the note: {err}");
 
     // --json prints the same tour (same seed, same options).
     let mut args = vec!["tour"];
@@ -144,6 +155,20 @@ fn tour_prints_keyframes_writes_json_and_renders() {
     assert!(out.status.success());
     let j: serde_json::Value = serde_json::from_slice(&out.stdout).expect("gait tour --json prints JSON");
     assert_eq!(j["tour"]["keyframes"], r["tour"]["keyframes"], "seeded: the same tour twice");
+}
+
+#[test]
+fn shots_write_pngs_and_a_contact_sheet() {
+    let dir = scratch("shots");
+    let out = gait(&["shots", "--scene", "builtin:room", "-k", "3", "--samples", "16", "--generations", "0", "--aesthetic-size", "48", "--out", dir.to_str().unwrap()]);
+    assert!(out.status.success(), "gait shots failed: {}", String::from_utf8_lossy(&out.stderr));
+    let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("shots.json")).unwrap()).unwrap();
+    assert_eq!(r["shots"].as_array().unwrap().len(), 3);
+    for i in 0..3 {
+        let shot = image::open(dir.join(format!("shots/shot_{i:02}.png"))).unwrap();
+        assert_eq!(shot.width(), 48);
+    }
+    assert!(image::open(dir.join("contact_sheet.png")).unwrap().width() > 3 * 48);
 }
 
 #[test]

@@ -7,12 +7,14 @@
 //! pose is [`Pose5`] `(x, y, z, yaw, pitch)` in meters and radians; yaw 0 looks along −Z,
 //! positive yaw turns left (counter-clockwise seen from above), pitch > 0 looks up.
 //!
-//! This crate reads and writes no scene file format; `gait-importers` does.
+//! This crate reads and writes no scene file format; `gait-importers` does. It writes
+//! tour JSON, PNG images and MP4 video ([`export`]).
 
 pub mod aesthetics;
 pub mod camera;
 pub mod collide;
 pub mod env;
+pub mod export;
 pub mod plan;
 pub mod policy;
 pub mod render;

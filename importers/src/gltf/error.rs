@@ -56,6 +56,12 @@ pub enum GltfError {
         /// The extension name, e.g. `KHR_draco_mesh_compression`.
         extension: String,
     },
+    /// [`super::load_camera_paths`] found no animated camera node.
+    #[error("{}: no animation moves a camera node", path.display())]
+    NoCameraAnimation {
+        /// The file as given.
+        path: PathBuf,
+    },
     /// The file has no scene to show.
     #[error("{}: the file holds no scene", path.display())]
     NoScene {
@@ -171,6 +177,7 @@ impl GltfError {
             | Self::Invalid { path, .. }
             | Self::UnsupportedExtension { path, .. }
             | Self::NoScene { path }
+            | Self::NoCameraAnimation { path }
             | Self::BadAccessor { path, .. }
             | Self::AccessorOutOfBounds { path, .. }
             | Self::IndexOutOfRange { path, .. }

@@ -8,10 +8,14 @@
 //! RGBA8), the emissive factor (times `KHR_materials_emissive_strength`) and
 //! `doubleSided`. Perspective cameras become candidate start poses.
 //!
+//! Out: [`camera_glb`] writes a tour's camera animation; [`load_camera_paths`] reads
+//! animated cameras back.
+//!
 //! Every index, accessor and buffer range is checked before use: malformed input gives a
 //! [`GltfError`], never a panic.
 
 mod accessor;
+mod camera_animation;
 mod error;
 mod label;
 mod texture;
@@ -24,6 +28,7 @@ use gait_runtime::{Material, Mesh, Pose5, Scene, SceneMetadata};
 use glam::{Mat3, Mat4, Vec2, Vec3};
 use gltf::mesh::Mode;
 
+pub use camera_animation::{camera_glb, load_camera_paths, pose_rotation, CameraPath, CAMERA_NODE};
 pub use error::GltfError;
 pub use label::semantic_label;
 

@@ -5,7 +5,11 @@
 //! Drawn: active, loaded, defined, non-abstract prims whose purpose is default or render
 //! and that are not invisible: Meshes, the implicit shapes and PointInstancer copies.
 //! Values are read at the default time code. Cameras become start poses.
+//!
+//! Out: [`camera_layer`] writes a tour as a standalone camera layer to sublayer over a
+//! stage.
 
+pub mod camera_layer;
 mod crate_check;
 mod material;
 mod mesh;
@@ -78,12 +82,23 @@ pub enum UsdError {
 /// tolerates (a missing sublayer, reference or payload) become warnings in
 /// `scene.metadata.warnings`.
 pub fn load(path: &Path) -> Result<Scene, UsdError> {
+    guarded(path, || load_unguarded(path))
+}
+
+/// The `upAxis` and `metersPerUnit` of a stage, for writing layers that go over it
+/// ([`camera_layer`]).
+pub fn read_stage_units(path: &Path) -> Result<StageUnits, UsdError> {
+    guarded(path, || stage::units(&stage::open(path)?, path))
+}
+
+/// Runs `f` on an existing `path`, turning an openusd panic into [`UsdError::ReaderPanic`].
+fn guarded<T>(path: &Path, f: impl FnOnce() -> Result<T, UsdError>) -> Result<T, UsdError> {
     if let Err(e) = std::fs::metadata(path) {
         return Err(UsdError::Io { path: path.to_path_buf(), cause: e.to_string() });
     }
     let previous_hook = panic::take_hook();
     panic::set_hook(Box::new(|_| {}));
-    let result = panic::catch_unwind(AssertUnwindSafe(|| load_unguarded(path)));
+    let result = panic::catch_unwind(AssertUnwindSafe(f));
     panic::set_hook(previous_hook);
     match result {
         Ok(r) => r,

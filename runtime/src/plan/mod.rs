@@ -27,10 +27,23 @@ pub use interp::{Interpolation, SegmentRepair};
 pub use planner::{PlannerMode, PlannerOptions};
 pub use session::{ExclusionId, ExclusionSession};
 pub use shots::{suggest_shots, Shot, ShotOptions};
-pub use tour::{suggest_tour, Keyframe, Tour, TourRequest, TourSource};
+pub use tour::{suggest_tour, suggest_tour_with_progress, Keyframe, Tour, TourRequest, TourSource};
 
 use crate::collide::Invalid;
 use crate::env::{EnvError, Observation, EXCLUSION_SLOTS};
+
+/// How far a long planning call has got, reported after each unit of work so that a
+/// host can draw a progress bar.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Progress {
+    /// What `done` and `total` count: `"generations"` (CMA-ES) or `"steps"` (a policy
+    /// rollout).
+    pub unit: &'static str,
+    /// Units finished.
+    pub done: u64,
+    /// Units planned; a search that stops early ends below it.
+    pub total: u64,
+}
 
 /// A tour policy: maps a batch of observations to one action per observation, each
 /// component in [−1, 1] (normalized units, scaled by the environment's step size).

@@ -39,7 +39,7 @@ use std::time::{Duration, Instant};
 use crate::camera::Pose5;
 use crate::env::{EnvConfig, EnvScene, EpisodeSnapshot, ResetOptions, VecTourEnv};
 use crate::plan::cmaes::{CmaEs, CmaOptions, StopReason};
-use crate::plan::{check_exclusions, mix_seed, PlanError};
+use crate::plan::{check_exclusions, mix_seed, PlanError, Progress};
 use crate::reward::Exclusion;
 
 /// Largest accepted population (each member is one environment stepped in the batch).
@@ -160,20 +160,26 @@ fn to_actions(x: &[f64]) -> Vec<[f32; 5]> {
 
 /// Plans an action sequence from `start` (a valid pose) with CMA-ES.
 pub fn plan_actions(scene: &Arc<EnvScene>, config: &EnvConfig, start: Pose5, exclusions: &[Exclusion], options: &PlannerOptions) -> Result<PlanOutcome, PlanError> {
+    plan_actions_with_progress(scene, config, start, exclusions, options, &mut |_| {})
+}
+
+/// [`plan_actions`], calling `progress` after every generation (counted over all steps
+/// in greedy mode).
+pub fn plan_actions_with_progress(scene: &Arc<EnvScene>, config: &EnvConfig, start: Pose5, exclusions: &[Exclusion], options: &PlannerOptions, progress: &mut dyn FnMut(Progress)) -> Result<PlanOutcome, PlanError> {
     options.validate()?;
     check_exclusions(exclusions)?;
     let started = Instant::now();
     let cfg = planning_config(config, options);
     let mut env = VecTourEnv::with_scene(scene.clone(), options.popsize, cfg)?;
     let mut outcome = match options.mode {
-        PlannerMode::Sequence => plan_sequence(&mut env, start, exclusions, options)?,
-        PlannerMode::Greedy => plan_greedy(&mut env, start, exclusions, options)?,
+        PlannerMode::Sequence => plan_sequence(&mut env, start, exclusions, options, progress)?,
+        PlannerMode::Greedy => plan_greedy(&mut env, start, exclusions, options, progress)?,
     };
     outcome.seconds = started.elapsed().as_secs_f64();
     Ok(outcome)
 }
 
-fn plan_sequence(env: &mut VecTourEnv, start: Pose5, exclusions: &[Exclusion], options: &PlannerOptions) -> Result<PlanOutcome, PlanError> {
+fn plan_sequence(env: &mut VecTourEnv, start: Pose5, exclusions: &[Exclusion], options: &PlannerOptions, progress: &mut dyn FnMut(Progress)) -> Result<PlanOutcome, PlanError> {
     let steps = env.config().steps;
     let dim = steps * 5;
     let cma = CmaOptions {
@@ -199,12 +205,13 @@ fn plan_sequence(env: &mut VecTourEnv, start: Pose5, exclusions: &[Exclusion], o
         }
         let fitness: Vec<f64> = returns.iter().map(|&r| -(r as f64)).collect();
         es.tell(&xs, &fitness)?;
+        progress(Progress { unit: "generations", done: es.generation(), total: options.max_generations });
     }
     let (planned_return, actions) = best.unwrap_or((f32::NEG_INFINITY, vec![[0.0; 5]; steps]));
     Ok(PlanOutcome { actions, planned_return, generations: es.generation(), evaluations: es.evaluations(), views, stop_reason: es.stop_reason(), seconds: 0.0 })
 }
 
-fn plan_greedy(env: &mut VecTourEnv, start: Pose5, exclusions: &[Exclusion], options: &PlannerOptions) -> Result<PlanOutcome, PlanError> {
+fn plan_greedy(env: &mut VecTourEnv, start: Pose5, exclusions: &[Exclusion], options: &PlannerOptions, progress: &mut dyn FnMut(Progress)) -> Result<PlanOutcome, PlanError> {
     let steps = env.config().steps;
     env.reset_all(&reset_options(start, exclusions))?;
     let mut state: EpisodeSnapshot = env.snapshot(0).ok_or(PlanError::BadOption { name: "popsize", reason: "no environment".into() })?;
@@ -241,6 +248,7 @@ fn plan_greedy(env: &mut VecTourEnv, start: Pose5, exclusions: &[Exclusion], opt
             }
             let fitness: Vec<f64> = results.iter().map(|o| -(o.reward as f64)).collect();
             es.tell(&xs, &fitness)?;
+            progress(Progress { unit: "generations", done: t as u64 * options.max_generations + es.generation(), total: steps as u64 * options.max_generations });
         }
         generations += es.generation();
         evaluations += es.evaluations();

@@ -14,7 +14,7 @@ use crate::collide::Invalid;
 use crate::env::{EnvConfig, EnvScene, Observation, ResetOptions, TourEnv};
 use crate::plan::interp::{self, Interpolation, SegmentRepair};
 use crate::plan::planner::{self, PlanOutcome, PlannerMode, PlannerOptions};
-use crate::plan::{check_exclusions, mix_seed, Actor, PlanError};
+use crate::plan::{check_exclusions, mix_seed, Actor, PlanError, Progress};
 use crate::reward::{self, Exclusion, RewardParts};
 
 /// GAIT's discount factor, for [`Tour::discounted_return`].
@@ -227,6 +227,11 @@ fn rollout(scene: &Arc<EnvScene>, config: &EnvConfig, start: Pose5, start_score:
 /// Errors: more than 4 exclusions or a bad radius, an invalid given start, bad options,
 /// renderer or policy failures. Nothing panics on bad input.
 pub fn suggest_tour(scene: &Arc<EnvScene>, config: &EnvConfig, request: &TourRequest, actor: Option<&dyn Actor>) -> Result<Tour, PlanError> {
+    suggest_tour_with_progress(scene, config, request, actor, &mut |_| {})
+}
+
+/// [`suggest_tour`], calling `progress` after each CMA-ES generation or policy step.
+pub fn suggest_tour_with_progress(scene: &Arc<EnvScene>, config: &EnvConfig, request: &TourRequest, actor: Option<&dyn Actor>, progress: &mut dyn FnMut(Progress)) -> Result<Tour, PlanError> {
     check_exclusions(&request.exclusions)?;
     if !(request.duration_s.is_finite() && request.duration_s > 0.0) {
         return Err(PlanError::BadOption { name: "duration_s", reason: format!("must be finite and > 0 seconds, got {}", request.duration_s) });
@@ -247,7 +252,9 @@ pub fn suggest_tour(scene: &Arc<EnvScene>, config: &EnvConfig, request: &TourReq
     let seed = mix_seed(request.seed, 0xE17);
     let (keyframes, rewards, source, planning) = match actor {
         Some(actor) => {
+            let total = config.steps as u64;
             let (k, r) = rollout(scene, config, start, start_score, &request.exclusions, seed, |step, obs| {
+                progress(Progress { unit: "steps", done: step as u64, total });
                 let out = actor.act(std::slice::from_ref(obs)).map_err(|source| PlanError::Actor { step, source })?;
                 match out.as_slice() {
                     [a] if a.iter().all(|v| v.is_finite()) => Ok(*a),
@@ -258,7 +265,7 @@ pub fn suggest_tour(scene: &Arc<EnvScene>, config: &EnvConfig, request: &TourReq
             (k, r, TourSource::Policy, None)
         }
         None => {
-            let outcome = planner::plan_actions(scene, config, start, &request.exclusions, &request.planner)?;
+            let outcome = planner::plan_actions_with_progress(scene, config, start, &request.exclusions, &request.planner, progress)?;
             let actions = outcome.actions.clone();
             let (k, r) = rollout(scene, config, start, start_score, &request.exclusions, seed, |step, _| Ok(actions.get(step).copied().unwrap_or([0.0; 5])))?;
             let source = match request.planner.mode {
