@@ -51,6 +51,9 @@ struct TourBenchArgs {
     /// Start candidates sampled per request; 0 gives each request a start pose.
     #[arg(long, value_delimiter = ',', default_value = "0,32")]
     start_candidates: Vec<usize>,
+    /// Side in pixels of the views the keyframes are scored at (GAIT: 240).
+    #[arg(long, default_value_t = 240)]
+    aesthetic_size: u32,
 }
 
 /// Arguments of `gait bench aesthetics`.
@@ -326,13 +329,15 @@ fn run_tour(args: TourBenchArgs) -> anyhow::Result<()> {
     anyhow::ensure!(args.requests > 0, "--requests must be at least 1");
     let scene = gait_importers::load_scene(&args.scene).with_context(|| format!("cannot load scene {}", args.scene))?;
     let policy = gait_runtime::Policy::open(&args.policy)?;
-    let config = policy.tour_config(&EnvConfig::default(), &scene.fingerprint()).with_context(|| format!("policy {} does not fit scene {}", args.policy.display(), args.scene))?;
+    anyhow::ensure!(args.aesthetic_size > 0, "--aesthetic-size must be positive");
+    let base = EnvConfig { aesthetic_size: args.aesthetic_size, ..EnvConfig::default() };
+    let config = policy.tour_config(&base, &scene.fingerprint()).with_context(|| format!("policy {} does not fit scene {}", args.policy.display(), args.scene))?;
     let env_scene = std::sync::Arc::new(EnvScene::new(&scene, &config, None).with_context(|| format!("cannot set up the environment on {}", args.scene))?);
     let starts: Vec<Pose5> = (0..args.requests as u64 + 3).filter_map(|i| env_scene.collision().sample_start_pose(i)).collect();
     anyhow::ensure!(!starts.is_empty(), "no valid start pose in {}", args.scene);
     println!("adapter: {}", gait_runtime::render::adapter_name()?);
     println!();
-    println!("policy {} on {}: observation {0}×{0}, aesthetic {1}×{1}", config.observation_size, config.aesthetic_size);
+    println!("policy {} on {}: observation {2}×{2}, aesthetic {3}×{3}", args.policy.display(), args.scene, config.observation_size, config.aesthetic_size);
     println!();
     println!("| start | requests | p50 ms | p95 ms | mean ms | min ms | max ms |");
     println!("| --- | ---: | ---: | ---: | ---: | ---: | ---: |");
@@ -356,6 +361,24 @@ fn run_tour(args: TourBenchArgs) -> anyhow::Result<()> {
         let label = if candidates == 0 { "given".to_string() } else { format!("best of {candidates} sampled") };
         println!("| {label} | {} | {:.1} | {:.1} | {mean:.1} | {:.1} | {:.1} |", times.len(), quantile(&times, 0.5), quantile(&times, 0.95), times[0], times[times.len() - 1]);
     }
+    // Where a rollout's time goes: the same episodes stepped by hand.
+    let (mut act, mut step, mut n) = (0.0f64, 0.0f64, 0usize);
+    let mut env = gait_runtime::env::TourEnv::with_scene(env_scene.clone(), config.clone())?;
+    for i in 0..args.requests.min(20) {
+        let mut obs = env.reset(ResetOptions { start: Some(starts[i % starts.len()]), seed: Some(i as u64), ..Default::default() })?;
+        for _ in 0..config.steps {
+            let t0 = Instant::now();
+            let a = policy.act(std::slice::from_ref(&obs))?;
+            let t1 = Instant::now();
+            obs = env.step(a[0])?.observation;
+            act += (t1 - t0).as_secs_f64();
+            step += t1.elapsed().as_secs_f64();
+            n += 1;
+        }
+    }
+    let split = env.take_timings();
+    println!();
+    println!("per step ({n} steps): policy forward {:.2} ms, environment step {:.2} ms (render {:.2}, aesthetics {:.2}, collision {:.3})", act / n as f64 * 1e3, step / n as f64 * 1e3, split.render / n as f64 * 1e3, split.aesthetics / n as f64 * 1e3, split.collision / n as f64 * 1e3);
     Ok(())
 }
 

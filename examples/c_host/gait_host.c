@@ -3,9 +3,11 @@
  * as a PNG.
  *
  *   cc -std=c99 gait_host.c -I plugin-api/include -L target/release -lgait -o gait_host
- *   ./gait_host [--quick] OUT_DIR SCENE...      (SCENE: a .gltf/.usd path or builtin:NAME)
+ *   ./gait_host [--quick] [--policy DIR] OUT_DIR SCENE...   (SCENE: a .gltf/.usd path or builtin:NAME)
  *
- * --quick plans with a small CMA-ES budget (for tests); without it GAIT's popsize 100.
+ * --quick plans with a small CMA-ES budget and few shot samples (for tests); without it
+ * GAIT's popsize 100. --policy rolls out a trained policy (policy.onnx + policy.json in
+ * DIR, used on any scene) instead of planning with CMA-ES.
  * Exit status 0 on success; on any failure the library's message goes to stderr. */
 
 #include <stdint.h>
@@ -103,7 +105,7 @@ static void print_pose(const GaitPose *p) {
     printf("(%.3f, %.3f, %.3f) m, yaw %.1f deg, pitch %.1f deg", p->x, p->y, p->z, p->yaw * 57.29578f, p->pitch * 57.29578f);
 }
 
-static void run_scene(GaitRuntime *rt, const char *spec, const char *out_dir, int scene_index, int quick) {
+static void run_scene(GaitRuntime *rt, const char *spec, const char *out_dir, int scene_index, int quick, const GaitPolicy *policy) {
     GaitScene *scene = NULL;
     CHECK(gait_scene_load(rt, spec, &scene));
     GaitSceneInfo info;
@@ -118,6 +120,7 @@ static void run_scene(GaitRuntime *rt, const char *spec, const char *out_dir, in
     req.seed = 7;
     req.planner_mode = GAIT_PLANNER_MODE_SEQUENCE;
     if (quick) { req.popsize = 8; req.generations = 2; req.start_candidates = 8; }
+    req.policy = policy; /* NULL: CMA-ES */
     req.remember = 1; /* the next tour on this scene will keep away from this one's end */
     GaitTour *tour = NULL;
     CHECK(gait_suggest_tour(rt, scene, &req, &tour));
@@ -160,7 +163,7 @@ static void run_scene(GaitRuntime *rt, const char *spec, const char *out_dir, in
     sreq.struct_size = sizeof sreq;
     sreq.k = 5;
     sreq.seed = 7;
-    if (quick) sreq.samples = 64;
+    if (quick) sreq.samples = policy ? 16 : 64;
     GaitShots *shots = NULL;
     CHECK(gait_suggest_shots(rt, scene, &sreq, &shots));
     uint32_t count = 0;
@@ -181,9 +184,14 @@ static void run_scene(GaitRuntime *rt, const char *spec, const char *out_dir, in
 
 int main(int argc, char **argv) {
     int quick = 0, first = 1;
-    if (argc > 1 && strcmp(argv[1], "--quick") == 0) { quick = 1; first = 2; }
+    const char *policy_dir = NULL;
+    for (;;) {
+        if (first < argc && strcmp(argv[first], "--quick") == 0) { quick = 1; first += 1; }
+        else if (first + 1 < argc && strcmp(argv[first], "--policy") == 0) { policy_dir = argv[first + 1]; first += 2; }
+        else break;
+    }
     if (argc - first < 2) {
-        fprintf(stderr, "usage: %s [--quick] OUT_DIR SCENE...\n", argv[0]);
+        fprintf(stderr, "usage: %s [--quick] [--policy DIR] OUT_DIR SCENE...\n", argv[0]);
         return 2;
     }
     crc_init();
@@ -194,7 +202,10 @@ int main(int argc, char **argv) {
     config.abi_version = GAIT_ABI_VERSION;
     GaitRuntime *rt = NULL;
     CHECK(gait_runtime_create(&config, &rt));
-    for (int i = first + 1; i < argc; i++) run_scene(rt, argv[i], argv[first], i - first - 1, quick);
+    GaitPolicy *policy = NULL;
+    if (policy_dir) CHECK(gait_policy_load(rt, policy_dir, 1, &policy));
+    for (int i = first + 1; i < argc; i++) run_scene(rt, argv[i], argv[first], i - first - 1, quick, policy);
+    if (policy) CHECK(gait_policy_free(policy));
     CHECK(gait_runtime_destroy(rt));
     return 0;
 }

@@ -572,4 +572,9 @@ impl TourEnv {
     pub fn scene(&self) -> &Arc<EnvScene> {
         self.inner.scene()
     }
+
+    /// The step timings accumulated since the last call ([`VecTourEnv::take_timings`]).
+    pub fn take_timings(&mut self) -> StepTimings {
+        self.inner.take_timings()
+    }
 }

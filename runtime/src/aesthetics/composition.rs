@@ -10,6 +10,9 @@ use crate::scene::Scene;
 
 use super::{AestheticModel, AestheticsError, View, ViewNeeds};
 
+/// Ids below this are counted in tables rather than hash maps.
+const DENSE_IDS: usize = 1 << 20;
+
 /// Labels of room structure: never the subject of a shot.
 pub const STRUCTURAL_LABELS: &[&str] = &["wall", "floor", "ceiling", "baseboard", "room", "door", "window", "stairs"];
 
@@ -66,6 +69,9 @@ pub struct CompositionModel {
     pub weights: CompositionWeights,
     /// Instance ids that are room structure (walls, floor, ...), not subjects.
     structural: HashSet<u32>,
+    /// The same set as a table indexed by id (ids are small: 1 … mesh count), so the
+    /// per-pixel test is an index, not a hash.
+    structural_table: Vec<bool>,
 }
 
 impl CompositionModel {
@@ -80,7 +86,25 @@ impl CompositionModel {
             .filter(|m| STRUCTURAL_LABELS.contains(&m.label.as_str()) || m.bounds().diagonal() > 0.6 * diag)
             .map(|m| m.instance_id)
             .collect();
-        Self { weights, structural }
+        Self::with_structural(weights, structural)
+    }
+
+    fn with_structural(weights: CompositionWeights, structural: HashSet<u32>) -> Self {
+        let len = structural.iter().copied().max().map_or(0, |m| m as usize + 1).min(DENSE_IDS);
+        let mut structural_table = vec![false; len];
+        for &id in &structural {
+            if let Some(slot) = structural_table.get_mut(id as usize) {
+                *slot = true;
+            }
+        }
+        Self { weights, structural, structural_table }
+    }
+
+    fn is_structural(&self, id: u32) -> bool {
+        match self.structural_table.get(id as usize) {
+            Some(&s) => s,
+            None => (id as usize) >= DENSE_IDS && self.structural.contains(&id),
+        }
     }
 
     /// All terms of one view (buffers must be checked by the caller).
@@ -88,7 +112,8 @@ impl CompositionModel {
         let depth = v.depth.unwrap_or(&[]);
         let ids = v.ids.unwrap_or(&[]);
         let w = v.width as usize;
-        let salient: Vec<bool> = ids.iter().map(|&id| id != 0 && !self.structural.contains(&id)).collect();
+        let salient: Vec<bool> = ids.iter().map(|&id| id != 0 && !self.is_structural(id)).collect();
+        let luma = luma(v.rgb);
         CompositionTerms {
             entropy: viewpoint_entropy(ids),
             thirds: rule_of_thirds(&salient, w),
@@ -96,8 +121,8 @@ impl CompositionModel {
             depth: depth_composition(depth),
             horizon: level_horizon(v.pitch),
             colorfulness: colorfulness(v.rgb),
-            contrast: contrast(v.rgb),
-            exposure: exposure(v.rgb),
+            contrast: contrast_of_luma(&luma),
+            exposure: exposure_of_luma(&luma),
             coverage: coverage(ids),
         }
     }
@@ -148,16 +173,26 @@ impl AestheticModel for CompositionModel {
 /// clipped to 1: a view where eight or more objects share the frame evenly scores 1, a
 /// single object 0.
 pub fn viewpoint_entropy(ids: &[u32]) -> f32 {
-    let mut areas: HashMap<u32, u32> = HashMap::new();
-    for &id in ids.iter().filter(|&&id| id != 0) {
-        *areas.entry(id).or_default() += 1;
-    }
-    let total: u32 = areas.values().sum();
+    let max = ids.iter().copied().max().unwrap_or(0) as usize;
+    let mut counts: Vec<u32> = if max < DENSE_IDS {
+        // Instance ids are small: count in a table, not a hash map.
+        let mut table = vec![0u32; max + 1];
+        for &id in ids {
+            table[id as usize] += 1;
+        }
+        table.into_iter().skip(1).filter(|&c| c > 0).collect()
+    } else {
+        let mut areas: HashMap<u32, u32> = HashMap::new();
+        for &id in ids.iter().filter(|&&id| id != 0) {
+            *areas.entry(id).or_default() += 1;
+        }
+        areas.into_values().collect()
+    };
+    let total: u32 = counts.iter().sum();
     if total == 0 {
         return 0.0;
     }
-    // Sorted so the float sum is the same whatever the hash order.
-    let mut counts: Vec<u32> = areas.into_values().collect();
+    // Sorted so the float sum is the same whatever the counting order.
     counts.sort_unstable();
     let h: f64 = counts.iter().map(|&a| {
         let p = a as f64 / total as f64;
@@ -273,7 +308,10 @@ fn luma(rgb: &[u8]) -> Vec<f32> {
 /// RMS contrast: standard deviation of luma (sRGB-encoded, in [0, 1]), scored
 /// min(1, σ / 0.18).
 pub fn contrast(rgb: &[u8]) -> f32 {
-    let l = luma(rgb);
+    contrast_of_luma(&luma(rgb))
+}
+
+fn contrast_of_luma(l: &[f32]) -> f32 {
     if l.is_empty() {
         return 0.0;
     }
@@ -286,7 +324,10 @@ pub fn contrast(rgb: &[u8]) -> f32 {
 /// (1 − |mean − 0.45| / 0.45)₊ · (1 − f_clipped), where clipped means luma < 0.02 or
 /// > 0.98.
 pub fn exposure(rgb: &[u8]) -> f32 {
-    let l = luma(rgb);
+    exposure_of_luma(&luma(rgb))
+}
+
+fn exposure_of_luma(l: &[f32]) -> f32 {
     if l.is_empty() {
         return 0.0;
     }

@@ -77,9 +77,10 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ExportError> {
 
 /// Encodes an RGB8 image as PNG and writes it with [`write_atomic`].
 pub fn write_png(path: &Path, image: &image::RgbImage) -> Result<(), ExportError> {
+    use image::codecs::png::{CompressionType, FilterType, PngEncoder};
     let mut bytes = Vec::new();
-    image
-        .write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)
-        .map_err(|e| ExportError::Image { path: path.to_path_buf(), cause: e.to_string() })?;
+    // Renders compress well with adaptive filtering; these files are written once and kept.
+    let encoder = PngEncoder::new_with_quality(&mut bytes, CompressionType::Best, FilterType::Adaptive);
+    image.write_with_encoder(encoder).map_err(|e| ExportError::Image { path: path.to_path_buf(), cause: e.to_string() })?;
     write_atomic(path, &bytes)
 }
