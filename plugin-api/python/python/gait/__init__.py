@@ -1,0 +1,72 @@
+"""GAIT automatic cinematography from Python.
+
+Scenes (glTF, USD, built-in interiors, or numpy arrays), rendering to numpy arrays,
+trained policies, aesthetic camera tours, the k best shots, exclusion control, and the
+GAIT environment as Gymnasium `TourEnv` / `VecTourEnv`.
+
+Conventions: right-handed world, +Y up, meters; a pose is (x, y, z, yaw, pitch) in
+meters and radians; yaw 0 looks along -Z, yaw > 0 turns left, pitch > 0 looks up.
+
+    import gait
+    scene = gait.Scene.load("builtin:apartment")
+    tour = gait.suggest_tour(scene, seed=1)            # CMA-ES without a policy
+    shots = gait.suggest_shots(scene, k=5)
+    views = scene.render([shot["pose_tuple"] for shot in shots], size=240)
+"""
+
+from ._gait import (
+    VERTICAL_FOV,
+    GaitError,
+    Policy,
+    Scene,
+    VecEnvCore,
+    __version__,
+    camera_matrices,
+    focal_length,
+)
+from ._gait import suggest_shots as _suggest_shots
+from ._gait import suggest_tour as _suggest_tour
+
+__all__ = [
+    "VERTICAL_FOV",
+    "GaitError",
+    "Policy",
+    "Scene",
+    "TourEnv",
+    "VecTourEnv",
+    "VecEnvCore",
+    "__version__",
+    "camera_matrices",
+    "focal_length",
+    "pose_tuple",
+    "suggest_shots",
+    "suggest_tour",
+]
+
+
+def pose_tuple(pose):
+    """A pose dict {"position": [x, y, z], "yaw": ..., "pitch": ...} (as in tours and
+    shots) as the tuple (x, y, z, yaw, pitch)."""
+    x, y, z = pose["position"]
+    return (float(x), float(y), float(z), float(pose["yaw"]), float(pose["pitch"]))
+
+
+def suggest_tour(scene, **options):
+    """A tour against the scene's exclusions; see `gait._gait.suggest_tour`. Each
+    keyframe and frame also carries "pose_tuple"."""
+    tour = _suggest_tour(scene, **options)
+    for k in tour["keyframes"]:
+        k["pose_tuple"] = pose_tuple(k["pose"])
+    return tour
+
+
+def suggest_shots(scene, k=5, **options):
+    """The k best distinct views, best first; see `gait._gait.suggest_shots`. Each shot
+    also carries "pose_tuple"."""
+    shots = _suggest_shots(scene, k, **options)
+    for s in shots:
+        s["pose_tuple"] = pose_tuple(s["pose"])
+    return shots
+
+
+from .envs import TourEnv, VecTourEnv  # noqa: E402  (needs the names above)

@@ -1,0 +1,146 @@
+"""Type stubs of the native module `gait._gait` (Rust, pyo3). Import from `gait`.
+
+Conventions: right-handed world, +Y up, meters; a pose is (x, y, z, yaw, pitch) in
+meters and radians, yaw 0 looks along -Z, yaw > 0 turns left, pitch > 0 looks up.
+Normalized poses (exclusions, observations) map the camera domain to [-1, 1]^3 and use
+yaw/pi, pitch/(pi/2).
+"""
+
+from typing import Any, Optional, Sequence, Tuple
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+#: Vertical field of view of every camera, radians (60 degrees).
+VERTICAL_FOV: float
+
+Pose = Tuple[float, float, float, float, float]
+
+class GaitError(RuntimeError):
+    """Any failure of the runtime; the message names the file or argument and the cause."""
+
+class Scene:
+    """A scene ready to render and plan on: uploaded to the renderer once, with its
+    collision world and an exclusion session (what `suggest_tour(remember=True)` and
+    `add_exclusion` fill)."""
+
+    @staticmethod
+    def load(spec: str, *, aesthetic_size: int = 240) -> "Scene":
+        """A .gltf/.glb/.usd/.usda/.usdc/.usdz path or `builtin:NAME[?seed=N]`."""
+    @staticmethod
+    def from_arrays(
+        positions: npt.ArrayLike,
+        indices: npt.ArrayLike,
+        *,
+        base_color: Sequence[float] = (0.8, 0.8, 0.8, 1.0),
+        label: str = "",
+        up_axis: str = "Y",
+        meters_per_unit: float = 1.0,
+        aesthetic_size: int = 240,
+    ) -> "Scene":
+        """One mesh from numpy arrays: positions (N, 3) float, indices (M, 3) or (3M,)
+        integers; converted from `up_axis` ("Y" or "Z") and `meters_per_unit`."""
+    @property
+    def name(self) -> str: ...
+    @property
+    def fingerprint(self) -> str:
+        """64 hex digits of the geometry, materials and textures."""
+    @property
+    def mesh_count(self) -> int: ...
+    @property
+    def triangle_count(self) -> int: ...
+    @property
+    def bounds(self) -> Tuple[Tuple[float, float, float], Tuple[float, float, float]]:
+        """(min, max) corners in meters."""
+    @property
+    def camera_domain(self) -> Tuple[Tuple[float, float, float], Tuple[float, float, float]]:
+        """The box cameras may stand in, meters."""
+    @property
+    def warnings(self) -> list[str]: ...
+    def render(self, poses: npt.ArrayLike, size: int = 84, *, depth: bool = False, ids: bool = False) -> dict[str, np.ndarray]:
+        """Renders poses (B, 5) in one batch: {"rgb": (B, size, size, 3) uint8, and
+        optionally "depth": (B, size, size) float32 meters (inf for the void), "ids":
+        (B, size, size) uint32 instance ids (0 for the void)}."""
+    def score(self, poses: npt.ArrayLike, size: Optional[int] = None) -> np.ndarray:
+        """Aesthetic scores in [0, 1] of poses (B, 5) at `size` pixels (default the
+        scene's aesthetic size)."""
+    def check_pose(self, pose: Pose) -> Optional[str]:
+        """None for a valid camera position, else why not ("OutsideDomain", ...)."""
+    def sample_pose(self, seed: int) -> Pose:
+        """A valid random start pose, deterministic in `seed`."""
+    def add_exclusion(self, pose: Pose, radius: float) -> int:
+        """Adds an exclusion (a world pose and a radius in normalized units, > 0); at
+        most 4. Returns its id."""
+    def remove_exclusion(self, id: int) -> None: ...
+    def clear_exclusions(self) -> None: ...
+    def exclusions(self) -> list[dict[str, Any]]:
+        """[{"id", "pose" (world), "normalized", "radius"}]."""
+
+class Policy:
+    """A trained policy: policy.onnx + policy.json (DESIGN.md section 7)."""
+
+    @staticmethod
+    def load(path: str, *, any_scene: bool = False) -> "Policy":
+        """A folder with policy.onnx + policy.json, or the .onnx file. `any_scene`
+        skips only the scene-fingerprint check."""
+    @property
+    def manifest(self) -> dict[str, Any]: ...
+    def act(self, image: npt.ArrayLike, pose: npt.ArrayLike, t: npt.ArrayLike, exclusions: npt.ArrayLike, recent_actions: npt.ArrayLike) -> np.ndarray:
+        """Actions (B, 5) for a batch of observations: image (B, 3, H, W) uint8, pose
+        (B, 5), t (B, 1), exclusions (B, 4, 7), recent_actions (B, 3, 5)."""
+
+def suggest_tour(
+    scene: Scene,
+    *,
+    policy: Optional[Policy] = None,
+    start: Optional[Pose] = None,
+    seed: int = 0,
+    start_candidates: int = 32,
+    greedy: bool = False,
+    popsize: int = 100,
+    sigma: float = 1.0,
+    generations: int = 20,
+    plan_size: int = 120,
+    smooth: bool = False,
+    remember: bool = False,
+) -> dict[str, Any]:
+    """A tour against the scene's exclusions: a policy rollout, or CMA-ES without a
+    policy. Returns the "tour" object of tour.json (README): "keyframes" (16, each with
+    "pose" {"position", "yaw", "pitch"}, "aesthetic", "reward", "parts", ...), "frames"
+    (151 dense poses), "fps", "duration_s", "total_return", "source", ... `remember`
+    adds its end pose to the scene's exclusions. Releases the GIL while it plans."""
+
+def suggest_shots(
+    scene: Scene,
+    k: int = 5,
+    *,
+    seed: int = 0,
+    samples: int = 256,
+    generations: int = 6,
+    min_separation: float = 0.5,
+    remember: bool = False,
+) -> list[dict[str, Any]]:
+    """The k best distinct views, best first: [{"pose": {"position", "yaw", "pitch"},
+    "normalized", "score"}]; they keep `min_separation` (normalized) from each other and
+    from the scene's exclusions. Releases the GIL."""
+
+def camera_matrices(poses: npt.ArrayLike, *, z_up: bool = False, meters_per_unit: float = 1.0) -> np.ndarray:
+    """Camera-to-stage matrices (N, 4, 4) float64 of poses (N, 5) in USD's layout (row
+    vectors: rows are the camera's x, y, z axes and its position), taken into a stage's
+    up axis and units: what `UsdGeom.Xformable` wants as `xformOp:transform`."""
+
+def focal_length(aperture: float = 20.955, vertical_fov: float = ...) -> float:
+    """The focal length giving `vertical_fov` radians over `aperture` (USD units)."""
+
+class VecEnvCore:
+    """The batched GAIT environment behind `gait.TourEnv` / `gait.VecTourEnv`."""
+
+    def __init__(self, scene: Scene, num_envs: int, *, observation_size: int = 84, aesthetic_size: int = 240, training_exclusions: bool = False, clearance: Optional[float] = None) -> None: ...
+    @property
+    def num_envs(self) -> int: ...
+    @property
+    def steps(self) -> int: ...
+    def reset(self, indices: Sequence[int], seeds: Sequence[Optional[int]], starts: Sequence[Optional[Pose]], exclusions: Sequence[Optional[Sequence[Tuple[Sequence[float], float]]]]) -> dict[str, np.ndarray]: ...
+    def step(self, actions: npt.ArrayLike) -> Tuple[dict[str, np.ndarray], np.ndarray, np.ndarray, dict[str, np.ndarray]]: ...
+    def poses(self) -> np.ndarray: ...

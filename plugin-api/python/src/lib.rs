@@ -1,0 +1,94 @@
+//! The native half of the Python package `gait` (module `gait._gait`): scenes, rendering
+//! to numpy arrays, policies, tours, shots, exclusion control and the batched
+//! environment core that `gait.TourEnv` / `gait.VecTourEnv` wrap with the Gymnasium API.
+//!
+//! Long calls (rendering, planning, stepping) release the GIL. Every error becomes
+//! `gait.GaitError` with the runtime's message, which names the file or argument.
+
+mod env;
+mod scene;
+
+use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::exceptions::PyRuntimeError;
+use pyo3::prelude::*;
+use pyo3::types::PyAny;
+
+use gait_runtime::Pose5;
+
+pyo3::create_exception!(_gait, GaitError, PyRuntimeError, "A failure of the GAIT runtime; the message names the file or argument and the cause.");
+
+/// Any displayable error as a `GaitError`, with its whole cause chain in one line.
+pub(crate) fn gait_err(e: impl std::error::Error) -> PyErr {
+    let mut message = e.to_string();
+    let mut source = e.source();
+    while let Some(s) = source {
+        let text = s.to_string();
+        if !message.contains(&text) {
+            message.push_str(": ");
+            message.push_str(&text);
+        }
+        source = s.source();
+    }
+    GaitError::new_err(message)
+}
+
+/// A `GaitError` from a message.
+pub(crate) fn gait_msg(message: impl Into<String>) -> PyErr {
+    GaitError::new_err(message.into())
+}
+
+/// `obj` as a C-contiguous float32 numpy array (converted by numpy when needed).
+pub(crate) fn f32_array<'py>(py: Python<'py>, obj: &Bound<'py, PyAny>, what: &str) -> PyResult<Bound<'py, PyArrayDyn<f32>>> {
+    let numpy = py.import("numpy")?;
+    let arr = numpy.call_method1("ascontiguousarray", (obj, "float32")).map_err(|e| gait_msg(format!("{what}: not convertible to a float32 array: {e}")))?;
+    Ok(arr.cast_into::<PyArrayDyn<f32>>().map_err(|e| gait_msg(format!("{what}: {e}")))?)
+}
+
+/// Reads an (N, 5) pose array (meters, radians) into poses.
+pub(crate) fn poses_arg(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Pose5>> {
+    let arr = f32_array(py, obj, what)?;
+    let shape = arr.shape().to_vec();
+    let rows = match shape.as_slice() {
+        [5] => 1,
+        [n, 5] => *n,
+        _ => return Err(gait_msg(format!("{what}: expected shape (N, 5) of x, y, z, yaw, pitch; got {shape:?}"))),
+    };
+    let ro = arr.readonly();
+    let data = ro.as_slice().map_err(|e| gait_msg(format!("{what}: {e}")))?;
+    let poses: Vec<Pose5> = (0..rows).map(|i| Pose5::from_array([data[i * 5], data[i * 5 + 1], data[i * 5 + 2], data[i * 5 + 3], data[i * 5 + 4]])).collect();
+    if let Some((i, p)) = poses.iter().enumerate().find(|(_, p)| !p.to_array().iter().all(|v| v.is_finite())) {
+        return Err(gait_msg(format!("{what}: pose {i} {:?} is not finite", p.to_array())));
+    }
+    Ok(poses)
+}
+
+/// A pose tuple argument.
+pub(crate) fn pose_tuple(p: (f32, f32, f32, f32, f32), what: &str) -> PyResult<Pose5> {
+    let pose = Pose5::from_array([p.0, p.1, p.2, p.3, p.4]);
+    if !pose.to_array().iter().all(|v| v.is_finite()) {
+        return Err(gait_msg(format!("{what}: pose {:?} is not finite", pose.to_array())));
+    }
+    Ok(pose)
+}
+
+/// A serializable value as Python objects (through JSON: dicts, lists, floats, str).
+pub(crate) fn to_py<'py>(py: Python<'py>, value: &impl serde::Serialize) -> PyResult<Bound<'py, PyAny>> {
+    let text = serde_json::to_string(value).map_err(gait_err)?;
+    py.import("json")?.call_method1("loads", (text,))
+}
+
+/// The native module.
+#[pymodule]
+fn _gait(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("VERTICAL_FOV", gait_runtime::render::DEFAULT_VERTICAL_FOV)?;
+    m.add("GaitError", m.py().get_type::<GaitError>())?;
+    m.add_class::<scene::Scene>()?;
+    m.add_class::<scene::Policy>()?;
+    m.add_class::<env::VecEnvCore>()?;
+    m.add_function(wrap_pyfunction!(scene::suggest_tour, m)?)?;
+    m.add_function(wrap_pyfunction!(scene::suggest_shots, m)?)?;
+    m.add_function(wrap_pyfunction!(scene::camera_matrices, m)?)?;
+    m.add_function(wrap_pyfunction!(scene::focal_length, m)?)?;
+    Ok(())
+}

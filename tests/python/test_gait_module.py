@@ -1,0 +1,217 @@
+"""The Python module `gait` on the real renderer: scenes, rendering, tours, shots,
+exclusions, policies and the Gymnasium environments."""
+
+import os
+import threading
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+gait = pytest.importorskip("gait")
+gym = pytest.importorskip("gymnasium")
+from gymnasium.utils.env_checker import check_env  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[2]
+LIVING_ROOM = ROOT.parent / "shared/scenes/living-room/furnished_living_room.gltf"
+POLICY = ROOT / "runtime/tests/data/policy"
+
+
+@pytest.fixture(scope="module")
+def room():
+    return gait.Scene.load("builtin:room", aesthetic_size=64)
+
+
+def test_scene_facts_and_rendering(room):
+    assert room.mesh_count > 10 and room.triangle_count > 500
+    assert len(room.fingerprint) == 64
+    lo, hi = room.camera_domain
+    assert all(a < b for a, b in zip(lo, hi))
+    pose = room.sample_pose(3)
+    assert room.check_pose(pose) is None
+    assert room.check_pose((100.0, 1.0, 0.0, 0.0, 0.0)) == "OutsideDomain"
+    views = room.render(np.array([pose, pose]), 48, depth=True, ids=True)
+    assert views["rgb"].shape == (2, 48, 48, 3) and views["rgb"].dtype == np.uint8
+    assert views["depth"].shape == (2, 48, 48) and views["depth"].dtype == np.float32
+    assert views["ids"].dtype == np.uint32 and views["ids"].max() > 0
+    assert np.array_equal(views["rgb"][0], views["rgb"][1]), "the same pose renders the same"
+    assert views["rgb"][0].std() > 5, "a real view, not a flat image"
+    score = room.score([pose])
+    assert score.shape == (1,) and 0.0 <= score[0] <= 1.0
+
+
+def test_living_room_loads_from_its_file():
+    scene = gait.Scene.load(str(LIVING_ROOM), aesthetic_size=64)
+    assert scene.mesh_count == 27 and scene.triangle_count == 35_447
+
+
+def test_scene_from_numpy_arrays_z_up_centimeters():
+    # A 4 m x 4 m floor and one 1 m box, Z up, in centimeters.
+    floor = np.array([[-200, -200, 0], [200, -200, 0], [200, 200, 0], [-200, 200, 0]], np.float64)
+    box = np.array([[x, y, z] for z in (0, 100) for y in (-50, 50) for x in (-50, 50)], np.float64)
+    positions = np.vstack([floor, box])
+    tris = [[0, 1, 2], [0, 2, 3]]
+    b = 4
+    for q in ([0, 1, 3, 2], [4, 6, 7, 5], [0, 4, 5, 1], [2, 3, 7, 6], [0, 2, 6, 4], [1, 5, 7, 3]):
+        tris += [[b + q[0], b + q[1], b + q[2]], [b + q[0], b + q[2], b + q[3]]]
+    scene = gait.Scene.from_arrays(positions, np.array(tris), up_axis="Z", meters_per_unit=0.01, label="box")
+    (lo, hi) = scene.bounds
+    assert abs(hi[1] - 1.0) < 1e-5, "Z up in cm: the box top is 1 m up +Y"
+    assert abs(hi[0] - 2.0) < 1e-5 and abs(lo[2] + 2.0) < 1e-5
+    with pytest.raises(gait.GaitError, match="indices"):
+        gait.Scene.from_arrays(positions, np.array([[0, 1, 99]]))
+    with pytest.raises(gait.GaitError, match="up_axis"):
+        gait.Scene.from_arrays(positions, np.array(tris), up_axis="X")
+
+
+def test_errors_name_the_file_or_argument(room):
+    with pytest.raises(gait.GaitError, match="no/such/file.gltf"):
+        gait.Scene.load("no/such/file.gltf")
+    with pytest.raises(gait.GaitError, match="castle"):
+        gait.Scene.load("builtin:castle")
+    with pytest.raises(gait.GaitError, match="poses"):
+        room.render(np.zeros((2, 4)), 32)
+    with pytest.raises(gait.GaitError, match="not finite"):
+        room.render([[np.nan, 1, 1, 0, 0]], 32)
+    with pytest.raises(gait.GaitError, match="policy.json|missing"):
+        gait.Policy.load(str(ROOT / "no-such-policy"))
+
+
+def test_tours_shots_and_exclusions(room):
+    small = dict(popsize=4, generations=1, start_candidates=2, plan_size=24)
+    a = gait.suggest_tour(room, seed=5, **small)
+    b = gait.suggest_tour(room, seed=5, **small)
+    assert a["keyframes"] == b["keyframes"], "seeded tours repeat"
+    assert len(a["keyframes"]) == 16 and len(a["frames"]) == 151
+    assert a["source"] == "CmaEsSequence"
+    for f in a["frames"]:
+        assert room.check_pose(gait.pose_tuple(f)) is None
+    room.clear_exclusions()
+    remembered = gait.suggest_tour(room, seed=5, remember=True, **small)
+    ex = room.exclusions()
+    assert len(ex) == 1 and ex[0]["remembered"]
+    end = remembered["keyframes"][-1]["pose"]["position"]
+    assert np.allclose(ex[0]["pose"]["position"], end)
+    i = room.add_exclusion(room.sample_pose(9), 0.5)
+    assert len(room.exclusions()) == 2
+    room.remove_exclusion(i)
+    with pytest.raises(gait.GaitError):
+        room.remove_exclusion(i)
+    with pytest.raises(gait.GaitError, match="radius"):
+        room.add_exclusion(room.sample_pose(9), -1.0)
+    room.clear_exclusions()
+    assert room.exclusions() == []
+    shots = gait.suggest_shots(room, 3, samples=24, generations=0, seed=2)
+    assert len(shots) == 3
+    scores = [s["score"] for s in shots]
+    assert scores == sorted(scores, reverse=True)
+
+
+def test_policy_tour_and_act():
+    scene = gait.Scene.load("builtin:room")
+    policy = gait.Policy.load(str(POLICY), any_scene=True)
+    assert policy.manifest["steps"] == 15
+    tour = gait.suggest_tour(scene, policy=policy, seed=1, start_candidates=2)
+    assert tour["source"] == "Policy" and len(tour["keyframes"]) == 16
+    # The policy acts on the environment's observations exactly as the tour rollout does.
+    env = gait.VecTourEnv(scene, 2)
+    obs, _ = env.reset(seed=4)
+    actions = policy.act(obs["image"], obs["pose"], obs["t"], obs["exclusions"], obs["recent_actions"])
+    assert actions.shape == (2, 5) and np.all(np.abs(actions) <= 1.0)
+    again = policy.act(obs["image"], obs["pose"], obs["t"], obs["exclusions"], obs["recent_actions"])
+    assert np.array_equal(actions, again)
+
+
+def test_tour_env_passes_gymnasiums_checker(room):
+    env = gait.TourEnv(room, aesthetic_size=64)
+    check_env(env, skip_render_check=True)
+    obs, info = env.reset(seed=1)
+    assert env.observation_space.contains(obs)
+    total, steps, terminated = 0.0, 0, False
+    while not terminated:
+        obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+        assert not truncated and set(info) >= {"aesthetic", "smoothness", "diversity", "valid", "invalid"}
+        assert reward == -10.0 or (reward >= 0.0 and info["valid"])
+        total += reward
+        steps += 1
+    assert steps == 15
+    assert obs["t"][0] == 1.0
+
+
+def test_tour_env_reset_options(room):
+    env = gait.TourEnv(room, aesthetic_size=64)
+    start = room.sample_pose(11)
+    obs, info = env.reset(seed=0, options={"start": start, "exclusions": [([0, 0, 0, 0, 0], 0.5)]})
+    assert np.allclose(info["world_pose"], start, atol=1e-6)
+    assert obs["exclusions"][0][6] == pytest.approx(0.5)
+    assert np.all(obs["exclusions"][1:] == 0)
+    with pytest.raises(ValueError, match="unknown reset options"):
+        env.reset(options={"begin": start})
+
+
+def rollout(env, seed, steps=20):
+    obs, _ = env.reset(seed=seed)
+    rng = np.random.default_rng(seed)
+    out = [obs["image"].copy()]
+    rewards = []
+    for _ in range(steps):
+        obs, r, term, trunc, info = env.step(rng.uniform(-1, 1, size=(env.num_envs, 5)).astype(np.float32))
+        out.append(obs["image"].copy())
+        rewards.append(r.copy())
+    return np.stack(out), np.stack(rewards)
+
+
+def test_vec_env_api_autoreset_and_determinism(room):
+    env = gait.VecTourEnv(room, 4, aesthetic_size=64)
+    obs, info = env.reset(seed=3)
+    assert env.observation_space.contains(obs)
+    assert info["world_pose"].shape == (4, 5)
+    for t in range(15):
+        obs, rewards, term, trunc, infos = env.step(env.action_space.sample())
+        assert rewards.shape == (4,) and rewards.dtype == np.float32
+        assert env.observation_space.contains(obs)
+        assert not trunc.any()
+        assert term.all() == (t == 14)
+    # Same-step autoreset: the final observations are in the infos, the new episodes start.
+    assert infos["_final_obs"].all()
+    assert infos["final_obs"][0]["t"][0] == 1.0
+    assert np.all(obs["t"] == 0.0)
+    a_images, a_rewards = rollout(gait.VecTourEnv(room, 3, aesthetic_size=64), seed=8)
+    b_images, b_rewards = rollout(gait.VecTourEnv(room, 3, aesthetic_size=64), seed=8)
+    assert np.array_equal(a_images, b_images) and np.array_equal(a_rewards, b_rewards), "seeded runs repeat bit for bit"
+    _, c_rewards = rollout(gait.VecTourEnv(room, 3, aesthetic_size=64), seed=9)
+    assert not np.array_equal(a_rewards, c_rewards)
+
+
+def test_vec_env_releases_the_gil(room):
+    # While one thread steps the environment, another thread runs Python code.
+    env = gait.VecTourEnv(room, 16, aesthetic_size=64)
+    env.reset(seed=0)
+    ticks = []
+    done = threading.Event()
+
+    def count():
+        while not done.is_set():
+            ticks.append(1)
+
+    t = threading.Thread(target=count)
+    t.start()
+    try:
+        for _ in range(5):
+            env.step(np.zeros((16, 5), np.float32))
+    finally:
+        done.set()
+        t.join()
+    assert len(ticks) > 1000, f"the counting thread ran only {len(ticks)} times"
+
+
+def test_stage_camera_matrices_match_the_convention():
+    pose = (1.0, 1.5, -2.0, 0.3, -0.2)
+    (m,) = gait.camera_matrices([pose])
+    assert np.allclose(m[3, :3], pose[:3], atol=1e-6), "translation in the last row"
+    forward = -m[2, :3]
+    want = [-np.sin(0.3) * np.cos(-0.2), np.sin(-0.2), -np.cos(0.3) * np.cos(-0.2)]
+    assert np.allclose(forward, want, atol=1e-6)
+    (z,) = gait.camera_matrices([pose], z_up=True, meters_per_unit=0.01)
+    assert np.allclose(z[3, :3], [100.0, 200.0, 150.0], atol=1e-4), "(x, y, z) m -> (x, -z, y) cm"
+    assert gait.focal_length() == pytest.approx(20.955 / (2 * np.tan(np.pi / 6)))
