@@ -15,10 +15,10 @@ use pyo3::types::PyAny;
 
 use gait_runtime::Pose5;
 
-pyo3::create_exception!(_gait, GaitError, PyRuntimeError, "A failure of the GAIT runtime; the message names the file or argument and the cause.");
+pyo3::create_exception!(gait, GaitError, PyRuntimeError, "A failure of the GAIT runtime; the message names the file or argument and the cause.");
 
-/// Any displayable error as a `GaitError`, with its whole cause chain in one line.
-pub(crate) fn gait_err(e: impl std::error::Error) -> PyErr {
+/// An error with its whole cause chain in one line, each cause once.
+pub(crate) fn error_chain(e: &dyn std::error::Error) -> String {
     let mut message = e.to_string();
     let mut source = e.source();
     while let Some(s) = source {
@@ -29,7 +29,12 @@ pub(crate) fn gait_err(e: impl std::error::Error) -> PyErr {
         }
         source = s.source();
     }
-    GaitError::new_err(message)
+    message
+}
+
+/// Any error as a `GaitError`.
+pub(crate) fn gait_err(e: impl std::error::Error) -> PyErr {
+    GaitError::new_err(error_chain(&e))
 }
 
 /// A `GaitError` from a message.

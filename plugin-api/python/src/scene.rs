@@ -45,6 +45,11 @@ impl Scene {
         Ok(Self { scene, env, config, fingerprint, session })
     }
 
+    /// A planning error prefixed with the scene's source, so a batch log names the file.
+    fn error(&self, e: impl std::error::Error) -> PyErr {
+        gait_msg(format!("{}: {}", self.scene.metadata.source, crate::error_chain(&e)))
+    }
+
     fn session(&self) -> MutexGuard<'_, ExclusionSession> {
         self.session.lock().unwrap_or_else(|e| e.into_inner())
     }
@@ -282,7 +287,7 @@ pub fn suggest_tour<'py>(py: Python<'py>, scene: &Scene, policy: Option<&Policy>
         ..TourRequest::default()
     };
     let actor = policy.map(|p| p.policy.as_ref() as &dyn Actor);
-    let tour = py.detach(|| plan::suggest_tour(&scene.env, &config, &request, actor)).map_err(gait_err)?;
+    let tour = py.detach(|| plan::suggest_tour(&scene.env, &config, &request, actor)).map_err(|e| scene.error(e))?;
     if remember {
         scene.session().remember(tour.end_pose()).map_err(gait_err)?;
     }
@@ -296,7 +301,7 @@ pub fn suggest_tour<'py>(py: Python<'py>, scene: &Scene, policy: Option<&Policy>
 pub fn suggest_shots<'py>(py: Python<'py>, scene: &Scene, k: usize, seed: u64, samples: usize, generations: u64, min_separation: f32, remember: bool) -> PyResult<Bound<'py, PyAny>> {
     let options = ShotOptions { samples, generations, aesthetic_size: scene.config.aesthetic_size, seed, ..ShotOptions::default() };
     let exclusions = scene.session().exclusions();
-    let shots = py.detach(|| plan::suggest_shots(&scene.env, k, &exclusions, min_separation, &options)).map_err(gait_err)?;
+    let shots = py.detach(|| plan::suggest_shots(&scene.env, k, &exclusions, min_separation, &options)).map_err(|e| scene.error(e))?;
     if remember {
         let mut session = scene.session();
         for s in shots.iter().take(gait_runtime::env::EXCLUSION_SLOTS).rev() {
