@@ -5,8 +5,8 @@
  *   cc -std=c99 gait_host.c -I plugin-api/include -L target/release -lgait -o gait_host
  *   ./gait_host [--quick] [--policy DIR] OUT_DIR SCENE...   (SCENE: a .gltf/.usd path or builtin:NAME)
  *
- * --quick plans with a small CMA-ES budget and few shot samples (for tests); without it
- * GAIT's popsize 100. --policy rolls out a trained policy (policy.onnx + policy.json in
+ * --quick plans with a small CMA-ES budget, few shot samples and 64-pixel aesthetic views
+ * (for tests); without it GAIT's popsize 100 and 240-pixel views. --policy rolls out a trained policy (policy.onnx + policy.json in
  * DIR, used on any scene) instead of planning with CMA-ES.
  * Exit status 0 on success; on any failure the library's message goes to stderr. */
 
@@ -200,6 +200,7 @@ int main(int argc, char **argv) {
     memset(&config, 0, sizeof config);
     config.struct_size = sizeof config;
     config.abi_version = GAIT_ABI_VERSION;
+    if (quick) config.aesthetic_size = 64;
     GaitRuntime *rt = NULL;
     CHECK(gait_runtime_create(&config, &rt));
     GaitPolicy *policy = NULL;

@@ -1,6 +1,7 @@
 //! The C host example (examples/c_host/gait_host.c), compiled with the system's C
 //! compiler as plain C99 with warnings as errors, linked against the real shared
-//! library, run on builtin:apartment and the living room.
+//! library, run on builtin:apartment and the living room, and run under valgrind's
+//! memcheck with a policy tour on builtin:room.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -14,12 +15,12 @@ fn library_dir() -> PathBuf {
     exe.parent().expect("target/<profile>/deps/<test>").to_path_buf()
 }
 
-#[test]
-fn the_c_host_plans_tours_and_shots_and_writes_pngs() {
+/// Compiles the C host into a fresh work folder; returns (folder, executable).
+fn build_host(name: &str) -> (PathBuf, PathBuf) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let lib = library_dir();
     assert!(lib.join("libgait.so").exists(), "libgait.so not built in {}", lib.display());
-    let work = std::env::temp_dir().join(format!("gait-c-host-{}", std::process::id()));
+    let work = std::env::temp_dir().join(format!("gait-{name}-{}", std::process::id()));
     std::fs::create_dir_all(&work).unwrap();
     let exe = work.join("gait_host");
     let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
@@ -35,7 +36,12 @@ fn the_c_host_plans_tours_and_shots_and_writes_pngs() {
         .output()
         .expect("a C compiler (cc) runs");
     assert!(out.status.success(), "cc failed:\n{}", String::from_utf8_lossy(&out.stderr));
+    (work, exe)
+}
 
+#[test]
+fn the_c_host_plans_tours_and_shots_and_writes_pngs() {
+    let (work, exe) = build_host("c-host");
     let run = Command::new(&exe).arg("--quick").arg(&work).args(["builtin:apartment", LIVING_ROOM]).env("XDG_RUNTIME_DIR", std::env::temp_dir()).output().unwrap();
     let stdout = String::from_utf8_lossy(&run.stdout);
     assert!(run.status.success(), "gait_host failed:\n{stdout}\n{}", String::from_utf8_lossy(&run.stderr));
@@ -54,5 +60,38 @@ fn the_c_host_plans_tours_and_shots_and_writes_pngs() {
             assert!(img.pixels().any(|p| p != first), "{} is a flat image", png.display());
         }
     }
+    std::fs::remove_dir_all(&work).ok();
+}
+
+/// No invalid read or write and no definite leak in memcheck's view, except the
+/// third-party findings listed (with their reasons) in tests/valgrind.supp.
+#[test]
+fn the_c_host_runs_clean_under_valgrind() {
+    if Command::new("valgrind").arg("--version").output().is_err() {
+        assert!(std::env::var_os("CI").is_none(), "valgrind is not installed (apt-get install valgrind)");
+        eprintln!("skipped: valgrind is not installed");
+        return;
+    }
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let (work, exe) = build_host("c-host-valgrind");
+    let log = work.join("memcheck.log");
+    let run = Command::new("valgrind")
+        .args(["--tool=memcheck", "--leak-check=full", "--errors-for-leak-kinds=definite", "--error-exitcode=99", "--num-callers=40"])
+        .arg(format!("--suppressions={}", root.join("plugin-api/tests/valgrind.supp").display()))
+        .arg(format!("--log-file={}", log.display()))
+        .arg(&exe)
+        .args(["--quick", "--policy"])
+        .arg(root.join("runtime/tests/data/policy"))
+        .arg(&work)
+        .arg("builtin:room")
+        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
+        .output()
+        .unwrap();
+    let report = std::fs::read_to_string(&log).unwrap_or_default();
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    assert!(run.status.success(), "memcheck found errors (exit {:?}):\n{}", run.status.code(), report.lines().filter(|l| !l.trim_end().ends_with("==")).take(200).collect::<Vec<_>>().join("\n"));
+    assert!(report.contains("ERROR SUMMARY: 0 errors"), "{report}");
+    assert!(report.contains("definitely lost: 0 bytes") || report.contains("All heap blocks were freed"), "{report}");
+    assert!(stdout.contains("tour: 16 keyframes") && stdout.lines().filter(|l| l.starts_with("shot ")).count() == 5, "{stdout}");
     std::fs::remove_dir_all(&work).ok();
 }
