@@ -114,6 +114,12 @@ impl VecEnvCore {
         self.env.config().steps
     }
 
+    /// Step size per action component in normalized units (an action of 1 moves this much).
+    #[getter]
+    fn action_scale(&self) -> [f32; 5] {
+        self.env.config().action_scale
+    }
+
     #[getter]
     fn observation_size(&self) -> usize {
         self.side

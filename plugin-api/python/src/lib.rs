@@ -87,6 +87,8 @@ pub(crate) fn to_py<'py>(py: Python<'py>, value: &impl serde::Serialize) -> PyRe
 fn _gait(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("VERTICAL_FOV", gait_runtime::render::DEFAULT_VERTICAL_FOV)?;
+    m.add("SHADING_VERSION", gait_runtime::render::SHADING_VERSION)?;
+    m.add("POLICY_FORMAT_VERSION", gait_runtime::policy::POLICY_FORMAT_VERSION)?;
     m.add("GaitError", m.py().get_type::<GaitError>())?;
     m.add_class::<scene::Scene>()?;
     m.add_class::<scene::Policy>()?;

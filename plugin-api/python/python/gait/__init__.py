@@ -15,6 +15,8 @@ meters and radians; yaw 0 looks along -Z, yaw > 0 turns left, pitch > 0 looks up
 """
 
 from ._gait import (
+    POLICY_FORMAT_VERSION,
+    SHADING_VERSION,
     VERTICAL_FOV,
     GaitError,
     Policy,
@@ -28,6 +30,8 @@ from ._gait import suggest_shots as _suggest_shots
 from ._gait import suggest_tour as _suggest_tour
 
 __all__ = [
+    "POLICY_FORMAT_VERSION",
+    "SHADING_VERSION",
     "VERTICAL_FOV",
     "GaitError",
     "Policy",

@@ -14,6 +14,10 @@ import numpy.typing as npt
 __version__: str
 #: Vertical field of view of every camera, radians (60 degrees).
 VERTICAL_FOV: float
+#: Version of the renderer's shading; a policy manifest records the one it was trained with.
+SHADING_VERSION: int
+#: The policy.json format this runtime reads (DESIGN.md section 7).
+POLICY_FORMAT_VERSION: int
 
 Pose = Tuple[float, float, float, float, float]
 
@@ -141,6 +145,11 @@ class VecEnvCore:
     def num_envs(self) -> int: ...
     @property
     def steps(self) -> int: ...
+    @property
+    def action_scale(self) -> Tuple[float, float, float, float, float]:
+        """Step size per action component, normalized units."""
+    @property
+    def observation_size(self) -> int: ...
     def reset(self, indices: Sequence[int], seeds: Sequence[Optional[int]], starts: Sequence[Optional[Pose]], exclusions: Sequence[Optional[Sequence[Tuple[Sequence[float], float]]]]) -> dict[str, np.ndarray]: ...
     def step(self, actions: npt.ArrayLike) -> Tuple[dict[str, np.ndarray], np.ndarray, np.ndarray, dict[str, np.ndarray]]: ...
     def poses(self) -> np.ndarray: ...

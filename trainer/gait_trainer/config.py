@@ -1,0 +1,193 @@
+"""Training configuration: one TOML file per run, GAIT's published settings by default.
+
+A config file holds any subset of the fields below (top-level keys, and the tables
+`[drqv2]`, `[curl]`, `[sac_ae]` for algorithm-specific settings); what it leaves out
+keeps the default. `gait-train train --config cpu_small` names a file shipped in
+`gait_trainer/configs/`, or a path. Unknown keys are refused, so a typo is an error.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+CONFIG_DIR = Path(__file__).parent / "configs"
+ALGORITHMS = ("drqv2", "curl", "sac_ae")
+
+
+@dataclass
+class DrQv2Config:
+    """GAIT-DrQ-v2 (DDPG, clipped double Q, random shifts)."""
+
+    #: Exploration std, linearly decayed from `std_start` to `std_end` over `std_duration` env steps.
+    std_start: float = 1.0
+    std_end: float = 0.1
+    std_duration: int = 1_000_000
+    #: Clip of the exploration noise in the actor loss's target smoothing.
+    std_clip: float = 0.3
+    #: Correlation rho of the exploration noise between an episode's steps: an AR(1)
+    #: process e_t = rho e_(t-1) + sqrt(1 - rho^2) std n_t (stationary std `std`).
+    #: 0 is DrQ-v2's white noise. GAIT's smoothness term S scores each action against the
+    #: recent ones with a tolerance of 0.1 for small actions, so white noise makes nearly
+    #: every exploring step "jerky" (S near 0) and hides the reward; correlated noise
+    #: (as DDPG's Ornstein-Uhlenbeck process) explores without destroying S.
+    noise_correlation: float = 0.0
+    #: Random-shift padding in pixels (bilinear, replicate border).
+    shift_pad: int = 4
+
+
+@dataclass
+class SacConfig:
+    """SAC with a learned temperature (GAIT-CURL and SAC+AE)."""
+
+    init_temperature: float = 0.1
+    alpha_lr: float = 1e-4
+    alpha_beta: float = 0.5
+    actor_log_std_min: float = -10.0
+    actor_log_std_max: float = 2.0
+    #: Actor and temperature updated every this many critic updates.
+    actor_update_every: int = 2
+    #: Momentum (tau) of the target encoder; the critic heads use `critic_tau`.
+    encoder_tau: float = 0.05
+
+
+@dataclass
+class CurlConfig(SacConfig):
+    """GAIT-CURL: SAC + contrastive (bilinear InfoNCE) loss on random crops."""
+
+    #: Rendered size; random crops of `observation_size` are taken from it.
+    render_size: int = 100
+    curl_lr: float = 1e-4
+
+
+@dataclass
+class SacAeConfig(SacConfig):
+    """SAC+AE: SAC + a regularized deterministic autoencoder (Yarats et al. 2019)."""
+
+    decoder_lr: float = 1e-4
+    #: L2 penalty on the latent code (lambda_z) and weight decay of the decoder (lambda_theta).
+    latent_lambda: float = 1e-6
+    decoder_weight_lambda: float = 1e-7
+    #: Reconstruction target: observations quantized to this many bits (as in SAC+AE).
+    bits: int = 5
+    decoder_update_every: int = 1
+
+
+@dataclass
+class TrainConfig:
+    """One training run. Steps count environment steps (frames after the first)."""
+
+    algorithm: str = "drqv2"
+    scene: str = "builtin:room"
+    seed: int = 0
+    #: Environment steps of the whole run (GAIT: 3M frames).
+    total_steps: int = 3_000_000
+    #: Environments stepped together per collector (one batched render per step).
+    num_envs: int = 8
+    #: No updates before this many steps; actions are uniform random for `random_steps`.
+    seed_steps: int = 4000
+    random_steps: int = 2000
+    #: One update per this many environment steps (GAIT's 2:1 data:update ratio).
+    env_steps_per_update: int = 2
+    batch_size: int = 256
+    lr: float = 1e-4
+    nstep: int = 3
+    discount: float = 0.99
+    critic_tau: float = 0.01
+    feature_dim: int = 50
+    hidden_dim: int = 1024
+    replay_capacity: int = 1_000_000
+    observation_size: int = 84
+    aesthetic_size: int = 240
+    #: Deterministic evaluation every this many training episodes, on `eval_episodes` fixed starts.
+    eval_every_episodes: int = 200
+    eval_episodes: int = 20
+    #: Checkpoint every this many training episodes (and at the end).
+    checkpoint_every_episodes: int = 400
+    #: Stop after this much training time, minutes, whatever `total_steps` says (0: no limit).
+    max_minutes: float = 0.0
+    #: Torch intra-op threads (0: torch's default).
+    threads: int = 0
+    drqv2: DrQv2Config = field(default_factory=DrQv2Config)
+    curl: CurlConfig = field(default_factory=CurlConfig)
+    sac_ae: SacAeConfig = field(default_factory=SacAeConfig)
+
+    def validate(self) -> None:
+        if self.algorithm not in ALGORITHMS:
+            raise ValueError(f"algorithm {self.algorithm!r}: expected one of {', '.join(ALGORITHMS)}")
+        for name in ("total_steps", "num_envs", "env_steps_per_update", "batch_size", "nstep", "feature_dim", "hidden_dim", "replay_capacity", "observation_size", "aesthetic_size", "eval_every_episodes", "eval_episodes", "checkpoint_every_episodes"):
+            if getattr(self, name) <= 0:
+                raise ValueError(f"{name} must be positive, got {getattr(self, name)}")
+        if self.max_minutes < 0:
+            raise ValueError(f"max_minutes must be at least 0, got {self.max_minutes}")
+        if not 0 < self.discount <= 1:
+            raise ValueError(f"discount must be in (0, 1], got {self.discount}")
+        if not 0 <= self.drqv2.noise_correlation < 1:
+            raise ValueError(f"drqv2.noise_correlation must be in [0, 1), got {self.drqv2.noise_correlation}")
+        if self.algorithm == "curl" and self.curl.render_size < self.observation_size:
+            raise ValueError(f"curl.render_size {self.curl.render_size} must be at least observation_size {self.observation_size}")
+
+    @property
+    def render_size(self) -> int:
+        """Side of the rendered observation (CURL renders larger and crops)."""
+        return self.curl.render_size if self.algorithm == "curl" else self.observation_size
+
+    def to_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+
+def _apply(obj, values: dict[str, Any], where: str) -> None:
+    known = {f.name: f for f in dataclasses.fields(obj)}
+    for key, value in values.items():
+        if key not in known:
+            raise ValueError(f"{where}: unknown key {key!r} (known: {', '.join(sorted(known))})")
+        current = getattr(obj, key)
+        if dataclasses.is_dataclass(current):
+            if not isinstance(value, dict):
+                raise ValueError(f"{where}: {key} must be a table")
+            _apply(current, value, f"{where} [{key}]")
+        else:
+            if isinstance(current, bool) != isinstance(value, bool) or (isinstance(current, (int, float)) and not isinstance(value, (int, float))) or (isinstance(current, str) and not isinstance(value, str)):
+                raise ValueError(f"{where}: {key} = {value!r} has the wrong type (expected {type(current).__name__})")
+            if isinstance(current, int) and not isinstance(current, bool) and isinstance(value, float):
+                raise ValueError(f"{where}: {key} = {value!r} must be an integer")
+            setattr(obj, key, type(current)(value))
+
+
+def resolve_path(name: str | Path) -> Path:
+    """A config path, or the name of a shipped config (`gait_default`, `cpu_small`, ...)."""
+    p = Path(name)
+    if p.exists():
+        return p
+    shipped = CONFIG_DIR / f"{name}.toml"
+    if shipped.exists():
+        return shipped
+    names = ", ".join(sorted(x.stem for x in CONFIG_DIR.glob("*.toml")))
+    raise FileNotFoundError(f"config {name}: no such file, and no shipped config of that name (shipped: {names})")
+
+
+def load_config(name: str | Path | None = None, overrides: dict[str, Any] | None = None) -> TrainConfig:
+    """GAIT's defaults, updated by the TOML file `name` (if any) and then by `overrides`."""
+    config = TrainConfig()
+    if name is not None:
+        path = resolve_path(name)
+        try:
+            values = tomllib.loads(path.read_text())
+        except tomllib.TOMLDecodeError as e:
+            raise ValueError(f"config {path}: {e}") from None
+        _apply(config, values, f"config {path}")
+    if overrides:
+        _apply(config, overrides, "overrides")
+    config.validate()
+    return config
+
+
+def from_dict(values: dict[str, Any]) -> TrainConfig:
+    """The config saved in a checkpoint."""
+    config = TrainConfig()
+    _apply(config, values, "checkpoint config")
+    config.validate()
+    return config

@@ -1,0 +1,219 @@
+"""The training loop: collect episodes on the Rust environment, keep GAIT's 2:1
+data:update ratio, evaluate deterministically on fixed starts, log, checkpoint, resume.
+
+Run folder (`--out DIR`): config.toml, train.csv, eval.csv, tensorboard/,
+checkpoint.pt (agent, optimizers, counters, random states) and replay.npz beside it,
+learning_curve.png, and the best evaluation's weights in best.pt.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+import torch
+
+import gait
+
+from .agents import Agent, make_agent
+from .config import TrainConfig, from_dict
+from .env import Collector, Episodes, random_policy
+from .evaluate import Evaluator
+from .logs import Logger, plot_curve
+from .networks import VECTOR_DIM
+from .replay import EpisodeReplay
+
+CHECKPOINT = "checkpoint.pt"
+REPLAY = "replay.npz"
+BEST = "best.pt"
+
+
+def _toml(config: TrainConfig) -> str:
+    def value(v):
+        return json.dumps(v) if not isinstance(v, bool) else str(v).lower()
+
+    top = [f"{k} = {value(v)}" for k, v in config.to_dict().items() if not isinstance(v, dict)]
+    tables = [f"\n[{k}]\n" + "\n".join(f"{kk} = {value(vv)}" for kk, vv in v.items()) for k, v in config.to_dict().items() if isinstance(v, dict)]
+    return "\n".join(top) + "\n" + "\n".join(tables) + "\n"
+
+
+class Learner:
+    """Everything a training run holds: agent, replay, counters, logs, evaluator."""
+
+    def __init__(self, config: TrainConfig, run_dir: Path, *, tensorboard: bool = True):
+        self.config = config
+        self.run_dir = run_dir
+        run_dir.mkdir(parents=True, exist_ok=True)
+        if config.threads:
+            torch.set_num_threads(config.threads)
+        torch.manual_seed(config.seed)
+        self.scene = gait.Scene.load(config.scene, aesthetic_size=config.aesthetic_size)
+        self.agent: Agent = make_agent(config)
+        r = config.render_size
+        self.steps_per_episode = gait.VecEnvCore(self.scene, 1, observation_size=r, aesthetic_size=config.aesthetic_size).steps
+        self.replay = EpisodeReplay(config.replay_capacity, self.steps_per_episode, (3, r, r), VECTOR_DIM)
+        self.rng = np.random.default_rng(config.seed)
+        self.step = 0
+        self.episodes = 0
+        self.updates = 0
+        self.last_eval_episodes = 0
+        self.last_checkpoint_episodes = 0
+        self.best_return = -float("inf")
+        self.eval_return: Optional[float] = None
+        self.metrics: dict[str, list[float]] = {}
+        self.logger = Logger(run_dir, tensorboard)
+        self.evaluator = Evaluator(self.scene, config.eval_episodes, observation_size=r, aesthetic_size=config.aesthetic_size)
+        self.started = time.perf_counter()
+        self.elapsed_before = 0.0
+
+    # Acting.
+    def behaviour_policy(self, step: int):
+        """Uniform random for the first `random_steps`, then the exploring agent."""
+        if step < self.config.random_steps:
+            return random_policy(self.rng)
+        return self.agent.behaviour(step, self.rng)
+
+    # Learning.
+    def updates_owed(self) -> int:
+        c = self.config
+        if self.step < c.seed_steps or len(self.replay) == 0:
+            return 0
+        return (self.step - c.seed_steps) // c.env_steps_per_update + 1 - self.updates
+
+    def update(self) -> None:
+        for _ in range(max(0, self.updates_owed())):
+            batch = self.replay.sample(self.config.batch_size, self.config.nstep, self.config.discount, self.rng)
+            for k, v in self.agent.update(batch, self.step).items():
+                self.metrics.setdefault(k, []).append(v)
+            self.updates += 1
+
+    def add(self, eps: Episodes) -> None:
+        self.replay.add(eps.image, eps.vector, eps.action, eps.reward)
+        self.episodes += eps.image.shape[0]
+        row = {"step": self.step, "episodes": self.episodes, "updates": self.updates, **eps.summary(), "steps_per_s": self.steps_per_second()}
+        row.update({k: float(np.mean(v)) for k, v in self.metrics.items()})
+        self.metrics.clear()
+        self.logger.log("train", row)
+
+    def steps_per_second(self) -> float:
+        return self.step / max(self.elapsed(), 1e-9)
+
+    def elapsed(self) -> float:
+        return self.elapsed_before + time.perf_counter() - self.started
+
+    # Evaluation and checkpoints.
+    def evaluate(self) -> float:
+        eps = self.evaluator.run(lambda image, vector: self.agent.act(image, vector, self.step, evaluate=True))
+        s = eps.summary()
+        self.eval_return = s["return"]
+        self.logger.log("eval", {"step": self.step, "episodes": self.episodes, "updates": self.updates, **s, "elapsed_s": self.elapsed()})
+        self.last_eval_episodes = self.episodes
+        # best.pt: the best evaluation of a trained policy (not of the initial weights).
+        if self.updates > 0 and s["return"] > self.best_return:
+            self.best_return = s["return"]
+            torch.save({"agent": self.agent.state_dict(), "config": self.config.to_dict(), "step": self.step, "evaluation_return": s["return"]}, self.run_dir / BEST)
+        return s["return"]
+
+    def periodic(self) -> None:
+        c = self.config
+        if self.episodes - self.last_eval_episodes >= c.eval_every_episodes:
+            self.evaluate()
+        if self.episodes - self.last_checkpoint_episodes >= c.checkpoint_every_episodes:
+            self.save()
+
+    def save(self) -> None:
+        state = {
+            "config": self.config.to_dict(), "agent": self.agent.state_dict(),
+            "counters": {"step": self.step, "episodes": self.episodes, "updates": self.updates, "last_eval_episodes": self.last_eval_episodes, "best_return": self.best_return, "elapsed": self.elapsed()},
+            "rng": self.rng.bit_generator.state, "torch_rng": torch.get_rng_state(),
+            "eval_return": self.eval_return,
+        }
+        tmp = self.run_dir / (CHECKPOINT + ".tmp")
+        torch.save(state, tmp)
+        np.savez(self.run_dir / "replay.tmp.npz", **self.replay.state_dict())
+        tmp.replace(self.run_dir / CHECKPOINT)
+        (self.run_dir / "replay.tmp.npz").replace(self.run_dir / REPLAY)
+        self.last_checkpoint_episodes = self.episodes
+
+    def restore(self) -> None:
+        state = torch.load(self.run_dir / CHECKPOINT, weights_only=False)
+        self.agent.load_state_dict(state["agent"])
+        c = state["counters"]
+        self.step, self.episodes, self.updates = c["step"], c["episodes"], c["updates"]
+        self.last_eval_episodes, self.best_return, self.elapsed_before = c["last_eval_episodes"], c["best_return"], c["elapsed"]
+        self.last_checkpoint_episodes = self.episodes
+        self.rng.bit_generator.state = state["rng"]
+        torch.set_rng_state(state["torch_rng"])
+        self.eval_return = state["eval_return"]
+        with np.load(self.run_dir / REPLAY) as z:
+            self.replay.load_state_dict({k: z[k] for k in z.files})
+
+    def done(self) -> bool:
+        """The step budget is spent, or the time limit reached."""
+        c = self.config
+        return self.step >= c.total_steps or (c.max_minutes > 0 and self.elapsed() >= 60.0 * c.max_minutes)
+
+    def finish(self) -> dict:
+        final = self.eval_return if self.last_eval_episodes == self.episodes and self.eval_return is not None else self.evaluate()
+        self.save()
+        plot_curve(self.run_dir, self.run_dir / "learning_curve.png")
+        self.logger.close()
+        return {"steps": self.step, "episodes": self.episodes, "updates": self.updates, "final_eval_return": final, "best_eval_return": self.best_return, "elapsed_s": self.elapsed(), "steps_per_s": self.steps_per_second()}
+
+
+def open_run(config: Optional[TrainConfig], run_dir: Path, resume: bool, tensorboard: bool = True) -> Learner:
+    """A new run in `run_dir`, or (resume) the one saved there with its config."""
+    run_dir = Path(run_dir)
+    if resume:
+        if not (run_dir / CHECKPOINT).exists():
+            raise FileNotFoundError(f"--resume: {run_dir / CHECKPOINT} does not exist")
+        saved = from_dict(torch.load(run_dir / CHECKPOINT, weights_only=False)["config"])
+        if config is not None:
+            saved.total_steps = config.total_steps  # resuming may extend the run
+        learner = Learner(saved, run_dir, tensorboard=tensorboard)
+        learner.restore()
+        return learner
+    if (run_dir / CHECKPOINT).exists():
+        raise FileExistsError(f"{run_dir} already holds a run; pass --resume to continue it or choose another --out")
+    assert config is not None
+    learner = Learner(config, run_dir, tensorboard=tensorboard)
+    (run_dir / "config.toml").write_text(_toml(config))
+    return learner
+
+
+def train(config: Optional[TrainConfig], run_dir: Path, *, resume: bool = False, progress: bool = True, tensorboard: bool = True) -> dict:
+    """Trains in this process: one collector of `num_envs` environments, updates
+    interleaved with its steps. Returns the run's summary."""
+    learner = open_run(config, run_dir, resume, tensorboard)
+    c = learner.config
+    collector = Collector(learner.scene, c.num_envs, observation_size=c.render_size, aesthetic_size=c.aesthetic_size, training_exclusions=True, seed=c.seed + 1)
+    bar = _bar(learner, progress)
+
+    def on_step():
+        learner.step += c.num_envs
+        learner.update()
+        bar.update(c.num_envs)
+
+    while not learner.done():
+        eps = collector.run(learner.behaviour_policy(learner.step), on_step=on_step)
+        learner.add(eps)
+        learner.periodic()
+        bar.set_postfix(_postfix(learner, eps))
+    bar.close()
+    return learner.finish()
+
+
+def _bar(learner: Learner, progress: bool):
+    from tqdm import tqdm
+
+    return tqdm(total=learner.config.total_steps, initial=learner.step, unit="step", disable=not progress, dynamic_ncols=True, mininterval=1.0, desc=learner.config.algorithm)
+
+
+def _postfix(learner: Learner, eps: Episodes) -> dict:
+    out = {"return": f"{eps.summary()['return']:.2f}", "updates": learner.updates}
+    if learner.eval_return is not None:
+        out["eval"] = f"{learner.eval_return:.2f}"
+    return out

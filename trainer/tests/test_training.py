@@ -1,0 +1,130 @@
+"""Training on the real environment: a smoke run that learns, resume, the export parity
+check through the Rust runtime, and Ray workers."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import torch
+
+import gait
+from gait_trainer.cli import main
+from gait_trainer.config import load_config
+from gait_trainer.evaluate import Evaluator
+from gait_trainer.export import export, load_checkpoint
+from gait_trainer.logs import read_csv
+from gait_trainer.train import train
+
+
+@pytest.fixture(scope="module")
+def smoke_run(tmp_path_factory):
+    run = tmp_path_factory.mktemp("smoke")
+    summary = train(load_config("ci_smoke"), run, progress=False)
+    return run, summary
+
+
+def test_smoke_training_beats_random_on_the_same_starts(smoke_run):
+    run, summary = smoke_run
+    config = load_config("ci_smoke")
+    assert summary["steps"] >= config.total_steps
+    assert summary["updates"] == (summary["steps"] - config.seed_steps) // config.env_steps_per_update + 1
+    # The deterministic policy against random actions on the same 10 starts. Medians: a
+    # deterministic policy that walks into an invalid pose repeats the refused move (its
+    # observation does not change), and one such episode (-150) would swamp the mean.
+    scene = gait.Scene.load(config.scene, aesthetic_size=config.aesthetic_size)
+    ev = Evaluator(scene, config.eval_episodes, observation_size=config.observation_size, aesthetic_size=config.aesthetic_size)
+    agent, _ = load_checkpoint(run / "checkpoint.pt")
+    trained = ev.run(lambda image, vector: agent.act(image, vector, 0, evaluate=True)).returns
+    random = np.concatenate([ev.random(seed).returns for seed in range(3)])
+    assert np.median(trained) > np.median(random) + 2.0, (trained, random)
+    # The exploring episodes' return rises from the random-action phase.
+    rows = read_csv(run / "train.csv")
+    early = [r["return"] for r in rows if r["step"] <= config.random_steps]
+    late = [r["return"] for r in rows[-20:]]
+    assert np.mean(late) > np.mean(early) + 5.0, (early, late)
+    assert len(read_csv(run / "eval.csv")) >= 3
+    for name in ("train.csv", "eval.csv", "learning_curve.png", "checkpoint.pt", "replay.npz", "best.pt", "config.toml"):
+        assert (run / name).exists(), name
+    assert any((run / "tensorboard").iterdir())
+
+
+def test_export_parity_through_the_runtime(smoke_run, tmp_path):
+    run, _ = smoke_run
+    result = export(run, tmp_path / "policy")
+    assert result["observations"] == 100
+    assert result["max_abs_diff"] <= 1e-5, result
+    manifest = json.loads((tmp_path / "policy" / "policy.json").read_text())
+    scene = gait.Scene.load("builtin:room")
+    assert manifest["scene_fingerprint"] == scene.fingerprint
+    assert manifest["renderer"]["observation_size"] == 48
+    # The runtime accepts it for its scene and plans a tour with it.
+    policy = gait.Policy.load(str(tmp_path / "policy"))
+    tour = gait.suggest_tour(gait.Scene.load("builtin:room", aesthetic_size=64), policy=policy, seed=3)
+    assert tour["source"] == "Policy" and len(tour["keyframes"]) == 16
+    # On real observations (a PyTorch rollout's), the runtime's actions equal PyTorch's.
+    # (Whole rollouts are compared by return only: 1e-7 differences move the camera a
+    # little, and later views differ.)
+    agent, _ = load_checkpoint(run)
+    ev = Evaluator(scene, 4, observation_size=48, aesthetic_size=64)
+    eps = ev.run(lambda image, vector: agent.act(image, vector, 0, evaluate=True))
+    image = eps.image[:, :-1].reshape(-1, 3, 48, 48)
+    vector = eps.vector[:, :-1].reshape(-1, 49)
+    n = image.shape[0]
+    runtime = policy.act(image, vector[:, :5], vector[:, 5:6], vector[:, 6:34].reshape(n, 4, 7), vector[:, 34:].reshape(n, 3, 5))
+    assert np.abs(runtime - eps.action.reshape(-1, 5)).max() <= 1e-5
+    assert abs(ev.onnx(policy).returns.mean() - eps.returns.mean()) < 0.5
+
+
+def test_export_refuses_another_scene(smoke_run, tmp_path):
+    run, _ = smoke_run
+    export(run, tmp_path / "p", check=False)
+    with pytest.raises(gait.GaitError, match="fingerprint"):
+        gait.suggest_tour(gait.Scene.load("builtin:apartment", aesthetic_size=64), policy=gait.Policy.load(str(tmp_path / "p")), seed=0)
+
+
+def test_resume_continues_the_saved_run(smoke_run, tmp_path):
+    run, summary = smoke_run
+    copy = tmp_path / "run"
+    subprocess.run(["cp", "-r", str(run), str(copy)], check=True)
+    longer = load_config("ci_smoke", {"total_steps": summary["steps"] + 240})
+    resumed = train(longer, copy, resume=True, progress=False)
+    assert resumed["steps"] == summary["steps"] + 240
+    assert resumed["episodes"] == summary["episodes"] + 16
+    assert resumed["updates"] == summary["updates"] + 120
+    rows = read_csv(copy / "train.csv")
+    assert [r["step"] for r in rows] == sorted(r["step"] for r in rows)
+    with pytest.raises(FileExistsError, match="--resume"):
+        train(load_config("ci_smoke"), copy, progress=False)
+
+
+def test_cli_reports_bad_input(tmp_path, capsys):
+    assert main(["train", "--config", "nope", "--out", str(tmp_path / "r")]) == 2
+    assert "nope" in capsys.readouterr().err
+    assert main(["train", "--config", "ci_smoke", "--set", "batch_size=0", "--out", str(tmp_path / "r")]) == 2
+    assert "batch_size" in capsys.readouterr().err
+    assert main(["export", str(tmp_path / "missing"), "--out", str(tmp_path / "p")]) == 2
+
+
+@pytest.mark.parametrize("algorithm", ["curl", "sac_ae"])
+def test_other_algorithms_train_and_export(algorithm, tmp_path):
+    config = load_config("ci_smoke", {"algorithm": algorithm, "total_steps": 1440, "eval_every_episodes": 1000})
+    summary = train(config, tmp_path / "run", progress=False)
+    assert summary["updates"] > 0 and np.isfinite(summary["final_eval_return"])
+    result = export(tmp_path / "run", tmp_path / "policy")
+    assert result["max_abs_diff"] <= 1e-5, result
+    size = json.loads((tmp_path / "policy" / "policy.json").read_text())["renderer"]["observation_size"]
+    assert size == (56 if algorithm == "curl" else 48)
+
+
+def test_ray_workers_keep_the_data_update_ratio(tmp_path):
+    pytest.importorskip("ray")
+    from gait_trainer.distributed import train_distributed
+
+    config = load_config("ci_smoke", {"total_steps": 1440, "eval_every_episodes": 1000})
+    summary = train_distributed(config, tmp_path / "run", workers=2, weights_every=20, progress=False)
+    assert summary["workers"] == 2
+    assert summary["steps"] >= 1440
+    assert summary["updates"] == (summary["steps"] - config.seed_steps) // config.env_steps_per_update + 1
+    assert np.isfinite(summary["final_eval_return"])
