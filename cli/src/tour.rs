@@ -11,6 +11,7 @@ use gait_runtime::export::tour_document;
 use gait_runtime::plan::{suggest_tour_with_progress, Actor, Interpolation, PlannerMode, PlannerOptions, TourRequest};
 use gait_runtime::policy::Policy;
 
+use crate::bundled;
 use crate::export::{self, TourExportOptions};
 use crate::progress;
 use crate::render::parse_pose_option;
@@ -66,9 +67,13 @@ pub struct TourArgs {
     #[arg(long, default_value_t = 256)]
     frame_size: u32,
     /// A trained policy: a folder with policy.onnx + policy.json, or the .onnx file (its
-    /// manifest beside it). Without one, CMA-ES plans.
-    #[arg(long)]
+    /// manifest beside it). Default: the built-in policy trained on this scene if there
+    /// is one (builtin:room), else CMA-ES plans.
+    #[arg(long, conflicts_with = "no_policy")]
     policy: Option<PathBuf>,
+    /// Plan with CMA-ES even where a built-in policy exists.
+    #[arg(long)]
+    no_policy: bool,
     /// Use the policy on a scene other than the one it was trained on (multi-scene
     /// policies); the other manifest checks still apply.
     #[arg(long, requires = "policy")]
@@ -81,12 +86,19 @@ pub fn run(args: TourArgs) -> anyhow::Result<()> {
         bail!("--aesthetic-size must be positive");
     }
     let mut policy = args.policy.as_deref().map(Policy::open).transpose()?;
+    let mut policy_label = args.policy.as_ref().map(|p| format!("policy {}", p.display()));
+    if policy.is_none() && !args.no_policy {
+        if let Some((p, label)) = bundled::policy_for(&scene.fingerprint())? {
+            policy = Some(p);
+            policy_label = Some(label);
+        }
+    }
     let base = EnvConfig { aesthetic_size: args.aesthetic_size, ..EnvConfig::default() };
     // A policy runs with the episode settings it was trained with.
     let config = match &mut policy {
         Some(p) => {
             p.set_allow_any_scene(args.any_scene);
-            p.tour_config(&base, &scene.fingerprint()).with_context(|| format!("policy {} does not fit scene {}", p.model_path().display(), args.scene))?
+            p.tour_config(&base, &scene.fingerprint()).with_context(|| format!("{} does not fit scene {}", policy_label.as_deref().unwrap_or("the policy"), args.scene))?
         }
         None => base,
     };
@@ -148,6 +160,9 @@ pub fn run(args: TourArgs) -> anyhow::Result<()> {
         println!("{k:>3}  {x:>8.3} {y:>8.3} {z:>8.3} {:>7.1} {:>6.1}  {:>6.3} {s:>6} {d:>6} {r:>8}  {note}", yaw.to_degrees(), pitch.to_degrees(), kf.aesthetic);
     }
     println!("total return {:.4} (discounted 0.99: {:.4})", tour.total_return, tour.discounted_return);
+    if let Some(label) = &policy_label {
+        println!("rolled out the {label}");
+    }
     if let Some(p) = &tour.planning {
         let stop = p.stop_reason.map_or_else(|| "budget or generations used up".to_string(), |r| format!("stopped: {r:?}"));
         println!("planned with CMA-ES: {} generations, {} evaluations, {} views in {:.1} s ({stop})", p.generations, p.evaluations, p.views, p.seconds);

@@ -113,7 +113,7 @@ fn scratch(name: &str) -> std::path::PathBuf {
     dir
 }
 
-const SMALL_TOUR: [&str; 12] = ["--scene", "builtin:room", "--popsize", "6", "--generations", "1", "--start-candidates", "2", "--aesthetic-size", "64", "--plan-size", "32"];
+const SMALL_TOUR: [&str; 13] = ["--scene", "builtin:room", "--no-policy", "--popsize", "6", "--generations", "1", "--start-candidates", "2", "--aesthetic-size", "64", "--plan-size", "32"];
 
 #[test]
 fn tour_prints_keyframes_and_writes_every_export() {
@@ -197,4 +197,23 @@ fn shots_lists_distinct_views() {
     let out = gait(&["shots", "--scene", "builtin:room", "-k", "2", "--samples", "16", "--generations", "0", "--aesthetic-size", "64"]);
     assert!(out.status.success());
     assert!(String::from_utf8_lossy(&out.stdout).contains("score"));
+}
+
+#[test]
+fn tour_of_the_room_rolls_out_the_built_in_policy_unless_told_otherwise() {
+    let out = gait(&["tour", "--scene", "builtin:room", "--start-candidates", "2", "--aesthetic-size", "64", "--seed", "1"]);
+    assert!(out.status.success(), "gait tour failed: {}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("(Policy,") && text.contains("rolled out the built-in policy for builtin:room"), "{text}");
+    assert!(!text.contains("planned with CMA-ES"), "{text}");
+
+    let mut args = vec!["tour"];
+    args.extend(SMALL_TOUR);
+    let out = gait(&args);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("planned with CMA-ES") && !text.contains("rolled out"), "--no-policy plans: {text}");
+
+    let out = gait(&["tour", "--scene", "builtin:room", "--no-policy", "--policy", "x"]);
+    assert!(!out.status.success(), "--policy and --no-policy conflict");
 }

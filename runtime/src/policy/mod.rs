@@ -366,9 +366,21 @@ impl Policy {
         let manifest_path = manifest.map(Path::to_path_buf).unwrap_or_else(|| onnx.with_extension("json"));
         let spec = read_manifest(&manifest_path)?;
         let bytes = std::fs::read(onnx).map_err(|source| PolicyError::Io { path: onnx.to_path_buf(), source })?;
+        Self::from_parts(&bytes, spec, onnx, &manifest_path)
+    }
+
+    /// A policy from the bytes of its ONNX file and its manifest text (a policy built
+    /// into a program); `onnx` and `manifest_path` name them in errors.
+    pub fn from_bytes(bytes: &[u8], manifest_text: &str, onnx: &Path, manifest_path: &Path) -> Result<Self, PolicyError> {
+        let spec = parse_manifest(manifest_text, manifest_path)?;
+        Self::from_parts(bytes, spec, onnx, manifest_path)
+    }
+
+    fn from_parts(bytes: &[u8], spec: PolicyManifest, onnx: &Path, manifest_path: &Path) -> Result<Self, PolicyError> {
+        let manifest_path = manifest_path.to_path_buf();
         let framework = tract_onnx::onnx().with_ignore_output_shapes(true);
         let not_onnx = |message: String| PolicyError::NotOnnx { path: onnx.to_path_buf(), message };
-        let proto = framework.proto_model_for_read(&mut bytes.as_slice()).map_err(|e| not_onnx(format!("{e:#}")))?;
+        let proto = framework.proto_model_for_read(&mut &bytes[..]).map_err(|e| not_onnx(format!("{e:#}")))?;
         let graph = proto.graph.as_ref().ok_or_else(|| not_onnx("the file holds no graph".into()))?;
         if graph.node.is_empty() || graph.output.is_empty() {
             return Err(not_onnx("the graph has no nodes or no outputs".into()));

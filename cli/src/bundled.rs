@@ -1,0 +1,52 @@
+//! Policies built into the `gait` binary: trained with `gait-train` on a built-in scene
+//! (policies/ in the repository) and used by `gait tour` on that scene unless the user
+//! names another policy or asks for CMA-ES.
+
+use std::path::Path;
+
+use gait_runtime::policy::{parse_manifest, Policy, PolicyError};
+
+/// One built-in policy: the scene it was trained on and its two files.
+struct BundledPolicy {
+    scene: &'static str,
+    folder: &'static str,
+    onnx: &'static [u8],
+    manifest: &'static str,
+}
+
+const BUNDLED: &[BundledPolicy] = &[BundledPolicy {
+    scene: "builtin:room",
+    folder: "policies/builtin-room",
+    onnx: include_bytes!("../../policies/builtin-room/policy.onnx"),
+    manifest: include_str!("../../policies/builtin-room/policy.json"),
+}];
+
+/// The built-in policy trained on the scene with `fingerprint`, if there is one, with a
+/// label for messages (`built-in policy for builtin:room (drqv2)`).
+pub fn policy_for(fingerprint: &str) -> Result<Option<(Policy, String)>, PolicyError> {
+    for b in BUNDLED {
+        let onnx = Path::new(b.folder).join("policy.onnx");
+        let json = Path::new(b.folder).join("policy.json");
+        let manifest = parse_manifest(b.manifest, &json)?;
+        if manifest.scene_fingerprint.eq_ignore_ascii_case(fingerprint) {
+            let label = format!("built-in policy for {} ({}, {} training steps)", b.scene, manifest.algorithm, manifest.training.steps);
+            return Ok(Some((Policy::from_bytes(b.onnx, b.manifest, &onnx, &json)?, label)));
+        }
+    }
+    Ok(None)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_room_policy_matches_the_built_in_room_and_nothing_else() {
+        let room = gait_importers::load_scene("builtin:room").unwrap();
+        let (policy, label) = policy_for(&room.fingerprint()).unwrap().expect("a policy for builtin:room");
+        assert!(label.contains("builtin:room"), "{label}");
+        assert_eq!(policy.manifest().scene_fingerprint, room.fingerprint());
+        let office = gait_importers::load_scene("builtin:office").unwrap();
+        assert!(policy_for(&office.fingerprint()).unwrap().is_none());
+    }
+}
