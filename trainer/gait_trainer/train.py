@@ -53,8 +53,8 @@ class Learner:
         self.scene = gait.Scene.load(config.scene, aesthetic_size=config.aesthetic_size)
         self.agent: Agent = make_agent(config)
         r = config.render_size
-        self.steps_per_episode = gait.VecEnvCore(self.scene, 1, observation_size=r, aesthetic_size=config.aesthetic_size).steps
-        self.replay = EpisodeReplay(config.replay_capacity, self.steps_per_episode, (3, r, r), VECTOR_DIM)
+        self.evaluator = Evaluator(self.scene, config.eval_episodes, observation_size=r, aesthetic_size=config.aesthetic_size)
+        self.replay = EpisodeReplay(config.replay_capacity, self.evaluator.collector.steps, (3, r, r), VECTOR_DIM)
         self.rng = np.random.default_rng(config.seed)
         self.step = 0
         self.episodes = 0
@@ -65,7 +65,6 @@ class Learner:
         self.eval_return: Optional[float] = None
         self.metrics: dict[str, list[float]] = {}
         self.logger = Logger(run_dir, tensorboard)
-        self.evaluator = Evaluator(self.scene, config.eval_episodes, observation_size=r, aesthetic_size=config.aesthetic_size)
         self.started = time.perf_counter()
         self.elapsed_before = 0.0
 

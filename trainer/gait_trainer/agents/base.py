@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
+
 import numpy as np
 import torch
 from torch import nn
@@ -26,7 +28,16 @@ class PolicyModule(nn.Module):
         return self._forward(image, vec)
 
 
-class Agent:
+def optimize(loss: torch.Tensor, *optimizers: torch.optim.Optimizer) -> None:
+    """One gradient step of `loss` for the parameters of `optimizers`."""
+    for o in optimizers:
+        o.zero_grad(set_to_none=True)
+    loss.backward()
+    for o in optimizers:
+        o.step()
+
+
+class Agent(ABC):
     """An off-policy agent on GAIT observations: images (B,3,S,S) uint8 and the
     flattened vector inputs (B, 49); actions (B, 5) in [-1, 1]."""
 
@@ -52,27 +63,30 @@ class Agent:
         it may keep per-episode state): (images, vectors) → actions."""
         return lambda image, vector: self.act(image, vector, step, evaluate=False)
 
-    def update(self, batch: Batch, step: int) -> dict[str, float]:
-        raise NotImplementedError
-
     # What subclasses define.
+    @abstractmethod
+    def update(self, batch: Batch, step: int) -> dict[str, float]:
+        """One gradient update on a sampled batch; returns its metrics."""
+
+    @abstractmethod
     def policy_forward(self, image: torch.Tensor, vec: torch.Tensor) -> torch.Tensor:
         """Deterministic action of float images (B,3,S,S) in [0,255] at the rendered size."""
-        raise NotImplementedError
 
+    @abstractmethod
     def explore(self, image: torch.Tensor, vec: torch.Tensor, step: int) -> torch.Tensor:
-        raise NotImplementedError
+        """An exploring action (what `act(evaluate=False)` returns)."""
 
+    @abstractmethod
     def policy_modules(self) -> dict[str, nn.Module]:
         """The modules `policy_forward` uses (exported to ONNX)."""
-        raise NotImplementedError
 
+    @abstractmethod
     def modules(self) -> dict[str, nn.Module]:
         """Every trained module (checkpointed)."""
-        raise NotImplementedError
 
+    @abstractmethod
     def optimizers(self) -> dict[str, torch.optim.Optimizer]:
-        raise NotImplementedError
+        """Every optimizer (checkpointed)."""
 
     # Shared helpers.
     def to_tensors(self, batch: Batch):

@@ -13,7 +13,7 @@ from torch import nn
 
 from ..augment import random_shift
 from ..networks import DeterministicActor, DoubleCritic, Encoder, Trunk, soft_update
-from .base import Agent
+from .base import Agent, optimize
 
 
 def linear_schedule(start: float, end: float, duration: int, step: int) -> float:
@@ -94,16 +94,9 @@ class DrQv2Agent(Agent):
             target = reward + discount * torch.min(tq1, tq2)
         q1, q2 = self.critic(h, vec, action)
         critic_loss = F.mse_loss(q1, target) + F.mse_loss(q2, target)
-        self.encoder_opt.zero_grad(set_to_none=True)
-        self.critic_opt.zero_grad(set_to_none=True)
-        critic_loss.backward()
-        self.critic_opt.step()
-        self.encoder_opt.step()
-
+        optimize(critic_loss, self.encoder_opt, self.critic_opt)
         actor_loss = self.actor_loss(h.detach(), vec, step)
-        self.actor_opt.zero_grad(set_to_none=True)
-        actor_loss.backward()
-        self.actor_opt.step()
+        optimize(actor_loss, self.actor_opt)
         soft_update(self.critic_target, self.critic, self.config.critic_tau)
         return {"critic_loss": critic_loss.item(), "actor_loss": actor_loss.item(), "q": q1.mean().item(), "target_q": target.mean().item(), "stddev": self.stddev(step)}
 

@@ -22,7 +22,7 @@ from torch import nn
 
 from ..augment import center_crop, random_crop
 from ..networks import ACTION_DIM, Decoder, DoubleCritic, Encoder, GaussianActor, Trunk, soft_update
-from .base import Agent
+from .base import Agent, optimize
 
 
 class SacCritic(nn.Module):
@@ -59,7 +59,8 @@ class SacAgent(Agent):
 
     @property
     def sac_config(self):
-        raise NotImplementedError
+        """The algorithm's table of the config (`config.curl`, `config.sac_ae`)."""
+        return getattr(self.config, self.algorithm)
 
     @property
     def alpha(self) -> torch.Tensor:
@@ -93,9 +94,7 @@ class SacAgent(Agent):
         z = self.critic.encode(obs)
         q1, q2 = self.critic(z, vec, action)
         critic_loss = F.mse_loss(q1, target) + F.mse_loss(q2, target)
-        self.critic_opt.zero_grad(set_to_none=True)
-        critic_loss.backward()
-        self.critic_opt.step()
+        optimize(critic_loss, self.critic_opt)
         metrics = {"critic_loss": critic_loss.item(), "q": q1.mean().item(), "target_q": target.mean().item()}
 
         self.updates += 1
@@ -104,13 +103,9 @@ class SacAgent(Agent):
             new_action, log_prob, _ = self.actor(zd, vec)
             aq1, aq2 = self.critic(zd, vec, new_action)
             actor_loss = (self.alpha.detach() * log_prob - torch.min(aq1, aq2)).mean()
-            self.actor_opt.zero_grad(set_to_none=True)
-            actor_loss.backward()
-            self.actor_opt.step()
+            optimize(actor_loss, self.actor_opt)
             alpha_loss = (self.alpha * (-log_prob - self.target_entropy).detach()).mean()
-            self.alpha_opt.zero_grad(set_to_none=True)
-            alpha_loss.backward()
-            self.alpha_opt.step()
+            optimize(alpha_loss, self.alpha_opt)
             metrics.update(actor_loss=actor_loss.item(), alpha=self.alpha.item(), entropy=-log_prob.mean().item())
             soft_update(self.critic_target.heads, self.critic.heads, self.config.critic_tau)
             soft_update(self.critic_target.conv, self.critic.conv, s.encoder_tau)
@@ -149,10 +144,6 @@ class CurlAgent(SacAgent):
         self.encoder_opt = torch.optim.Adam(list(self.critic.conv.parameters()) + list(self.critic.trunk.parameters()), lr=config.curl.curl_lr)
         self.curl_opt = torch.optim.Adam([self.W], lr=config.curl.curl_lr)
 
-    @property
-    def sac_config(self):
-        return self.config.curl
-
     def view(self, image):
         return center_crop(image, self.config.observation_size)
 
@@ -173,11 +164,7 @@ class CurlAgent(SacAgent):
     def aux_update(self, image, obs, step):
         positive = random_crop(image, self.config.observation_size)
         loss = self.contrastive_loss(obs, positive)
-        self.encoder_opt.zero_grad(set_to_none=True)
-        self.curl_opt.zero_grad(set_to_none=True)
-        loss.backward()
-        self.encoder_opt.step()
-        self.curl_opt.step()
+        optimize(loss, self.encoder_opt, self.curl_opt)
         return {"curl_loss": loss.item()}
 
     def modules(self):
@@ -203,10 +190,6 @@ class SacAeAgent(SacAgent):
         self.encoder_opt = torch.optim.Adam(list(self.critic.conv.parameters()) + list(self.critic.trunk.parameters()), lr=config.lr)
         self.decoder_opt = torch.optim.Adam(self.decoder.parameters(), lr=a.decoder_lr, weight_decay=a.decoder_weight_lambda)
 
-    @property
-    def sac_config(self):
-        return self.config.sac_ae
-
     def reconstruction_loss(self, obs: torch.Tensor) -> torch.Tensor:
         a = self.config.sac_ae
         z = self.critic.encode(obs)
@@ -218,11 +201,7 @@ class SacAeAgent(SacAgent):
         if self.updates % self.config.sac_ae.decoder_update_every:
             return {}
         loss = self.reconstruction_loss(obs)
-        self.encoder_opt.zero_grad(set_to_none=True)
-        self.decoder_opt.zero_grad(set_to_none=True)
-        loss.backward()
-        self.encoder_opt.step()
-        self.decoder_opt.step()
+        optimize(loss, self.encoder_opt, self.decoder_opt)
         return {"reconstruction_loss": loss.item()}
 
     def modules(self):
