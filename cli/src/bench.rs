@@ -6,7 +6,7 @@ use anyhow::Context;
 use clap::{Args, Subcommand};
 use gait_runtime::collide::CollisionWorld;
 use gait_runtime::env::{EnvConfig, EnvScene, ResetOptions, VecTourEnv};
-use gait_runtime::render::{Outputs, RenderSettings, RenderTimings, Renderer, Views};
+use gait_runtime::render::{Outputs, RenderSettings, RenderTimings, Renderer, RendererOptions, Views};
 use gait_runtime::{Pose5, Scene};
 use glam::Vec3;
 
@@ -114,6 +114,10 @@ struct RenderBenchArgs {
     /// Minimum measuring time per row in seconds (after one warm-up call).
     #[arg(long, default_value_t = 1.0)]
     seconds: f64,
+    /// Devices that render parts of each batch side by side (default: the renderer's
+    /// choice, one per core up to 4 on a CPU adapter, 1 on a GPU).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=64))]
+    devices: Option<u32>,
 }
 
 /// Deterministic poses spread over the camera domain (SplitMix64, fixed seed), eye level
@@ -150,12 +154,13 @@ fn process_cpu_seconds() -> Option<f64> {
 fn run_render(args: RenderBenchArgs) -> anyhow::Result<()> {
     println!("adapter: {}", gait_runtime::render::adapter_name()?);
     println!();
-    println!("| scene | triangles | size | outputs | batch | views/s | ms/call | upload ms | draw ms | readback ms | CPU ms/call |");
-    println!("| --- | ---: | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
+    println!("| scene | triangles | size | outputs | devices | batch | views/s | ms/call | upload ms | draw ms | readback ms | CPU ms/call |");
+    println!("| --- | ---: | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
     for spec in &args.scene {
         let scene = gait_importers::load_scene(spec).with_context(|| format!("cannot load scene {spec}"))?;
-        let renderer = Renderer::new(&scene).with_context(|| format!("cannot upload scene {spec}"))?;
-        eprintln!("{spec}: scene upload {:.3} s", renderer.upload_seconds());
+        let options = RendererOptions { devices: args.devices.map(|d| d as usize), ..Default::default() };
+        let renderer = Renderer::with_options(&scene, options).with_context(|| format!("cannot upload scene {spec}"))?;
+        eprintln!("{spec}: scene upload {:.3} s to {} device(s)", renderer.upload_seconds(), renderer.device_count());
         for &size in &args.sizes {
             let (outputs, label) = if size == 84 { (Outputs::COLOR, "rgb") } else { (Outputs::ALL, "rgb+depth+ids") };
             let settings = RenderSettings::square(size, outputs);
@@ -181,8 +186,9 @@ fn run_render(args: RenderBenchArgs) -> anyhow::Result<()> {
                     _ => "n/a".into(),
                 };
                 println!(
-                    "| {spec} | {} | {size}×{size} | {label} | {batch} | {:.0} | {:.2} | {:.2} | {:.2} | {:.2} | {cpu} |",
+                    "| {spec} | {} | {size}×{size} | {label} | {} | {batch} | {:.0} | {:.2} | {:.2} | {:.2} | {:.2} | {cpu} |",
                     scene.triangle_count(),
+                    renderer.device_count(),
                     poses.len() as f64 / per_call,
                     per_call * 1e3,
                     sum.upload / c * 1e3,

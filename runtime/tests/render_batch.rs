@@ -2,7 +2,7 @@
 
 mod render_support;
 
-use gait_runtime::render::{Camera, Outputs, RenderError, RenderSettings, Renderer};
+use gait_runtime::render::{Camera, Outputs, RenderError, RenderSettings, Renderer, RendererOptions};
 use gait_runtime::Pose5;
 use glam::Vec3;
 use render_support::*;
@@ -33,6 +33,28 @@ fn a_batch_equals_its_views_rendered_one_by_one() {
     }
     // Views differ from each other (the poses are not degenerate).
     assert_ne!(batch.rgb_of(0), batch.rgb_of(1));
+}
+
+#[test]
+fn splitting_a_batch_between_devices_gives_the_same_bytes() {
+    let scene = many_meshes();
+    let on = |devices| Renderer::with_options(&scene, RendererOptions { devices: Some(devices), ..Default::default() }).unwrap();
+    let one = on(1);
+    assert_eq!(one.device_count(), 1);
+    let s = RenderSettings { width: 36, height: 28, outputs: Outputs::ALL, camera: Default::default() };
+    // 7 views over 3 devices: parts of 3, 3 and 1; also fewer views than devices.
+    for n in [7, 2] {
+        let ps = poses(n);
+        let reference = one.render(&ps, &s).unwrap();
+        let three = on(3);
+        // A CPU adapter opens the 3 devices; a GPU may offer fewer.
+        assert!((1..=3).contains(&three.device_count()));
+        let mut split = three.render(&ps, &s).unwrap();
+        assert_eq!(split, reference, "{n} views on {} devices", three.device_count());
+        // Reused buffers, then another output set and size on the same devices.
+        three.render_into(&ps, &RenderSettings::square(16, Outputs::COLOR), &mut split).unwrap();
+        assert_eq!(split, one.render(&ps, &RenderSettings::square(16, Outputs::COLOR)).unwrap());
+    }
 }
 
 #[test]

@@ -1,6 +1,7 @@
-//! A [`Scene`] uploaded once: all meshes merged into one vertex and one index buffer
-//! (single-sided meshes first, then double-sided), a per-mesh table of material and
-//! instance id, and the base-color texture array.
+//! A [`Scene`] prepared once on the CPU ([`PreparedScene`]: all meshes merged into one
+//! vertex and one index list, single-sided meshes first, then double-sided; a per-mesh
+//! table of material and instance id; the base-color texture layers) and uploaded to
+//! each device that renders it ([`GpuScene`]).
 
 use bytemuck::{Pod, Zeroable};
 use wgpu::util::DeviceExt;
@@ -38,6 +39,19 @@ pub(crate) struct DrawRange {
     pub bounds: Aabb,
 }
 
+/// A scene's GPU-ready data, built once and uploaded to any number of devices.
+pub(crate) struct PreparedScene {
+    vertices: Vec<Vertex>,
+    indices: Vec<u32>,
+    table: Vec<MeshInfo>,
+    draws: [Vec<DrawRange>; 4],
+    bounds: Aabb,
+    /// Side of the square texture layers.
+    pub texture_layer_size: u32,
+    /// Per layer, its mip chain (RGBA8 sRGB, largest first).
+    layers: Vec<Vec<Vec<u8>>>,
+}
+
 pub(crate) struct GpuScene {
     pub vertices: wgpu::Buffer,
     pub indices: wgpu::Buffer,
@@ -47,7 +61,6 @@ pub(crate) struct GpuScene {
     /// Chunks of meshes in the four lists of [`DRAW_LISTS`].
     pub draws: [Vec<DrawRange>; 4],
     pub bounds: Aabb,
-    pub texture_layer_size: u32,
 }
 
 /// The draw lists as (double-sided, textured): each has its own pipeline.
@@ -70,10 +83,10 @@ fn snorm8(v: f32) -> i8 {
     (v.clamp(-1.0, 1.0) * 127.0).round() as i8
 }
 
-impl GpuScene {
-    /// Uploads `scene` (already validated) to `gpu`.
-    pub fn upload(gpu: &Gpu, scene: &Scene, max_texture_size: u32) -> Self {
-        let device = &gpu.device;
+impl PreparedScene {
+    /// Merges the meshes of `scene` (already validated) and resamples its textures to
+    /// one square layer size of at most `max_texture_size` pixels.
+    pub fn new(scene: &Scene, max_texture_size: u32) -> Self {
         let mut vertices: Vec<Vertex> = Vec::with_capacity(scene.vertex_count());
         let mut indices: Vec<u32> = Vec::with_capacity(scene.triangle_count() * 3);
         let mut table = Vec::with_capacity(scene.meshes.len().max(1));
@@ -142,12 +155,21 @@ impl GpuScene {
         if indices.is_empty() {
             indices.push(0);
         }
-        let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("gait vertices"), contents: bytemuck::cast_slice(&vertices), usage: wgpu::BufferUsages::VERTEX });
-        let indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("gait indices"), contents: bytemuck::cast_slice(&indices), usage: wgpu::BufferUsages::INDEX });
-        let mesh_table = device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("gait meshes"), contents: bytemuck::cast_slice(&table), usage: wgpu::BufferUsages::STORAGE });
-
-        let size = texture_array::layer_size(&scene.textures, max_texture_size.min(gpu.limits.max_texture_dimension_2d));
+        let size = texture_array::layer_size(&scene.textures, max_texture_size);
         let layers = texture_array::build_layers(&scene.textures, size);
+        Self { vertices, indices, table, draws, bounds, texture_layer_size: size, layers }
+    }
+}
+
+impl GpuScene {
+    /// Uploads `scene` to `gpu`.
+    pub fn upload(gpu: &Gpu, scene: &PreparedScene) -> Self {
+        let device = &gpu.device;
+        let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("gait vertices"), contents: bytemuck::cast_slice(&scene.vertices), usage: wgpu::BufferUsages::VERTEX });
+        let indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("gait indices"), contents: bytemuck::cast_slice(&scene.indices), usage: wgpu::BufferUsages::INDEX });
+        let mesh_table = device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("gait meshes"), contents: bytemuck::cast_slice(&scene.table), usage: wgpu::BufferUsages::STORAGE });
+
+        let (size, layers) = (scene.texture_layer_size, &scene.layers);
         let mip_count = layers.first().map_or(1, |l| l.len() as u32);
         let texture = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("gait base color"),
@@ -181,7 +203,7 @@ impl GpuScene {
             mipmap_filter: wgpu::MipmapFilterMode::Nearest,
             ..Default::default()
         });
-        Self { vertices, indices, mesh_table, texture_view, sampler, draws, bounds: scene.bounds(), texture_layer_size: size }
+        Self { vertices, indices, mesh_table, texture_view, sampler, draws: scene.draws.clone(), bounds: scene.bounds }
     }
 }
 
