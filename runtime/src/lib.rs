@@ -20,6 +20,7 @@ pub mod policy;
 pub mod render;
 pub mod reward;
 pub mod scene;
+mod tract_cpu;
 
 pub use camera::{NormalizedPose, Pose5};
 pub use policy::{Policy, PolicyError, PolicyManifest};

@@ -630,7 +630,9 @@ impl Policy {
     fn forward(&self, obs: &[Observation], first: usize, batch: usize, out: &mut Vec<[f32; 5]>) -> Result<(), PolicyError> {
         let run_err = |e: TractError| PolicyError::Run { path: self.model_path.clone(), message: format!("{e:#}") };
         let inputs: TVec<TValue> = self.inputs.iter().map(|&kind| self.input_tensor(kind, obs).map(IntoTValue::into_tvalue)).collect::<TractResult<_>>().map_err(run_err)?;
-        let outputs = self.plan.run(inputs).map_err(run_err)?;
+        let outputs = self.plan.run(inputs);
+        crate::tract_cpu::clear_upper_avx_state();
+        let outputs = outputs.map_err(run_err)?;
         let action = outputs.get(self.output_index).ok_or_else(|| PolicyError::Run { path: self.model_path.clone(), message: format!("the plan returned {} outputs", outputs.len()) })?;
         let view = action.to_plain_array_view::<f32>().map_err(run_err)?;
         if view.shape() != [batch, 5] {
@@ -690,6 +692,22 @@ mod tests {
     use super::*;
 
     fn assert_send_sync<T: Send + Sync>() {}
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn a_forward_leaves_the_upper_avx_state_clear() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/policy");
+        let policy = Policy::load_dir(&dir).unwrap_or_else(|e| panic!("{e}"));
+        let size = policy.manifest().renderer.observation_size as usize;
+        let obs = Observation { image: vec![128; size * size * 3], pose: [0.1, 0.2, -0.3, 0.4, 0.0], t: 0.5, exclusions: Default::default(), recent_actions: Default::default() };
+        for _ in 0..3 {
+            policy.act(std::slice::from_ref(&obs)).unwrap_or_else(|e| panic!("{e}"));
+            match crate::tract_cpu::tests::upper_avx_state_in_use() {
+                Some(in_use) => assert!(!in_use, "tract left the upper AVX register halves in use"),
+                None => return,
+            }
+        }
+    }
 
     #[test]
     fn policy_is_send_and_sync() {
