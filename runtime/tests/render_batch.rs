@@ -54,6 +54,9 @@ fn splitting_a_batch_between_devices_gives_the_same_bytes() {
         // Reused buffers, then another output set and size on the same devices.
         three.render_into(&ps, &RenderSettings::square(16, Outputs::COLOR), &mut split).unwrap();
         assert_eq!(split, one.render(&ps, &RenderSettings::square(16, Outputs::COLOR)).unwrap());
+        // Back to the first size: its kept targets, not stale contents.
+        three.render_into(&ps, &s, &mut split).unwrap();
+        assert_eq!(split, reference);
     }
 }
 

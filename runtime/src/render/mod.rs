@@ -1,7 +1,8 @@
 //! Headless batch renderer (wgpu 30), shared by training, the runtime and the viewer.
 //!
 //! A [`Renderer`] uploads a [`Scene`] once, then renders batches of [`Pose5`] views
-//! offscreen with one submission and one readback per output. Per view it can produce
+//! offscreen with one submission and one readback per output on each of its devices. Per
+//! view it can produce
 //! - RGB8, sRGB-encoded, rows top to bottom, `height × width × 3` bytes;
 //! - linear depth in meters: distance along the camera's forward axis (camera-space −z),
 //!   `f32::INFINITY` where no surface is hit;

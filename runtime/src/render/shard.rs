@@ -53,10 +53,15 @@ struct Targets {
 /// group, and the uniforms' allocation.
 #[derive(Default)]
 struct State {
-    targets: Option<Targets>,
+    /// Most recently used first, at most `KEPT_TARGETS`: an environment step alternates
+    /// observation and aesthetic renders, which should not reallocate each other's.
+    targets: Vec<Targets>,
     view_buffer: Option<(wgpu::Buffer, wgpu::BindGroup, usize)>,
     uniforms: Vec<ViewUniform>,
 }
+
+/// Render target sets a shard keeps (distinct sizes and output sets).
+const KEPT_TARGETS: usize = 3;
 
 fn align_to(v: u32, a: u32) -> u32 {
     v.div_ceil(a) * a
@@ -96,7 +101,13 @@ impl Shard {
     /// Targets for `views` views of `w × h` pixels, reused while large enough.
     fn targets<'c>(&self, cache: &'c mut State, w: u32, h: u32, views: u32, outputs: Outputs) -> &'c Targets {
         let key = (w, h, outputs);
-        if cache.targets.as_ref().is_none_or(|t| t.key != key || t.views < views) {
+        let found = cache.targets.iter().position(|t| t.key == key && t.views >= views);
+        if let Some(i) = found {
+            let hit = cache.targets.remove(i);
+            cache.targets.insert(0, hit);
+        } else {
+            cache.targets.retain(|t| t.key != key);
+            cache.targets.truncate(KEPT_TARGETS - 1);
             let device = &self.gpu.device;
             let padded_row = align_to(w * 4, wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
             let make = |on: bool, format, label| {
@@ -133,7 +144,7 @@ impl Shard {
                 usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
                 view_formats: &[],
             });
-            cache.targets = Some(Targets {
+            cache.targets.insert(0, Targets {
                 key,
                 views,
                 color: make(outputs.color, COLOR_FORMAT, "gait color"),
@@ -143,7 +154,7 @@ impl Shard {
                 padded_row,
             });
         }
-        cache.targets.as_ref().expect("targets were just created")
+        &cache.targets[0]
     }
 
     fn bind_group(&self, cache: &mut State, views: usize) -> wgpu::BindGroup {
