@@ -1,9 +1,13 @@
 //! A [`Scene`] prepared once on the CPU ([`PreparedScene`]: all meshes merged into one
-//! vertex and one index list, single-sided meshes first, then double-sided; a per-mesh
-//! table of material and instance id; the base-color texture layers) and uploaded to
-//! each device that renders it ([`GpuScene`]).
+//! vertex buffer; their triangles in chunks with boxes and planes for per-view culling,
+//! single-sided meshes first, then double-sided; a per-mesh table of material and
+//! instance id; the base-color texture layers) and uploaded to each device that renders
+//! it ([`GpuScene`]). The index lists are built per call from what each view can see.
+
+use std::sync::Arc;
 
 use bytemuck::{Pod, Zeroable};
+use glam::{Vec3, Vec4};
 use wgpu::util::DeviceExt;
 
 use super::gpu::Gpu;
@@ -31,21 +35,42 @@ struct MeshInfo {
     pad: [u32; 3],
 }
 
-/// Where one mesh's triangles lie in the merged index buffer.
+/// A chunk of up to `CHUNK_TRIANGLES` nearby triangles of one mesh, and their box.
+#[derive(Clone, Debug)]
+pub(crate) struct Chunk {
+    /// Range in [`SceneGeometry::triangles`].
+    pub triangles: std::ops::Range<usize>,
+    pub bounds: Aabb,
+}
+
+/// One triangle as per-view culling sees it.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct DrawRange {
-    pub first_index: u32,
-    pub index_count: u32,
+pub(crate) struct CullTriangle {
+    /// Indices into the merged vertex buffer.
+    pub indices: [u32; 3],
+    /// World positions of the three vertices, meters.
+    pub corners: [Vec3; 3],
+    /// Unit normal of the counter-clockwise (front) side and offset: `n·p + d` is the
+    /// signed distance of `p` from the triangle's plane, positive in front. All zero for a
+    /// degenerate triangle.
+    pub plane: Vec4,
+}
+
+/// The geometry per-view culling reads, shared by every device's copy of a scene.
+pub(crate) struct SceneGeometry {
+    /// Chunks of the four lists of [`DRAW_LISTS`].
+    pub chunks: [Vec<Chunk>; 4],
+    /// Every triangle, chunk after chunk.
+    pub triangles: Vec<CullTriangle>,
     pub bounds: Aabb,
 }
 
 /// A scene's GPU-ready data, built once and uploaded to any number of devices.
 pub(crate) struct PreparedScene {
     vertices: Vec<Vertex>,
-    indices: Vec<u32>,
     table: Vec<MeshInfo>,
-    draws: [Vec<DrawRange>; 4],
-    bounds: Aabb,
+    /// What culling reads; the index lists each call draws are built from it.
+    pub geometry: Arc<SceneGeometry>,
     /// Side of the square texture layers.
     pub texture_layer_size: u32,
     /// Per layer, its mip chain (RGBA8 sRGB, largest first).
@@ -54,13 +79,10 @@ pub(crate) struct PreparedScene {
 
 pub(crate) struct GpuScene {
     pub vertices: wgpu::Buffer,
-    pub indices: wgpu::Buffer,
     pub mesh_table: wgpu::Buffer,
     pub texture_view: wgpu::TextureView,
     pub sampler: wgpu::Sampler,
-    /// Chunks of meshes in the four lists of [`DRAW_LISTS`].
-    pub draws: [Vec<DrawRange>; 4],
-    pub bounds: Aabb,
+    pub geometry: Arc<SceneGeometry>,
 }
 
 /// The draw lists as (double-sided, textured): each has its own pipeline.
@@ -88,12 +110,12 @@ impl PreparedScene {
     /// one square layer size of at most `max_texture_size` pixels.
     pub fn new(scene: &Scene, max_texture_size: u32) -> Self {
         let mut vertices: Vec<Vertex> = Vec::with_capacity(scene.vertex_count());
-        let mut indices: Vec<u32> = Vec::with_capacity(scene.triangle_count() * 3);
+        let mut cull: Vec<CullTriangle> = Vec::with_capacity(scene.triangle_count());
         let mut table = Vec::with_capacity(scene.meshes.len().max(1));
-        let mut draws: [Vec<DrawRange>; 4] = Default::default();
+        let mut chunks: [Vec<Chunk>; 4] = Default::default();
         // Single-sided first, then double-sided; within each, meshes in Morton order of
         // their box centers so that the meshes one view sees lie close together in the
-        // index buffer and merge into few draws.
+        // triangle list.
         let bounds = scene.bounds();
         let list_of = |m: &crate::scene::Mesh| DRAW_LISTS.iter().position(|&l| l == (m.material.double_sided, m.material.base_color_texture.is_some())).unwrap_or(0);
         let mut order: Vec<(usize, u64, usize)> = scene.meshes.iter().enumerate().map(|(i, m)| (list_of(m), morton(&bounds, m.bounds().center()), i)).collect();
@@ -131,17 +153,16 @@ impl PreparedScene {
                 triangles.sort_by_key(|t| t.0);
             }
             for chunk in triangles.chunks(CHUNK_TRIANGLES) {
-                let first_index = indices.len() as u32;
+                let first = cull.len();
                 let mut bounds = Aabb::EMPTY;
                 for &(_, t) in chunk {
-                    for i in t {
-                        bounds = bounds.including(corner(i));
-                        indices.push(base + i);
-                    }
+                    let corners = t.map(corner);
+                    corners.iter().for_each(|&c| bounds = bounds.including(c));
+                    let n = (corners[1] - corners[0]).cross(corners[2] - corners[0]).normalize_or_zero();
+                    cull.push(CullTriangle { indices: t.map(|i| base + i), corners, plane: n.extend(-n.dot(corners[0])) });
                 }
-                let range = DrawRange { first_index, index_count: chunk.len() as u32 * 3, bounds };
-                if let Some(d) = draws.get_mut(list) {
-                    d.push(range);
+                if let Some(c) = chunks.get_mut(list) {
+                    c.push(Chunk { triangles: first..cull.len(), bounds });
                 }
             }
         }
@@ -152,12 +173,9 @@ impl PreparedScene {
         if vertices.is_empty() {
             vertices.push(Vertex::zeroed());
         }
-        if indices.is_empty() {
-            indices.push(0);
-        }
         let size = texture_array::layer_size(&scene.textures, max_texture_size);
         let layers = texture_array::build_layers(&scene.textures, size);
-        Self { vertices, indices, table, draws, bounds, texture_layer_size: size, layers }
+        Self { vertices, table, geometry: Arc::new(SceneGeometry { chunks, triangles: cull, bounds }), texture_layer_size: size, layers }
     }
 }
 
@@ -166,7 +184,6 @@ impl GpuScene {
     pub fn upload(gpu: &Gpu, scene: &PreparedScene) -> Self {
         let device = &gpu.device;
         let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("gait vertices"), contents: bytemuck::cast_slice(&scene.vertices), usage: wgpu::BufferUsages::VERTEX });
-        let indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("gait indices"), contents: bytemuck::cast_slice(&scene.indices), usage: wgpu::BufferUsages::INDEX });
         let mesh_table = device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("gait meshes"), contents: bytemuck::cast_slice(&scene.table), usage: wgpu::BufferUsages::STORAGE });
 
         let (size, layers) = (scene.texture_layer_size, &scene.layers);
@@ -203,7 +220,7 @@ impl GpuScene {
             mipmap_filter: wgpu::MipmapFilterMode::Nearest,
             ..Default::default()
         });
-        Self { vertices, indices, mesh_table, texture_view, sampler, draws: scene.draws.clone(), bounds: scene.bounds }
+        Self { vertices, mesh_table, texture_view, sampler, geometry: scene.geometry.clone() }
     }
 }
 

@@ -30,8 +30,8 @@
 //! renderer is `Send + Sync`; calls from several threads share its devices and are
 //! serialized per device.
 
+mod cull;
 mod false_color;
-mod frustum;
 mod gpu;
 mod gpu_scene;
 mod pipeline;

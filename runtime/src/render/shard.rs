@@ -7,9 +7,9 @@ use std::time::Instant;
 use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
 
-use super::frustum::Frustum;
+use super::cull::{self, Frustum};
 use super::gpu::Gpu;
-use super::gpu_scene::{self, DrawRange, GpuScene, PreparedScene};
+use super::gpu_scene::{self, GpuScene, PreparedScene};
 use super::{Outputs, RenderError, RenderSettings, RenderTimings, COLOR_FORMAT, DEPTH_OUT_FORMAT, ID_FORMAT, NEAR_PLANE, Z_FORMAT};
 use crate::camera::Pose5;
 
@@ -58,6 +58,10 @@ struct State {
     targets: Vec<Targets>,
     view_buffer: Option<(wgpu::Buffer, wgpu::BindGroup, usize)>,
     uniforms: Vec<ViewUniform>,
+    /// The indices of the last call's views, and the buffer they go to (its capacity in
+    /// indices).
+    indices: Vec<u32>,
+    index_buffer: Option<(wgpu::Buffer, usize)>,
 }
 
 /// Render target sets a shard keeps (distinct sizes and output sets).
@@ -157,6 +161,22 @@ impl Shard {
         &cache.targets[0]
     }
 
+    /// The index buffer, holding at least `count` indices (never empty: wgpu refuses
+    /// zero-sized bindings).
+    fn index_buffer(&self, cache: &mut State, count: usize) -> wgpu::Buffer {
+        if cache.index_buffer.as_ref().is_none_or(|(_, cap)| *cap < count) {
+            let cap = count.max(1).next_power_of_two();
+            let buffer = self.gpu.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("gait indices"),
+                size: (cap * std::mem::size_of::<u32>()) as u64,
+                usage: wgpu::BufferUsages::INDEX | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            cache.index_buffer = Some((buffer, cap));
+        }
+        cache.index_buffer.as_ref().map(|(b, _)| b.clone()).expect("index buffer was just created")
+    }
+
     fn bind_group(&self, cache: &mut State, views: usize) -> wgpu::BindGroup {
         if cache.view_buffer.as_ref().is_none_or(|(_, _, cap)| *cap < views) {
             let cap = views.next_power_of_two();
@@ -183,7 +203,7 @@ impl Shard {
 
     /// The far plane for a camera at `eye`: just beyond the farthest scene-box corner.
     fn far_plane(&self, eye: Vec3) -> f32 {
-        let b = self.scene.bounds;
+        let b = self.scene.geometry.bounds;
         if b.is_empty() {
             return 100.0;
         }
@@ -199,36 +219,32 @@ impl Shard {
         let t0 = Instant::now();
         let (w, h, outputs) = (settings.width, settings.height, settings.outputs);
         let aspect = w as f32 / h as f32;
-        // Per-view uniforms and visible draw ranges (contiguous visible meshes merged).
+        // Per-view uniforms and index lists (per draw list, what `cull` keeps).
         let mut uniforms = std::mem::take(&mut cache.uniforms);
         uniforms.clear();
-        let mut visible: Vec<[Vec<(u32, u32)>; 4]> = Vec::with_capacity(poses.len());
+        let mut indices = std::mem::take(&mut cache.indices);
+        indices.clear();
+        let geometry = &*self.scene.geometry;
+        let mut ranges: Vec<[(u32, u32); 4]> = Vec::with_capacity(poses.len());
+        let mut seen = Vec::new();
         for pose in poses {
             let view = pose.view_matrix();
             let view_proj = settings.camera.projection(aspect, self.far_plane(pose.position)) * view;
             uniforms.push(ViewUniform { view_proj: view_proj.to_cols_array_2d(), view_z: view.row(2).to_array() });
             let frustum = Frustum::from_view_proj(view_proj);
-            // Visible chunks, nearest box first so the depth test spares the shading of
-            // what they hide (stable: equal distances keep the buffer order); chunks
-            // adjacent in the index buffer become one draw. Culled chunks are not drawn to
-            // join runs: on lavapipe a culled triangle drawn costs more than a draw call
-            // (builtin:apartment, 84×84: ~12 draws and ~6k indices per view this way,
-            // ~3 draws and ~11k indices with gaps of 3k indices joined, ~12 % more CPU).
-            let eye = pose.position;
-            let ranges = |draws: &[DrawRange]| {
-                let mut seen: Vec<(f32, &DrawRange)> = draws.iter().filter(|d| frustum.intersects(&d.bounds)).map(|d| (eye.clamp(d.bounds.min, d.bounds.max).distance_squared(eye), d)).collect();
-                seen.sort_by(|a, b| a.0.total_cmp(&b.0));
-                let mut runs: Vec<(u32, u32)> = Vec::new();
-                for (_, d) in seen {
-                    match runs.last_mut() {
-                        Some(last) if d.first_index == last.0 + last.1 => last.1 = d.first_index + d.index_count - last.0,
-                        _ => runs.push((d.first_index, d.index_count)),
-                    }
-                }
-                runs
-            };
-            visible.push(self.scene.draws.each_ref().map(|d| ranges(d)));
+            let mut view_ranges = [(0u32, 0u32); 4];
+            for ((chunks, &(double_sided, _)), range) in geometry.chunks.iter().zip(&gpu_scene::DRAW_LISTS).zip(&mut view_ranges) {
+                let start = indices.len();
+                cull::append_visible(geometry, chunks, double_sided, &frustum, pose.position, &mut seen, &mut indices);
+                *range = (start as u32, (indices.len() - start) as u32);
+            }
+            ranges.push(view_ranges);
         }
+        let index_buffer = self.index_buffer(cache, indices.len());
+        if !indices.is_empty() {
+            self.gpu.queue.write_buffer(&index_buffer, 0, bytemuck::cast_slice(&indices));
+        }
+        cache.indices = indices;
         let group = self.bind_group(cache, poses.len());
         if let Some((buffer, _, _)) = &cache.view_buffer {
             self.gpu.queue.write_buffer(buffer, 0, bytemuck::cast_slice(&uniforms));
@@ -242,7 +258,7 @@ impl Shard {
         // Background: black, infinite depth, id 0.
         let clear_values = [wgpu::Color::BLACK, wgpu::Color { r: f64::INFINITY, g: 0.0, b: 0.0, a: 0.0 }, wgpu::Color::TRANSPARENT];
         let outputs_on = [&targets.color, &targets.depth, &targets.ids];
-        for (v, draws) in visible.iter().enumerate() {
+        for (v, view_ranges) in ranges.iter().enumerate() {
             let color_attachments: Vec<_> = outputs_on
                 .iter()
                 .zip(clear_values)
@@ -264,14 +280,11 @@ impl Shard {
                 multiview_mask: None,
             });
             pass.set_vertex_buffer(0, self.scene.vertices.slice(..));
-            pass.set_index_buffer(self.scene.indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.set_index_buffer(index_buffer.slice(..), wgpu::IndexFormat::Uint32);
             pass.set_bind_group(0, &group, &[]);
-            for (pipeline, runs) in pipelines.iter().zip(draws.iter()) {
-                if runs.is_empty() {
-                    continue;
-                }
-                pass.set_pipeline(pipeline);
-                for &(start, count) in runs {
+            for (pipeline, &(start, count)) in pipelines.iter().zip(view_ranges) {
+                if count > 0 {
+                    pass.set_pipeline(pipeline);
                     pass.draw_indexed(start..start + count, 0, v as u32..v as u32 + 1);
                 }
             }
