@@ -7,7 +7,7 @@
 //! thread, before its own clipping and face culling; a plane test here costs a few
 //! nanoseconds.
 
-use glam::{Mat4, Vec3, Vec4};
+use glam::{Mat4, Vec2, Vec3, Vec4};
 
 use super::gpu_scene::{Chunk, SceneGeometry};
 use crate::scene::Aabb;
@@ -20,18 +20,29 @@ const BACK_FACE_MARGIN: f32 = 1e-3;
 /// `(unit normal, d)` in a `Vec4` with inside meaning `dot(n, p) + d >= 0` (d in meters).
 pub(crate) struct Frustum {
     planes: [Vec4; 6],
+    view_proj: Mat4,
+    /// Image size in pixels.
+    viewport: Vec2,
 }
+
+/// Margin in pixels around a triangle's screen box when asking whether it holds a pixel
+/// center: lavapipe snaps vertices to 1/256 pixel.
+const PIXEL_MARGIN: f32 = 1.0 / 64.0;
+
+/// Least clip-space w of a vertex for its screen position to be trusted (meters in front
+/// of the eye, roughly): nearer vertices keep their triangle.
+const MIN_W: f32 = 1e-3;
 
 /// How far outside a plane (meters) every corner of a triangle must lie for the triangle
 /// to be dropped; keeps rounding at the clip planes from removing a visible sliver.
 const TRIANGLE_MARGIN: f32 = 1e-4;
 
 impl Frustum {
-    /// Planes of `view_proj` (world → clip).
-    pub fn from_view_proj(m: Mat4) -> Self {
+    /// Planes of `view_proj` (world → clip) for an image of `width × height` pixels.
+    pub fn new(m: Mat4, width: u32, height: u32) -> Self {
         let (r0, r1, r2, r3) = (m.row(0), m.row(1), m.row(2), m.row(3));
         let unit = |p: Vec4| p / p.truncate().length().max(f32::MIN_POSITIVE);
-        Self { planes: [r3 + r0, r3 - r0, r3 + r1, r3 - r1, r2, r3 - r2].map(unit) }
+        Self { planes: [r3 + r0, r3 - r0, r3 + r1, r3 - r1, r2, r3 - r2].map(unit), view_proj: m, viewport: Vec2::new(width as f32, height as f32) }
     }
 
     /// True when `b` lies wholly inside every plane (its triangles need no own test).
@@ -42,6 +53,26 @@ impl Frustum {
                 let near_corner = Vec3::select(n.cmpge(Vec3::ZERO), b.min, b.max);
                 n.dot(near_corner) + p.w >= 0.0
             })
+    }
+
+    /// True when the projection of the triangle with these corners covers no pixel center
+    /// (so the rasterizer makes no fragment of it): its screen box lies between two
+    /// adjacent centers across x or y. False for triangles reaching near the eye.
+    pub fn misses_pixel_centers(&self, corners: &[Vec3; 3]) -> bool {
+        let (mut lo, mut hi) = (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY));
+        for c in corners {
+            let p = self.view_proj * c.extend(1.0);
+            if !(p.w > MIN_W) {
+                return false;
+            }
+            // Pixel coordinates (mirrored in y, which maps pixel centers onto centers).
+            let px = (Vec2::new(p.x, p.y) / p.w * 0.5 + 0.5) * self.viewport;
+            lo = lo.min(px);
+            hi = hi.max(px);
+        }
+        // The first center k + 0.5 at or after lo (less the margin), per axis.
+        let first = (lo - 0.5 - PIXEL_MARGIN).ceil() + 0.5;
+        first.x > hi.x + PIXEL_MARGIN || first.y > hi.y + PIXEL_MARGIN
     }
 
     /// True when the triangle with these corners is certainly invisible: all three lie
@@ -80,7 +111,7 @@ pub(crate) fn append_visible<'g>(geometry: &'g SceneGeometry, chunks: &'g [Chunk
             if !double_sided && t.plane.truncate().dot(eye) + t.plane.w < -BACK_FACE_MARGIN {
                 continue;
             }
-            if !inside && frustum.excludes(&t.corners) {
+            if !inside && frustum.excludes(&t.corners) || frustum.misses_pixel_centers(&t.corners) {
                 continue;
             }
             out.extend_from_slice(&t.indices);
@@ -96,7 +127,7 @@ mod tests {
     #[test]
     fn boxes_behind_the_camera_are_culled() {
         let proj = Mat4::perspective_rh(1.0, 1.0, 0.05, 100.0);
-        let f = Frustum::from_view_proj(proj);
+        let f = Frustum::new(proj, 64, 64);
         let ahead = Aabb::from_corners(Vec3::new(-1.0, -1.0, -6.0), Vec3::new(1.0, 1.0, -4.0));
         let behind = Aabb::from_corners(Vec3::new(-1.0, -1.0, 4.0), Vec3::new(1.0, 1.0, 6.0));
         let aside = Aabb::from_corners(Vec3::new(50.0, -1.0, -2.0), Vec3::new(51.0, 1.0, -1.0));
@@ -110,7 +141,7 @@ mod tests {
 
     #[test]
     fn triangles_beyond_one_plane_are_excluded() {
-        let f = Frustum::from_view_proj(Mat4::perspective_rh(1.0, 1.0, 0.05, 100.0));
+        let f = Frustum::new(Mat4::perspective_rh(1.0, 1.0, 0.05, 100.0), 64, 64);
         let ahead = [Vec3::new(0.0, 0.0, -5.0), Vec3::new(1.0, 0.0, -5.0), Vec3::new(0.0, 1.0, -5.0)];
         let behind = ahead.map(|c| c * Vec3::new(1.0, 1.0, -1.0));
         // Corners on both sides of every plane between them: kept, though no corner is in view.
@@ -118,6 +149,22 @@ mod tests {
         assert!(!f.excludes(&ahead));
         assert!(f.excludes(&behind));
         assert!(!f.excludes(&across));
+    }
+
+    #[test]
+    fn triangles_between_pixel_centers_are_found() {
+        // 10 × 10 px image, 90° field of view: at z = −1 one pixel is 0.2 m, pixel
+        // centers lie at x = −0.9, −0.7, …, 0.9.
+        let f = Frustum::new(Mat4::perspective_rh(std::f32::consts::FRAC_PI_2, 1.0, 0.05, 100.0), 10, 10);
+        let tri = |x0: f32, x1: f32, y0: f32, y1: f32, z: f32| [Vec3::new(x0, y0, z), Vec3::new(x1, y0, z), Vec3::new(x0, y1, z)];
+        // Between the centers at x = 0.1 and 0.3: no center inside, whatever its height.
+        assert!(f.misses_pixel_centers(&tri(0.12, 0.28, -0.9, 0.9, -1.0)));
+        // Reaching over the center at x = 0.1, y = 0.1.
+        assert!(!f.misses_pixel_centers(&tri(0.05, 0.28, 0.05, 0.3, -1.0)));
+        // Reaching over x = 0.1 but between the centers at y = 0.1 and 0.3.
+        assert!(f.misses_pixel_centers(&tri(0.05, 0.28, 0.12, 0.28, -1.0)));
+        // A corner behind the eye: its screen box means nothing, so the triangle is kept.
+        assert!(!f.misses_pixel_centers(&[Vec3::new(0.12, 0.12, -1.0), Vec3::new(0.13, 0.12, -1.0), Vec3::new(0.12, 0.13, 1.0)]));
     }
 
     /// A grid of small quads (2 triangles each) facing +Z and −Z at z = −4 … −40, some
@@ -146,7 +193,7 @@ mod tests {
         let g = quads();
         let eye = Vec3::new(0.5, 0.5, 0.0);
         let view_proj = Mat4::perspective_rh(1.0, 1.0, 0.05, 100.0) * Mat4::look_to_rh(eye, Vec3::NEG_Z, Vec3::Y);
-        let f = Frustum::from_view_proj(view_proj);
+        let f = Frustum::new(view_proj, 48, 48);
         for double_sided in [false, true] {
             let (mut seen, mut out) = (Vec::new(), Vec::new());
             append_visible(&g, &g.chunks[0], double_sided, &f, eye, &mut seen, &mut out);
@@ -154,8 +201,9 @@ mod tests {
             for (i, t) in g.triangles.iter().enumerate() {
                 let back = t.plane.truncate().dot(eye) + t.plane.w < 0.0;
                 let outside = f.excludes(&t.corners);
-                let visible = (double_sided || !back) && !outside;
-                assert_eq!(kept.contains(&i), visible, "triangle {i}: back {back}, outside {outside}, double-sided {double_sided}");
+                let tiny = f.misses_pixel_centers(&t.corners);
+                let visible = (double_sided || !back) && !outside && !tiny;
+                assert_eq!(kept.contains(&i), visible, "triangle {i}: back {back}, outside {outside}, tiny {tiny}, double-sided {double_sided}");
             }
             // Each kept once; in the scene's order within a chunk.
             let mut unique = kept.clone();

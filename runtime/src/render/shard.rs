@@ -231,7 +231,7 @@ impl Shard {
             let view = pose.view_matrix();
             let view_proj = settings.camera.projection(aspect, self.far_plane(pose.position)) * view;
             uniforms.push(ViewUniform { view_proj: view_proj.to_cols_array_2d(), view_z: view.row(2).to_array() });
-            let frustum = Frustum::from_view_proj(view_proj);
+            let frustum = Frustum::new(view_proj, w, h);
             let mut view_ranges = [(0u32, 0u32); 4];
             for ((chunks, &(double_sided, _)), range) in geometry.chunks.iter().zip(&gpu_scene::DRAW_LISTS).zip(&mut view_ranges) {
                 let start = indices.len();
