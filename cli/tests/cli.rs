@@ -217,3 +217,29 @@ fn tour_of_the_room_rolls_out_the_built_in_policy_unless_told_otherwise() {
     let out = gait(&["tour", "--scene", "builtin:room", "--no-policy", "--policy", "x"]);
     assert!(!out.status.success(), "--policy and --no-policy conflict");
 }
+
+#[test]
+fn the_render_device_count_comes_from_the_environment_when_not_given() {
+    let bench = |devices: Option<&str>, extra: &[&str]| {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_gait"));
+        c.args(["bench", "render", "--scene", "builtin:room", "--sizes", "8", "--batches", "3", "--seconds", "0"]).args(extra);
+        if let Some(d) = devices {
+            c.env("GAIT_RENDER_DEVICES", d);
+        }
+        c.output().expect("the gait binary runs")
+    };
+    // The devices column of the one table row.
+    let devices_of = |out: &Output| -> String {
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let text = String::from_utf8_lossy(&out.stdout).into_owned();
+        let row = text.lines().find(|l| l.starts_with("| builtin:room")).unwrap_or_else(|| panic!("no table row in {text}")).to_string();
+        row.split('|').nth(5).unwrap_or_default().trim().to_string()
+    };
+    assert_eq!(devices_of(&bench(Some("1"), &[])), "1");
+    // An explicit option wins over the variable.
+    assert_eq!(devices_of(&bench(Some("1"), &["--devices", "2"])), "2");
+    let bad = bench(Some("lots"), &[]);
+    assert!(!bad.status.success());
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(err.contains("GAIT_RENDER_DEVICES") && err.contains("lots"), "{err}");
+}

@@ -60,6 +60,11 @@ pub const NEAR_PLANE: f32 = 0.05;
 /// Default vertical field of view in radians (60°).
 pub const DEFAULT_VERTICAL_FOV: f32 = std::f32::consts::FRAC_PI_3;
 
+/// Environment variable that sets the device count of renderers created without an
+/// explicit [`RendererOptions::devices`] (for hosts that cannot pass options, e.g. one
+/// device per process when running many processes).
+pub const DEVICES_VARIABLE: &str = "GAIT_RENDER_DEVICES";
+
 /// Largest side in pixels of the common base-color texture layer by default.
 pub const DEFAULT_MAX_TEXTURE_SIZE: u32 = 512;
 
@@ -101,6 +106,9 @@ pub enum RenderError {
     /// The field of view is not in (0, π).
     #[error("vertical field of view {0} rad is invalid: must be in (0, π)")]
     InvalidFov(f32),
+    /// `GAIT_RENDER_DEVICES` is set but is not a whole number from 1 to 64.
+    #[error("environment variable {DEVICES_VARIABLE}={0:?} is invalid: must be a whole number of devices from 1 to 64")]
+    InvalidDeviceCount(String),
     /// A pose holds NaN or infinity.
     #[error("pose {index} is not finite: {pose:?}")]
     NonFinitePose {
@@ -236,9 +244,10 @@ pub struct RendererOptions {
     /// Largest side in pixels of the common base-color texture layer (textures are
     /// resampled to one square power-of-two size so they fit one texture array).
     pub max_texture_size: u32,
-    /// Devices that render parts of a batch side by side; `None` picks one per CPU core
-    /// (at most 4) on a CPU adapter such as lavapipe, where one device keeps only about
-    /// one core busy, and 1 on a GPU. Views are the same bytes whatever the count.
+    /// Devices that render parts of a batch side by side; `None` takes the environment
+    /// variable `GAIT_RENDER_DEVICES` when it is set, else one per CPU core (at most 4) on
+    /// a CPU adapter such as lavapipe, where one device keeps only about one core busy,
+    /// and 1 on a GPU. Views are the same bytes whatever the count.
     pub devices: Option<usize>,
 }
 
@@ -281,7 +290,13 @@ impl Renderer {
         scene.validate()?;
         let t0 = Instant::now();
         let first = gpu::shared()?;
-        let count = options.devices.unwrap_or_else(|| gpu::default_device_count(&first)).max(1);
+        let count = match options.devices {
+            Some(n) => n.max(1),
+            None => match std::env::var(DEVICES_VARIABLE) {
+                Ok(v) => v.trim().parse::<usize>().ok().filter(|n| (1..=64).contains(n)).ok_or(RenderError::InvalidDeviceCount(v))?,
+                Err(_) => gpu::default_device_count(&first),
+            },
+        };
         let prepared = PreparedScene::new(scene, options.max_texture_size.min(first.limits.max_texture_dimension_2d));
         let shards: Vec<Shard> = gpu::devices(count)?.into_iter().map(|gpu| Shard::new(gpu, &prepared)).collect();
         shards.iter().for_each(Shard::wait_idle);

@@ -50,7 +50,7 @@ struct Targets {
 }
 
 /// What a shard keeps between calls: render targets, the per-view buffer and its bind
-/// group, and the uniforms' allocation.
+/// group, the index buffer, and the allocations of the uniforms and indices.
 #[derive(Default)]
 struct State {
     /// Most recently used first, at most `KEPT_TARGETS`: an environment step alternates
