@@ -255,7 +255,9 @@ pub struct StepTimings {
     pub steps: u64,
     /// Whole `step` calls.
     pub total: f64,
-    /// Both batched renders (observations and aesthetic views), readback included.
+    /// Both batched renders (observations and aesthetic views), readback included, each
+    /// timed on its own: with several render devices the observation render runs beside
+    /// the aesthetic render and score, so the parts can add up to more than `total`.
     pub render: f64,
     /// Scoring the aesthetic views.
     pub aesthetics: f64,
@@ -386,13 +388,9 @@ impl VecTourEnv {
     /// Steps every environment with its action (each component in [−1, 1]; values outside
     /// are clipped). All environments must be in an active episode.
     pub fn step(&mut self, actions: &[[f32; 5]]) -> Result<Vec<StepResult>, EnvError> {
-        let outcomes = self.advance(actions)?;
+        let outcomes = self.advance(actions, true)?;
         let all: Vec<usize> = (0..actions.len()).collect();
-        let t0 = Instant::now();
-        let observations = self.observe(&all)?;
-        let observe_s = t0.elapsed().as_secs_f64();
-        self.timings.render += observe_s;
-        self.timings.total += observe_s;
+        let observations = self.assemble_observations(&all);
         Ok(observations
             .into_iter()
             .zip(outcomes)
@@ -403,7 +401,7 @@ impl VecTourEnv {
     /// [`VecTourEnv::step`] without the observation render: the same moves, validity and
     /// rewards (bit for bit), for planners that only need the return.
     pub fn step_rewards(&mut self, actions: &[[f32; 5]]) -> Result<Vec<StepReward>, EnvError> {
-        self.advance(actions)
+        self.advance(actions, false)
     }
 
     /// A copy of environment `i`'s episode state (pose, step, action history,
@@ -422,7 +420,11 @@ impl VecTourEnv {
         Ok(())
     }
 
-    fn advance(&mut self, actions: &[[f32; 5]]) -> Result<Vec<StepReward>, EnvError> {
+    /// Moves every camera, scores the valid views and updates the episodes; with
+    /// `observe`, also renders the observations of the new poses into `obs_views`,
+    /// beside the aesthetic render and score (a renderer with several devices runs them
+    /// on different ones).
+    fn advance(&mut self, actions: &[[f32; 5]], observe: bool) -> Result<Vec<StepReward>, EnvError> {
         if actions.len() != self.episodes.len() {
             return Err(EnvError::ActionCount { expected: self.episodes.len(), got: actions.len() });
         }
@@ -464,17 +466,41 @@ impl VecTourEnv {
         let valid_poses: Vec<Pose5> = valid_idx.iter().map(|&i| self.episodes[i].pose).collect();
         let mut aesthetic = vec![0.0f32; actions.len()];
         let (mut render_s, mut aesthetics_s) = (0.0, 0.0);
-        if !valid_poses.is_empty() {
-            let t0 = Instant::now();
-            let settings = self.scene.aesthetic_settings(self.config.aesthetic_size);
-            self.scene.renderer.render_into(&valid_poses, &settings, &mut self.aesthetic_views)?;
-            let t1 = Instant::now();
-            let scores = self.scene.score_views(&self.aesthetic_views, &valid_poses)?;
-            render_s += (t1 - t0).as_secs_f64();
-            aesthetics_s += t1.elapsed().as_secs_f64();
-            for (&i, s) in valid_idx.iter().zip(scores) {
-                aesthetic[i] = s;
+        let obs_poses: Vec<Pose5> = if observe { self.episodes.iter().map(|e| e.pose).collect() } else { Vec::new() };
+        let obs_settings = self.observation_settings();
+        let (scene, aesthetic_views, obs_views) = (&*self.scene, &mut self.aesthetic_views, &mut self.obs_views);
+        let aesthetic_size = self.config.aesthetic_size;
+        let score = |aesthetic_views: &mut Views| -> Result<(Vec<f32>, f64, f64), EnvError> {
+            if valid_poses.is_empty() {
+                return Ok((Vec::new(), 0.0, 0.0));
             }
+            let t0 = Instant::now();
+            scene.renderer.render_into(&valid_poses, &scene.aesthetic_settings(aesthetic_size), aesthetic_views)?;
+            let t1 = Instant::now();
+            let scores = scene.score_views(aesthetic_views, &valid_poses)?;
+            Ok((scores, (t1 - t0).as_secs_f64(), t1.elapsed().as_secs_f64()))
+        };
+        let render_observations = |obs_views: &mut Views| -> Result<f64, EnvError> {
+            let t0 = Instant::now();
+            scene.renderer.render_into(&obs_poses, &obs_settings, obs_views)?;
+            Ok(t0.elapsed().as_secs_f64())
+        };
+        let (scored, observed) = if !observe {
+            (score(aesthetic_views), Ok(0.0))
+        } else if scene.renderer.device_count() > 1 && !valid_poses.is_empty() {
+            std::thread::scope(|s| {
+                let obs = s.spawn(|| render_observations(obs_views));
+                let scored = score(aesthetic_views);
+                (scored, obs.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
+            })
+        } else {
+            (score(aesthetic_views), render_observations(obs_views))
+        };
+        let (scores, aesthetic_render_s, score_s) = scored?;
+        render_s += aesthetic_render_s + observed?;
+        aesthetics_s += score_s;
+        for (&i, s) in valid_idx.iter().zip(scores) {
+            aesthetic[i] = s;
         }
         let mut parts = Vec::with_capacity(actions.len());
         for (i, (ep, a)) in self.episodes.iter_mut().zip(actions).enumerate() {
@@ -505,12 +531,21 @@ impl VecTourEnv {
             .collect())
     }
 
+    fn observation_settings(&self) -> RenderSettings {
+        RenderSettings::square(self.config.observation_size, Outputs::COLOR)
+    }
+
+    /// Renders and assembles the observations of environments `idx`.
     fn observe(&mut self, idx: &[usize]) -> Result<Vec<Observation>, EnvError> {
         let poses: Vec<Pose5> = idx.iter().map(|&i| self.episodes[i].pose).collect();
-        let settings = RenderSettings::square(self.config.observation_size, Outputs { color: true, depth: false, ids: false });
+        let settings = self.observation_settings();
         self.scene.renderer.render_into(&poses, &settings, &mut self.obs_views)?;
-        Ok(idx
-            .iter()
+        Ok(self.assemble_observations(idx))
+    }
+
+    /// The observations of environments `idx` from `obs_views`, view `k` for `idx[k]`.
+    fn assemble_observations(&self, idx: &[usize]) -> Vec<Observation> {
+        idx.iter()
             .enumerate()
             .map(|(k, &i)| {
                 let ep = &self.episodes[i];
@@ -526,7 +561,7 @@ impl VecTourEnv {
                 }
                 Observation { image: self.obs_views.rgb_of(k).unwrap_or(&[]).to_vec(), pose: ep.norm, t: ep.t as f32 / self.config.steps as f32, exclusions, recent_actions }
             })
-            .collect())
+            .collect()
     }
 }
 

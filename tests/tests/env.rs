@@ -6,6 +6,7 @@ use gait_runtime::collide::Invalid;
 use gait_runtime::env::{EnvConfig, EnvScene, ResetOptions, TourEnv, VecTourEnv};
 use gait_runtime::reward::INVALID_REWARD;
 use gait_runtime::scene::{Material, Mesh, SceneMetadata};
+use gait_runtime::render::{Outputs, RenderSettings, Renderer};
 use gait_runtime::{Exclusion, Pose5, Scene};
 use glam::Vec3;
 
@@ -89,6 +90,25 @@ fn an_episode_has_the_gait_shape_and_replays_bit_for_bit() {
     let a = run();
     assert_eq!(a, run(), "same seed and actions give identical images and rewards");
     assert!(a.iter().any(|(_, r)| *r > 0.0), "some step earns a positive reward");
+}
+
+#[test]
+fn a_step_observes_the_pose_it_moved_to() {
+    // The observation render runs beside the aesthetic render and score: it must show
+    // the new pose, as a render of its own does.
+    let scene = load("builtin:room");
+    let config = EnvConfig::default();
+    let mut env = TourEnv::new(&scene, config.clone(), None).unwrap();
+    env.reset(ResetOptions { seed: Some(5), ..Default::default() }).unwrap();
+    let renderer = Renderer::new(&scene).unwrap();
+    let settings = RenderSettings::square(config.observation_size, Outputs::COLOR);
+    let mut moved = 0;
+    for a in actions(9, 8) {
+        let r = env.step(a).unwrap();
+        moved += usize::from(r.invalid.is_none());
+        assert_eq!(r.observation.image, renderer.render(&[r.pose], &settings).unwrap().rgb);
+    }
+    assert!(moved > 0, "no valid move: the test shows nothing");
 }
 
 #[test]

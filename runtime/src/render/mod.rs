@@ -360,7 +360,11 @@ impl Renderer {
         let rgb = split_parts(&mut out.rgb, per * pixels * 3, parts);
         let depth = split_parts(&mut out.depth, per * pixels, parts);
         let ids = split_parts(&mut out.ids, per * pixels, parts);
-        let mut jobs = self.shards.iter().zip(poses.chunks(per)).zip(rgb.into_iter().zip(depth).zip(ids)).map(|((shard, poses), ((rgb, depth), ids))| {
+        // Free devices first, so that calls from several threads at once (an environment's
+        // observation and aesthetic renders) spread over them.
+        let mut shards: Vec<&Shard> = self.shards.iter().collect();
+        shards.sort_by_key(|s| s.is_busy());
+        let mut jobs = shards.into_iter().zip(poses.chunks(per)).zip(rgb.into_iter().zip(depth).zip(ids)).map(|((shard, poses), ((rgb, depth), ids))| {
             move || {
                 let mut timings = RenderTimings::default();
                 shard.render(poses, settings, &mut ViewSlices { rgb, depth, ids }, &mut timings).map(|()| timings)

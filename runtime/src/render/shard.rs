@@ -85,6 +85,11 @@ impl Shard {
         Self { gpu, scene, state: Mutex::new(State::default()) }
     }
 
+    /// True while another call renders on this shard.
+    pub fn is_busy(&self) -> bool {
+        self.state.try_lock().is_err()
+    }
+
     /// Waits until the device has finished everything submitted (the upload included).
     pub fn wait_idle(&self) {
         self.gpu.queue.submit([]);
