@@ -164,6 +164,9 @@ pub struct EnvScene {
     aesthetics: Box<dyn AestheticModel>,
     domain: Aabb,
     name: String,
+    /// Threads that score a batch of views: the cores (asking the OS reads cgroup files,
+    /// too slow to repeat every step).
+    score_threads: usize,
 }
 
 impl EnvScene {
@@ -174,7 +177,8 @@ impl EnvScene {
         let mut collision = CollisionWorld::new(scene)?;
         collision.clearance = config.clearance;
         let aesthetics = aesthetics.unwrap_or_else(|| Box::new(CompositionModel::for_scene(scene, CompositionWeights::default())));
-        Ok(Self { renderer, collision, aesthetics, domain: scene.camera_domain(), name: scene.metadata.name.clone() })
+        let score_threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+        Ok(Self { renderer, collision, aesthetics, domain: scene.camera_domain(), name: scene.metadata.name.clone(), score_threads })
     }
 
     /// The renderer.
@@ -209,7 +213,7 @@ impl EnvScene {
             .map(|i| View { width: views.width, height: views.height, rgb: views.rgb_of(i).unwrap_or(&[]), depth: views.depth_of(i), ids: views.ids_of(i), pitch: poses[i].pitch })
             .collect();
         // Scoring is CPU work independent per view: spread it over the cores.
-        let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).min(list.len().max(1));
+        let threads = self.score_threads.min(list.len().max(1));
         let chunk = list.len().div_ceil(threads.max(1)).max(1);
         let model = &*self.aesthetics;
         let parts: Vec<Result<Vec<f32>, AestheticsError>> = std::thread::scope(|s| {

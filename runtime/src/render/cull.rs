@@ -62,7 +62,7 @@ impl Frustum {
         let (mut lo, mut hi) = (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY));
         for c in corners {
             let p = self.view_proj * c.extend(1.0);
-            if !(p.w > MIN_W) {
+            if p.w.is_nan() || p.w <= MIN_W {
                 return false;
             }
             // Pixel coordinates (mirrored in y, which maps pixel centers onto centers).
