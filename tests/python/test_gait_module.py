@@ -64,6 +64,27 @@ def test_scene_from_numpy_arrays_z_up_centimeters():
         gait.Scene.from_arrays(positions, np.array(tris), up_axis="X")
 
 
+def test_the_camera_domain_can_be_given():
+    default = gait.Scene.load("builtin:room", aesthetic_size=64)
+    lo, hi = default.camera_domain
+    # A box around the room's center, 1.2 m tall at eye height.
+    c = [(a + b) / 2 for a, b in zip(lo, hi)]
+    box = ((c[0] - 0.5, 1.2, c[2] - 0.5), (c[0] + 0.5, 1.8, c[2] + 0.5))
+    room = gait.Scene.load("builtin:room", aesthetic_size=64, camera_domain=box)
+    assert np.allclose(room.camera_domain, box)
+    for seed in range(20):
+        x, y, z, _, _ = room.sample_pose(seed)
+        assert box[0][0] <= x <= box[1][0] and box[0][1] <= y <= box[1][1] and box[0][2] <= z <= box[1][2]
+    # Outside the given box though inside the room.
+    assert room.check_pose((c[0] + 1.0, 1.5, c[2], 0.0, 0.0)) == "OutsideDomain"
+    tri = gait.Scene.from_arrays(np.array([[0, 0, -5], [1, 0, -5], [0, 1, -5]], dtype=np.float32), np.array([0, 1, 2]), camera_domain=((-1, -1, -1), (1, 1, 1)))
+    assert np.allclose(tri.camera_domain, ((-1, -1, -1), (1, 1, 1)))
+    with pytest.raises(gait.GaitError, match="camera_domain"):
+        gait.Scene.load("builtin:room", camera_domain=((0, 0, 0), (0, 1, 1)))
+    with pytest.raises(gait.GaitError, match="camera_domain"):
+        gait.Scene.load("builtin:room", camera_domain=((0, float("nan"), 0), (1, 1, 1)))
+
+
 def test_errors_name_the_file_or_argument(room):
     with pytest.raises(gait.GaitError, match="no/such/file.gltf"):
         gait.Scene.load("no/such/file.gltf")

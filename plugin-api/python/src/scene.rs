@@ -55,6 +55,17 @@ impl Scene {
     }
 }
 
+/// Sets the camera domain of `scene` from `((x0, y0, z0), (x1, y1, z1))` in meters, world
+/// space (+Y up), if given.
+fn set_domain(scene: &mut RuntimeScene, domain: Option<Corners>) -> PyResult<()> {
+    let Some(((x0, y0, z0), (x1, y1, z1))) = domain else { return Ok(()) };
+    let (a, b) = (glam::Vec3::new(x0, y0, z0), glam::Vec3::new(x1, y1, z1));
+    if !(a.is_finite() && b.is_finite()) || a.cmpge(b).any() {
+        return Err(gait_msg(format!("camera_domain: expected ((x0, y0, z0), (x1, y1, z1)) with finite values and x0 < x1, y0 < y1, z0 < z1 in meters, got ({a}, {b})")));
+    }
+    scene.set_camera_domain(Some(gait_runtime::Aabb::from_corners(a, b))).map_err(|e| gait_msg(format!("camera_domain: {e}")))
+}
+
 fn corners(b: gait_runtime::Aabb) -> Corners {
     ((b.min.x, b.min.y, b.min.z), (b.max.x, b.max.y, b.max.z))
 }
@@ -63,18 +74,19 @@ fn corners(b: gait_runtime::Aabb) -> Corners {
 impl Scene {
     /// Loads a .gltf/.glb/.usd/.usda/.usdc/.usdz path or `builtin:NAME[?seed=N]`.
     #[staticmethod]
-    #[pyo3(signature = (spec, *, aesthetic_size = 240))]
-    fn load(py: Python<'_>, spec: &str, aesthetic_size: u32) -> PyResult<Self> {
+    #[pyo3(signature = (spec, *, aesthetic_size = 240, camera_domain = None))]
+    fn load(py: Python<'_>, spec: &str, aesthetic_size: u32, camera_domain: Option<Corners>) -> PyResult<Self> {
         let owned = spec.to_string();
-        let scene = py.detach(move || gait_importers::load_scene(&owned)).map_err(gait_err)?;
+        let mut scene = py.detach(move || gait_importers::load_scene(&owned)).map_err(gait_err)?;
+        set_domain(&mut scene, camera_domain)?;
         Self::prepare(py, scene, aesthetic_size)
     }
 
     /// One mesh from numpy arrays (positions (N, 3), indices (M, 3) or (3M,)).
     #[staticmethod]
-    #[pyo3(signature = (positions, indices, *, base_color = (0.8, 0.8, 0.8, 1.0), label = String::new(), up_axis = "Y", meters_per_unit = 1.0, aesthetic_size = 240))]
+    #[pyo3(signature = (positions, indices, *, base_color = (0.8, 0.8, 0.8, 1.0), label = String::new(), up_axis = "Y", meters_per_unit = 1.0, aesthetic_size = 240, camera_domain = None))]
     #[allow(clippy::too_many_arguments)]
-    fn from_arrays(py: Python<'_>, positions: &Bound<'_, PyAny>, indices: &Bound<'_, PyAny>, base_color: (f32, f32, f32, f32), label: String, up_axis: &str, meters_per_unit: f32, aesthetic_size: u32) -> PyResult<Self> {
+    fn from_arrays(py: Python<'_>, positions: &Bound<'_, PyAny>, indices: &Bound<'_, PyAny>, base_color: (f32, f32, f32, f32), label: String, up_axis: &str, meters_per_unit: f32, aesthetic_size: u32, camera_domain: Option<Corners>) -> PyResult<Self> {
         let pos = f32_array(py, positions, "positions")?;
         if pos.ndim() != 2 || pos.shape()[1] != 3 {
             return Err(gait_msg(format!("positions: expected shape (N, 3), got {:?}", pos.shape())));
@@ -116,6 +128,7 @@ impl Scene {
         mesh.compute_normals();
         let mut scene = RuntimeScene::new(SceneMetadata { name: "python".into(), source: "python".into(), unit_scale: meters_per_unit, warnings: Vec::new() });
         scene.meshes.push(mesh);
+        set_domain(&mut scene, camera_domain)?;
         Self::prepare(py, scene, aesthetic_size)
     }
 

@@ -20,6 +20,8 @@ SHADING_VERSION: int
 POLICY_FORMAT_VERSION: int
 
 Pose = Tuple[float, float, float, float, float]
+#: An axis-aligned box as its ((x0, y0, z0), (x1, y1, z1)) corners, meters.
+Corners = Tuple[Tuple[float, float, float], Tuple[float, float, float]]
 
 class GaitError(RuntimeError):
     """Any failure of the runtime; the message names the file or argument and the cause."""
@@ -30,8 +32,10 @@ class Scene:
     `add_exclusion` fill)."""
 
     @staticmethod
-    def load(spec: str, *, aesthetic_size: int = 240) -> "Scene":
-        """A .gltf/.glb/.usd/.usda/.usdc/.usdz path or `builtin:NAME[?seed=N]`."""
+    def load(spec: str, *, aesthetic_size: int = 240, camera_domain: Optional[Corners] = None) -> "Scene":
+        """A .gltf/.glb/.usd/.usda/.usdc/.usdz path or `builtin:NAME[?seed=N]`.
+        `camera_domain` ((x0, y0, z0), (x1, y1, z1)), meters, world space (+Y up), is the
+        box the camera may occupy; default: the scene bounds shrunk by 0.25 m."""
     @staticmethod
     def from_arrays(
         positions: npt.ArrayLike,
@@ -42,6 +46,7 @@ class Scene:
         up_axis: str = "Y",
         meters_per_unit: float = 1.0,
         aesthetic_size: int = 240,
+        camera_domain: Optional[Corners] = None,
     ) -> "Scene":
         """One mesh from numpy arrays: positions (N, 3) float, indices (M, 3) or (3M,)
         integers; converted from `up_axis` ("Y" or "Z") and `meters_per_unit`."""
