@@ -350,23 +350,14 @@ impl Shard {
                 }
             }))?;
         }
-        if let Some((_, _, buf)) = &targets.depth {
-            let depth = &mut *out.depth;
-            unpack(buf, Box::new(|layer, y, src| {
-                let base = (first + layer) * pixels + y * wu;
-                for (dst, px) in depth[base..base + wu].iter_mut().zip(src.chunks_exact(4)) {
-                    *dst = f32::from_le_bytes([px[0], px[1], px[2], px[3]]);
-                }
-            }))?;
-        }
-        if let Some((_, _, buf)) = &targets.ids {
-            let ids = &mut *out.ids;
-            unpack(buf, Box::new(|layer, y, src| {
-                let base = (first + layer) * pixels + y * wu;
-                for (dst, px) in ids[base..base + wu].iter_mut().zip(src.chunks_exact(4)) {
-                    *dst = u32::from_le_bytes([px[0], px[1], px[2], px[3]]);
-                }
-            }))?;
+        // Depth and ids are 4-byte texels in the device's byte order: rows copy as they are.
+        for (target, dst) in [(&targets.depth, bytemuck::cast_slice_mut::<f32, u8>(&mut *out.depth)), (&targets.ids, bytemuck::cast_slice_mut::<u32, u8>(&mut *out.ids))] {
+            if let Some((_, _, buf)) = target {
+                unpack(buf, Box::new(|layer, y, src| {
+                    let base = ((first + layer) * pixels + y * wu) * 4;
+                    dst[base..base + wu * 4].copy_from_slice(src);
+                }))?;
+            }
         }
         timings.readback += t2.elapsed().as_secs_f64();
         Ok(())
