@@ -5,11 +5,20 @@
 //! that thread — most of the crate's scalar float code, and that of threads it spawns,
 //! which inherit the register state — pays a state-transition penalty: measured here,
 //! the composition score's depth term took 8.4 ms instead of 0.35 ms per 240² view after
-//! one policy forward. Every tract run is therefore followed by [`clear_upper_avx_state`].
+//! one policy forward. Every tract run in the crate therefore goes through [`run`].
+
+use tract_onnx::prelude::*;
+
+/// Runs `plan` on `inputs`, then clears the upper AVX register state.
+pub(crate) fn run(plan: &std::sync::Arc<TypedRunnableModel>, inputs: TVec<TValue>) -> TractResult<TVec<TValue>> {
+    let outputs = plan.run(inputs);
+    clear_upper_avx_state();
+    outputs
+}
 
 /// Clears the upper halves of the AVX registers where the CPU has them (`vzeroupper`);
 /// nothing elsewhere.
-pub(crate) fn clear_upper_avx_state() {
+fn clear_upper_avx_state() {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx") {
         // SAFETY: the CPU supports AVX (checked just above).
@@ -17,8 +26,6 @@ pub(crate) fn clear_upper_avx_state() {
     }
 }
 
-/// `vzeroupper`. No value lives in the upper register halves across this call: callers
-/// are compiled without AVX, and the ABI treats vector registers as clobbered by calls.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
 fn zero_upper() {

@@ -165,9 +165,7 @@ impl OnnxAesthetics {
         let fail = |message: String| AestheticsError::Model { view: index, message };
         let shape = [1usize, 3, self.spec.input_height as usize, self.spec.input_width as usize];
         let input = Tensor::from_shape(&shape, &self.input_tensor(view)).map_err(|e| fail(format!("{e:#}")))?;
-        let outputs = self.plan.run(tvec!(input.into_tvalue()));
-        crate::tract_cpu::clear_upper_avx_state();
-        let outputs = outputs.map_err(|e| fail(format!("{e:#}")))?;
+        let outputs = crate::tract_cpu::run(&self.plan, tvec!(input.into_tvalue())).map_err(|e| fail(format!("{e:#}")))?;
         let first = outputs.first().ok_or_else(|| fail("the model has no output".into()))?;
         let values: Vec<f32> = first.to_plain_array_view::<f32>().map_err(|e| fail(format!("output is not f32: {e:#}")))?.iter().copied().collect();
         match self.spec.output {

@@ -630,9 +630,7 @@ impl Policy {
     fn forward(&self, obs: &[Observation], first: usize, batch: usize, out: &mut Vec<[f32; 5]>) -> Result<(), PolicyError> {
         let run_err = |e: TractError| PolicyError::Run { path: self.model_path.clone(), message: format!("{e:#}") };
         let inputs: TVec<TValue> = self.inputs.iter().map(|&kind| self.input_tensor(kind, obs).map(IntoTValue::into_tvalue)).collect::<TractResult<_>>().map_err(run_err)?;
-        let outputs = self.plan.run(inputs);
-        crate::tract_cpu::clear_upper_avx_state();
-        let outputs = outputs.map_err(run_err)?;
+        let outputs = crate::tract_cpu::run(&self.plan, inputs).map_err(run_err)?;
         let action = outputs.get(self.output_index).ok_or_else(|| PolicyError::Run { path: self.model_path.clone(), message: format!("the plan returned {} outputs", outputs.len()) })?;
         let view = action.to_plain_array_view::<f32>().map_err(run_err)?;
         if view.shape() != [batch, 5] {

@@ -39,7 +39,7 @@ static MORE: Mutex<Vec<Arc<Gpu>>> = Mutex::new(Vec::new());
 /// The process-wide device: a GPU when one is present, else a CPU adapter (Mesa's
 /// lavapipe). Created once; later calls return the same device (or the same error).
 pub(crate) fn shared() -> Result<Arc<Gpu>, RenderError> {
-    match SHARED.get_or_init(|| create().map(Arc::new)) {
+    match SHARED.get_or_init(|| open(|_| true).map(Arc::new)) {
         Ok(gpu) => Ok(gpu.clone()),
         Err(OpenFailure::NoAdapter) => Err(RenderError::NoAdapter),
         Err(OpenFailure::Device { adapter, reason }) => Err(RenderError::Device { adapter: adapter.clone(), reason: reason.clone() }),
@@ -81,10 +81,6 @@ fn rank(kind: wgpu::DeviceType) -> u8 {
         wgpu::DeviceType::Cpu => 3,
         wgpu::DeviceType::Other => 4,
     }
-}
-
-fn create() -> Result<Gpu, OpenFailure> {
-    open(|_| true)
 }
 
 /// A device on the best adapter that `accept` takes, from a new instance.
