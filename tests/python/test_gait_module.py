@@ -64,6 +64,20 @@ def test_scene_from_numpy_arrays_z_up_centimeters():
         gait.Scene.from_arrays(positions, np.array(tris), up_axis="X")
 
 
+def test_poses_normalize_as_the_environment_does(room):
+    (x0, y0, z0), (x1, y1, z1) = room.camera_domain
+    assert np.allclose(room.normalize((x0, y0, z0, 0.0, 0.0)), (-1, -1, -1, 0, 0))
+    assert np.allclose(room.normalize(((x0 + x1) / 2, (y0 + y1) / 2, (z0 + z1) / 2, np.pi / 2, np.pi / 4)), (0, 0, 0, 0.5, 0.5), atol=1e-6)
+    # Yaw wraps into [-1, 1).
+    assert np.isclose(room.normalize((x1, y1, z1, 1.5 * np.pi, 0.0))[3], -0.5)
+    assert np.isclose(room.normalize((x1, y1, z1, np.pi, 0.0))[3], -1.0)
+    # The normalized start pose is what the environment observes.
+    core = gait.VecEnvCore(room, 1, aesthetic_size=64)
+    start = room.sample_pose(4)
+    obs = core.reset([0], [None], [start], [None])
+    assert np.allclose(obs["pose"][0], room.normalize(start), atol=1e-6)
+
+
 def test_the_camera_domain_can_be_given():
     default = gait.Scene.load("builtin:room", aesthetic_size=64)
     lo, hi = default.camera_domain

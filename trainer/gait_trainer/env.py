@@ -3,7 +3,6 @@ together, one batched render per step, episodes returned whole for the replay.""
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Callable, Optional, Sequence
 
@@ -21,14 +20,6 @@ def flatten_vectors(obs: dict[str, np.ndarray]) -> np.ndarray:
     """The vector observation (N, 49): pose, t, exclusions, recent actions, flattened."""
     n = obs["pose"].shape[0]
     return np.concatenate([obs[k].reshape(n, -1) for k in VECTOR_KEYS], axis=1).astype(np.float32)
-
-
-def normalize_pose(scene: gait.Scene, pose: Sequence[float]) -> list[float]:
-    """A world pose (meters, radians) in the policy's normalized space."""
-    lo, hi = scene.camera_domain
-    xyz = [2.0 * (pose[i] - lo[i]) / (hi[i] - lo[i]) - 1.0 if hi[i] > lo[i] else 0.0 for i in range(3)]
-    yaw = math.remainder(pose[3], 2 * math.pi) / math.pi
-    return xyz + [yaw, pose[4] / (math.pi / 2)]
 
 
 @dataclass

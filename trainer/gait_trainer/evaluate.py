@@ -15,7 +15,7 @@ import numpy as np
 
 import gait
 
-from .env import Collector, Episodes, PolicyFn, normalize_pose, random_policy
+from .env import Collector, Episodes, PolicyFn, random_policy
 
 START_SEED_BASE = 100_000
 
@@ -34,7 +34,7 @@ def eval_set(scene: gait.Scene, episodes: int) -> EvalSet:
     for i in range(episodes):
         others = [starts[(i + j) % episodes] for j in range(1, i % 5 + 1)] if episodes > 1 else []
         radii = [float(r) for r in rng.uniform(0.3, 1.3, size=len(others))]
-        exclusions.append([(normalize_pose(scene, p), r) for p, r in zip(others, radii)])
+        exclusions.append([(list(scene.normalize(p)), r) for p, r in zip(others, radii)])
         world.append(list(zip(others, radii)))
     return EvalSet(starts, exclusions, world)
 

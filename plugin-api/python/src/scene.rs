@@ -214,6 +214,13 @@ impl Scene {
         Ok((x, y, z, yaw, pitch))
     }
 
+    /// `pose` (meters, radians) in normalized units, as observations and exclusions use
+    /// them: the camera domain to [-1, 1]^3, yaw/π wrapped to [-1, 1), pitch/(π/2).
+    fn normalize(&self, pose: (f32, f32, f32, f32, f32)) -> PyResult<(f32, f32, f32, f32, f32)> {
+        let [x, y, z, yaw, pitch] = pose_tuple(pose, "pose")?.normalized(&self.env.domain());
+        Ok((x, y, z, yaw, pitch))
+    }
+
     /// Adds an exclusion; returns its id.
     fn add_exclusion(&self, pose: (f32, f32, f32, f32, f32), radius: f32) -> PyResult<u64> {
         let p = pose_tuple(pose, "pose")?;

@@ -78,6 +78,9 @@ class Scene:
         """None for a valid camera position, else why not ("OutsideDomain", ...)."""
     def sample_pose(self, seed: int) -> Pose:
         """A valid random start pose, deterministic in `seed`."""
+    def normalize(self, pose: Pose) -> Pose:
+        """`pose` in normalized units, as observations and exclusions use them: the camera
+        domain to [-1, 1]^3, yaw/pi wrapped to [-1, 1), pitch/(pi/2)."""
     def add_exclusion(self, pose: Pose, radius: float) -> int:
         """Adds an exclusion (a world pose and a radius in normalized units, > 0); at
         most 4. Returns its id."""
