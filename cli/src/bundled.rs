@@ -5,6 +5,7 @@
 use std::path::Path;
 
 use gait_runtime::policy::{parse_manifest, Policy, PolicyError};
+use gait_runtime::reward::REWARD_VERSION;
 
 /// One built-in policy: the scene it was trained on and its two files.
 struct BundledPolicy {
@@ -21,14 +22,15 @@ const BUNDLED: &[BundledPolicy] = &[BundledPolicy {
     manifest: include_str!("../../policies/builtin-room/policy.json"),
 }];
 
-/// The built-in policy trained on the scene with `fingerprint`, if there is one, with a
-/// label for messages (`built-in policy for builtin:room (drqv2)`).
+/// The built-in policy trained on the scene with `fingerprint` on this runtime's reward
+/// ([`REWARD_VERSION`]), if there is one, with a label for messages (`built-in policy
+/// for builtin:room (drqv2)`).
 pub fn policy_for(fingerprint: &str) -> Result<Option<(Policy, String)>, PolicyError> {
     for b in BUNDLED {
         let onnx = Path::new(b.folder).join("policy.onnx");
         let json = Path::new(b.folder).join("policy.json");
         let manifest = parse_manifest(b.manifest, &json)?;
-        if manifest.scene_fingerprint.eq_ignore_ascii_case(fingerprint) {
+        if manifest.scene_fingerprint.eq_ignore_ascii_case(fingerprint) && manifest.reward_version == REWARD_VERSION {
             let label = format!("built-in policy for {} ({}, {} training steps)", b.scene, manifest.algorithm, manifest.training.steps);
             return Ok(Some((Policy::from_bytes(b.onnx, b.manifest, &onnx, &json)?, label)));
         }

@@ -2,6 +2,8 @@
 
 use std::time::Instant;
 
+use std::path::PathBuf;
+
 use clap::Args;
 use gait_runtime::{Aabb, Scene};
 use serde_json::json;
@@ -12,6 +14,9 @@ pub struct InfoArgs {
     /// Scene: a .gltf/.glb/.usd[a|c|z] path or `builtin:NAME[?seed=N]` (room, apartment, office).
     #[arg(long)]
     scene: String,
+    /// Role overrides: {"structure": [names], "subject": [names]} (mesh name, label or id:N).
+    #[arg(long)]
+    roles: Option<PathBuf>,
     /// Print one JSON object instead of text.
     #[arg(long)]
     json: bool,
@@ -19,6 +24,22 @@ pub struct InfoArgs {
 
 fn aabb_json(b: &Aabb) -> serde_json::Value {
     json!({ "min": b.min.to_array(), "max": b.max.to_array() })
+}
+
+/// Every instance's role, the reason for it and its mesh names (docs/architecture.md §
+/// Roles).
+fn roles_json(scene: &Scene) -> serde_json::Value {
+    let roles = scene.roles();
+    let list: Vec<_> = roles
+        .by_instance
+        .iter()
+        .map(|(id, (role, source))| {
+            let names: Vec<&str> = scene.meshes.iter().filter(|m| m.instance_id == *id).map(|m| m.name.as_str()).collect();
+            let label = scene.meshes.iter().find(|m| m.instance_id == *id).map_or("", |m| m.label.as_str());
+            json!({ "id": id, "role": role, "source": source, "label": label, "meshes": names })
+        })
+        .collect();
+    serde_json::Value::Array(list)
 }
 
 /// Statistics of a loaded scene, as `gait info --json` prints them.
@@ -40,13 +61,14 @@ fn report(scene: &Scene, load_seconds: f64) -> serde_json::Value {
         "fingerprint": scene.fingerprint(),
         "load_seconds": load_seconds,
         "warnings": scene.metadata.warnings,
+        "roles": roles_json(scene),
     })
 }
 
 pub fn run(args: InfoArgs) -> anyhow::Result<()> {
     let t0 = Instant::now();
     // Importer errors name the file and the cause already.
-    let scene = gait_importers::load_scene(&args.scene)?;
+    let scene = crate::scene::load(&args.scene, args.roles.as_deref())?;
     let load_seconds = t0.elapsed().as_secs_f64();
     let r = report(&scene, load_seconds);
     if args.json {
@@ -69,6 +91,14 @@ pub fn run(args: InfoArgs) -> anyhow::Result<()> {
     println!("unit scale  {}", scene.metadata.unit_scale);
     println!("fingerprint {}", r["fingerprint"].as_str().unwrap_or(""));
     println!("load time   {:.3} s", load_seconds);
+    let roles = r["roles"].as_array().cloned().unwrap_or_default();
+    let count = |role: &str| roles.iter().filter(|x| x["role"] == role).count();
+    println!("roles       {} structure, {} subject instances", count("structure"), count("subject"));
+    for x in &roles {
+        let meshes: Vec<&str> = x["meshes"].as_array().into_iter().flatten().filter_map(|m| m.as_str()).collect();
+        let shown = if meshes.len() > 3 { format!("{}, … ({} meshes)", meshes[..3].join(", "), meshes.len()) } else { meshes.join(", ") };
+        println!("  id {:>4} {:<9} ({:<8}) {}", x["id"], x["role"].as_str().unwrap_or(""), x["source"].as_str().unwrap_or(""), shown);
+    }
     for w in &scene.metadata.warnings {
         println!("warning     {w}");
     }

@@ -11,6 +11,8 @@ mod info;
 mod progress;
 mod render;
 mod rollout;
+mod scene;
+mod score;
 mod shots;
 mod tour;
 
@@ -32,6 +34,8 @@ enum Command {
     Rollout(rollout::RolloutArgs),
     /// Plan a camera tour: 16 keyframes and a 5 s dense path (CMA-ES; see --help).
     Tour(tour::TourArgs),
+    /// Print the judge's score and every term for given camera poses.
+    Score(score::ScoreArgs),
     /// Suggest the k best distinct single views of a scene.
     Shots(shots::ShotsArgs),
     /// Measure performance (`gait bench render|collide|env`).
@@ -62,6 +66,7 @@ fn main() -> ExitCode {
         Command::Render(args) => render::run(args),
         Command::Rollout(args) => rollout::run(args),
         Command::Tour(args) => tour::run(args),
+        Command::Score(args) => score::run(args),
         Command::Shots(args) => shots::run(args),
         Command::Bench(args) => bench::run(args),
     };

@@ -3,6 +3,8 @@
 use std::sync::Arc;
 
 use anyhow::{bail, Context};
+use std::path::PathBuf;
+
 use clap::Args;
 use gait_runtime::env::{EnvConfig, EnvScene};
 use gait_runtime::plan::{suggest_shots, ShotOptions};
@@ -17,6 +19,9 @@ pub struct ShotsArgs {
     /// Scene: a .gltf/.glb/.usd[a|c|z] path or `builtin:NAME[?seed=N]` (room, apartment, office).
     #[arg(long)]
     scene: String,
+    /// Role overrides: {"structure": [names], "subject": [names]} (mesh name, label or id:N).
+    #[arg(long)]
+    roles: Option<PathBuf>,
     /// Number of shots.
     #[arg(short = 'k', long = "count", default_value_t = 5)]
     k: usize,
@@ -45,7 +50,7 @@ pub struct ShotsArgs {
 }
 
 pub fn run(args: ShotsArgs) -> anyhow::Result<()> {
-    let scene = gait_importers::load_scene(&args.scene).with_context(|| format!("cannot load scene {}", args.scene))?;
+    let scene = crate::scene::load(&args.scene, args.roles.as_deref())?;
     if args.aesthetic_size == 0 {
         bail!("--aesthetic-size must be positive");
     }

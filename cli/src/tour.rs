@@ -16,12 +16,31 @@ use crate::export::{self, TourExportOptions};
 use crate::progress;
 use crate::render::parse_pose_option;
 
+/// The CMA-ES planners `gait tour --planner` names.
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum PlannerArg {
+    Greedy,
+    Sequence,
+}
+
+impl From<PlannerArg> for PlannerMode {
+    fn from(p: PlannerArg) -> Self {
+        match p {
+            PlannerArg::Greedy => PlannerMode::Greedy,
+            PlannerArg::Sequence => PlannerMode::Sequence,
+        }
+    }
+}
+
 /// Arguments of `gait tour`.
 #[derive(Args)]
 pub struct TourArgs {
     /// Scene: a .gltf/.glb/.usd[a|c|z] path or `builtin:NAME[?seed=N]` (room, apartment, office).
     #[arg(long)]
     scene: String,
+    /// Role overrides: {"structure": [names], "subject": [names]} (mesh name, label or id:N).
+    #[arg(long)]
+    roles: Option<PathBuf>,
     /// Start pose `x,y,z,yaw,pitch`: meters and DEGREES (yaw 0 looks along -Z, +90 along
     /// -X; pitch > 0 looks up). Default: the best of --start-candidates sampled poses.
     #[arg(long, allow_hyphen_values = true)]
@@ -38,14 +57,20 @@ pub struct TourArgs {
     /// CMA-ES initial step size in action units (GAIT: 1.0).
     #[arg(long, default_value_t = 1.0)]
     sigma: f64,
-    /// CMA-ES generations (per step with --greedy).
+    /// CMA-ES generations (per step when greedy).
     #[arg(long, default_value_t = 20)]
     generations: u64,
     /// Wall-clock budget of the search in seconds (makes the result machine-dependent).
     #[arg(long)]
     budget_s: Option<f64>,
-    /// Optimize one step at a time instead of the whole 15-step sequence.
-    #[arg(long)]
+    /// CMA-ES planner: `greedy` optimizes one step at a time (the default: about three
+    /// times the return for the same budget), `sequence` the whole 15-step sequence at
+    /// once (GAIT's baseline).
+    #[arg(long, value_enum, default_value = "greedy")]
+    planner: PlannerArg,
+    /// The same as `--planner greedy` (kept for scripts written before greedy became the
+    /// default).
+    #[arg(long, hide = true, conflicts_with = "planner")]
     greedy: bool,
     /// C² cubic-spline interpolation of the dense path instead of linear + slerp.
     #[arg(long)]
@@ -81,7 +106,7 @@ pub struct TourArgs {
 }
 
 pub fn run(args: TourArgs) -> anyhow::Result<()> {
-    let scene = gait_importers::load_scene(&args.scene).with_context(|| format!("cannot load scene {}", args.scene))?;
+    let scene = crate::scene::load(&args.scene, args.roles.as_deref())?;
     if args.aesthetic_size == 0 {
         bail!("--aesthetic-size must be positive");
     }
@@ -110,7 +135,7 @@ pub fn run(args: TourArgs) -> anyhow::Result<()> {
         None => None,
     };
     let planner = PlannerOptions {
-        mode: if args.greedy { PlannerMode::Greedy } else { PlannerMode::Sequence },
+        mode: if args.greedy { PlannerMode::Greedy } else { args.planner.into() },
         popsize: args.popsize,
         sigma: args.sigma,
         max_generations: args.generations,

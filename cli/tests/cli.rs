@@ -243,3 +243,62 @@ fn the_render_device_count_comes_from_the_environment_when_not_given() {
     let err = String::from_utf8_lossy(&bad.stderr);
     assert!(err.contains("GAIT_RENDER_DEVICES") && err.contains("lots"), "{err}");
 }
+
+/// A pose straight down at the floor of the built-in room, and one framing its sofa,
+/// coffee table and plant (meters, degrees).
+const FLOOR_POSE: &str = "2.5,1.6,2.5,0,-85";
+const FRAMED_POSE: &str = "1.738,0.707,4.521,-46.9,-4.6";
+
+#[test]
+fn score_tells_the_floor_from_a_framed_subject_and_prints_every_term() {
+    let out = gait(&["score", "--scene", "builtin:room", "--pose", FLOOR_POSE, "--pose", FRAMED_POSE, "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let list: Vec<serde_json::Value> = serde_json::from_slice(&out.stdout).expect("gait score --json prints JSON");
+    assert_eq!(list.len(), 2);
+    let score = |i: usize| list[i]["score"].as_f64().unwrap();
+    assert!(score(0) < 0.1, "floor view scores {}: {}", score(0), list[0]);
+    assert!(score(1) > 0.6, "framed view scores {}: {}", score(1), list[1]);
+    // Meters and degrees, as given; every term of the judge is there.
+    let pose: Vec<f64> = serde_json::from_value(list[0]["pose"].clone()).unwrap();
+    assert!((pose[4] + 85.0).abs() < 1e-3, "{pose:?}");
+    for term in ["coverage", "subject", "pitch", "blocker", "subjects", "truncation", "depth", "thirds"] {
+        assert!(list[1]["terms"][term].is_number(), "no {term} in {}", list[1]["terms"]);
+    }
+    assert_eq!(list[0]["terms"]["subject"], 0.0, "the floor holds no subject");
+
+    // --poses reads a JSON list; text output names the score; bad files fail in one line.
+    let dir = scratch("score");
+    let file = dir.join("poses.json");
+    std::fs::write(&file, format!("[[{FRAMED_POSE}]]")).unwrap();
+    let out = gait(&["score", "--scene", "builtin:room", "--poses", file.to_str().unwrap()]);
+    assert!(out.status.success());
+    assert!(String::from_utf8_lossy(&out.stdout).contains("score 0."), "{}", String::from_utf8_lossy(&out.stdout));
+    std::fs::write(&file, "[[1, 2]]").unwrap();
+    let out = gait(&["score", "--scene", "builtin:room", "--poses", file.to_str().unwrap()]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("poses.json"), "{}", String::from_utf8_lossy(&out.stderr));
+}
+
+#[test]
+fn info_lists_roles_and_a_role_file_overrides_them() {
+    let r = info_json(LIVING_ROOM);
+    let role_of = |r: &serde_json::Value, name: &str| -> String {
+        let x = r["roles"].as_array().unwrap().iter().find(|x| x["meshes"].as_array().unwrap().iter().any(|m| m.as_str().unwrap().starts_with(name))).unwrap_or_else(|| panic!("no {name}"));
+        x["role"].as_str().unwrap().to_string()
+    };
+    assert_eq!(role_of(&r, "walls"), "structure");
+    assert_eq!(role_of(&r, "sofa_03"), "subject");
+    assert_eq!(role_of(&r, "painted_wooden_cabinet_door_01"), "subject");
+    let dir = scratch("roles");
+    let file = dir.join("roles.json");
+    std::fs::write(&file, r#"{"structure": ["sofa_03 (primitive 0)"]}"#).unwrap();
+    let out = gait(&["info", "--json", "--scene", LIVING_ROOM, "--roles", file.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(role_of(&r, "sofa_03 (primitive 0)"), "structure");
+    std::fs::write(&file, r#"{"structur": []}"#).unwrap();
+    let out = gait(&["info", "--scene", LIVING_ROOM, "--roles", file.to_str().unwrap()]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("roles.json") && err.contains("structur"), "{err}");
+}

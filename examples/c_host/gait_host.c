@@ -118,7 +118,7 @@ static void run_scene(GaitRuntime *rt, const char *spec, const char *out_dir, in
     memset(&req, 0, sizeof req);
     req.struct_size = sizeof req;
     req.seed = 7;
-    req.planner_mode = GAIT_PLANNER_MODE_SEQUENCE;
+    req.planner_mode = GAIT_PLANNER_MODE_DEFAULT; /* greedy CMA-ES */
     if (quick) { req.popsize = 8; req.generations = 2; req.start_candidates = 8; }
     req.policy = policy; /* NULL: CMA-ES */
     req.remember = 1; /* the next tour on this scene will keep away from this one's end */

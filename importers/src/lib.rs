@@ -34,18 +34,36 @@ pub enum ImportError {
         /// The path as given.
         path: PathBuf,
     },
+    /// The role sidecar beside the scene could not be read.
+    #[error(transparent)]
+    Roles(#[from] gait_runtime::roles::RoleFileError),
 }
 
-/// Loads a scene from a file path or a `builtin:NAME[?seed=N]` name.
+/// The role sidecar of a scene file: `room.gltf` → `room.gltf.roles.json`
+/// (docs/architecture.md § Roles).
+pub fn role_sidecar(path: &Path) -> PathBuf {
+    let mut name = path.as_os_str().to_owned();
+    name.push(".roles.json");
+    PathBuf::from(name)
+}
+
+/// Loads a scene from a file path or a `builtin:NAME[?seed=N]` name. A file's role
+/// sidecar ([`role_sidecar`]), when it exists, sets the roles it names.
 pub fn load_scene(spec: &str) -> Result<Scene, ImportError> {
     if let Some(rest) = spec.strip_prefix("builtin:") {
         return Ok(builtin::load(rest)?);
     }
     let path = Path::new(spec);
     let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
-    match ext.as_deref() {
-        Some("gltf" | "glb") => Ok(gltf::load(path)?),
-        Some("usd" | "usda" | "usdc" | "usdz") => Ok(usd::load(path)?),
-        _ => Err(ImportError::UnknownFormat { path: path.to_path_buf() }),
+    let mut scene = match ext.as_deref() {
+        Some("gltf" | "glb") => gltf::load(path)?,
+        Some("usd" | "usda" | "usdc" | "usdz") => usd::load(path)?,
+        _ => return Err(ImportError::UnknownFormat { path: path.to_path_buf() }),
+    };
+    // Roles the asset's author wrote down beat what the runtime infers.
+    let sidecar = role_sidecar(path);
+    if sidecar.is_file() {
+        scene.apply_role_file(&gait_runtime::roles::RoleFile::load(&sidecar)?);
     }
+    Ok(scene)
 }

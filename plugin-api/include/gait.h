@@ -15,7 +15,7 @@
 
 // Version of the C ABI. Bumped when an existing function or struct changes meaning;
 // growing a struct at its end (with `struct_size`) does not bump it.
-#define GAIT_ABI_VERSION 1
+#define GAIT_ABI_VERSION 2
 
 // What a `gait_*` call returns. `GAIT_STATUS_OK` is 0; every other value comes with a
 // message from `gait_last_error`.
@@ -69,10 +69,12 @@ enum GaitPlannerMode
   : uint32_t
 #endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
  {
+  // The runtime's default planner (greedy).
+  GAIT_PLANNER_MODE_DEFAULT = 0,
   // The whole 15 × 5 action sequence at once (GAIT's CMA-ES baseline).
-  GAIT_PLANNER_MODE_SEQUENCE = 0,
-  // One action per step, each maximizing its step's reward (faster, myopic).
-  GAIT_PLANNER_MODE_GREEDY = 1,
+  GAIT_PLANNER_MODE_SEQUENCE = 1,
+  // One action per step, each maximizing its step's reward.
+  GAIT_PLANNER_MODE_GREEDY = 2,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L
@@ -192,6 +194,10 @@ typedef struct GaitSceneInfo {
   float domain_max[3];
   // Content fingerprint (64 hex digits and a NUL): what a policy manifest is checked against.
   char fingerprint[65];
+  // Instances whose role is structure (floor, walls, ...; `gait_scene_set_role`).
+  uint32_t structure_count;
+  // Instances whose role is subject (what shots are of).
+  uint32_t subject_count;
 } GaitSceneInfo;
 
 // What `gait_suggest_tour` plans. Zero means "the default" for every numeric field.
@@ -351,6 +357,15 @@ enum GaitStatus gait_scene_begin(struct GaitRuntime *runtime_handle, const struc
 // # Safety
 // `mesh` points to a `GaitMeshDesc` whose arrays hold the documented number of elements.
 enum GaitStatus gait_scene_add_mesh(struct GaitSceneBuilder *scene_builder, const struct GaitMeshDesc *mesh);
+
+// Sets the role of every mesh, added before or after this call, whose label equals
+// `selector`, whose name is `mesh N` (the N-th mesh added, from 0), or `id:N` (instance
+// id N = mesh index + 1); case-insensitive, later calls win. Without a call, roles are
+// inferred from labels and geometry. `role` is a `GaitRole` value.
+//
+// # Safety
+// `selector` is a NUL-terminated string.
+enum GaitStatus gait_scene_set_role(struct GaitSceneBuilder *scene_builder, const char *selector, uint32_t role);
 
 // Finishes a scene: uploads it and builds its collision structure. The builder handle is
 // consumed whatever the outcome; on success `*out` owns the new scene.

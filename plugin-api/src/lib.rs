@@ -26,11 +26,11 @@ pub use tour::{
     gait_exclusion_add, gait_exclusion_clear, gait_exclusion_count, gait_exclusion_remove, gait_policy_free, gait_policy_load, gait_shot, gait_shots_count, gait_shots_free, gait_suggest_shots, gait_suggest_tour, gait_tour_free, gait_tour_info, gait_tour_keyframe,
     gait_tour_keyframe_count, gait_tour_sample, GaitKeyframe, GaitPlannerMode, GaitPolicy, GaitShot, GaitShots, GaitShotsRequest, GaitTour, GaitTourInfo, GaitTourRequest,
 };
-pub use scene::{gait_scene_add_mesh, gait_scene_begin, gait_scene_builder_free, gait_scene_end, gait_scene_free, gait_scene_info, gait_scene_load, GaitMeshDesc, GaitScene, GaitSceneBuilder, GaitSceneDesc, GaitSceneInfo, GaitUpAxis};
+pub use scene::{gait_scene_add_mesh, gait_scene_begin, gait_scene_builder_free, gait_scene_end, gait_scene_free, gait_scene_info, gait_scene_load, gait_scene_set_role, GaitMeshDesc, GaitRole, GaitScene, GaitSceneBuilder, GaitSceneDesc, GaitSceneInfo, GaitUpAxis};
 
 /// Version of the C ABI. Bumped when an existing function or struct changes meaning;
 /// growing a struct at its end (with `struct_size`) does not bump it.
-pub const GAIT_ABI_VERSION: u32 = 1;
+pub const GAIT_ABI_VERSION: u32 = 2;
 
 /// Live handles of every kind (for leak checks in tests).
 #[doc(hidden)]

@@ -33,6 +33,16 @@ pub enum GaitUpAxis {
     Z = 1,
 }
 
+/// What a mesh is to the judge (docs/architecture.md § Roles), for `gait_scene_set_role`.
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GaitRole {
+    /// Floor, walls, ceiling, doors and windows in walls: context, never a subject.
+    Structure = 1,
+    /// Furniture and props: what a shot is of.
+    Subject = 2,
+}
+
 /// How `gait_scene_begin` interprets the meshes that follow.
 #[repr(C)]
 #[derive(Clone, Copy, Debug)]
@@ -105,6 +115,10 @@ pub struct GaitSceneInfo {
     pub domain_max: [f32; 3],
     /// Content fingerprint (64 hex digits and a NUL): what a policy manifest is checked against.
     pub fingerprint: [c_char; 65],
+    /// Instances whose role is structure (floor, walls, ...; `gait_scene_set_role`).
+    pub structure_count: u32,
+    /// Instances whose role is subject (what shots are of).
+    pub subject_count: u32,
 }
 
 /// What a scene handle holds.
@@ -282,6 +296,32 @@ pub unsafe extern "C" fn gait_scene_add_mesh(scene_builder: *mut GaitSceneBuilde
     })
 }
 
+/// Sets the role of every mesh, added before or after this call, whose label equals
+/// `selector`, whose name is `mesh N` (the N-th mesh added, from 0), or `id:N` (instance
+/// id N = mesh index + 1); case-insensitive, later calls win. Without a call, roles are
+/// inferred from labels and geometry. `role` is a `GaitRole` value.
+///
+/// # Safety
+/// `selector` is a NUL-terminated string.
+#[no_mangle]
+pub unsafe extern "C" fn gait_scene_set_role(scene_builder: *mut GaitSceneBuilder, selector: *const c_char, role: u32) -> GaitStatus {
+    guard("gait_scene_set_role", || {
+        let b = builder(scene_builder)?;
+        // SAFETY: valid by contract when non-null.
+        let selector = unsafe { string_arg(selector, "selector") }?;
+        if selector.trim().is_empty() {
+            return Err(FfiError::new(GaitStatus::InvalidArgument, "selector is empty"));
+        }
+        let role = match role {
+            x if x == GaitRole::Structure as u32 => gait_runtime::Role::Structure,
+            x if x == GaitRole::Subject as u32 => gait_runtime::Role::Subject,
+            other => return Err(FfiError::new(GaitStatus::InvalidArgument, format!("role {other} is not a GaitRole (1 structure, 2 subject)"))),
+        };
+        b.lock().unwrap_or_else(|e| e.into_inner()).scene.set_role(&selector, role);
+        Ok(())
+    })
+}
+
 /// Finishes a scene: uploads it and builds its collision structure. The builder handle is
 /// consumed whatever the outcome; on success `*out` owns the new scene.
 ///
@@ -350,6 +390,9 @@ pub unsafe extern "C" fn gait_scene_info(scene_handle: *mut GaitScene, info: *mu
         for (dst, b) in info.fingerprint.iter_mut().zip(s.fingerprint.bytes().take(64)) {
             *dst = b as c_char;
         }
+        let roles = s.scene.roles();
+        info.structure_count = roles.count(gait_runtime::Role::Structure) as u32;
+        info.subject_count = roles.count(gait_runtime::Role::Subject) as u32;
         Ok(())
     })
 }

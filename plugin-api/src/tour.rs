@@ -32,10 +32,12 @@ pub struct GaitShots {
 #[repr(u32)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum GaitPlannerMode {
+    /// The runtime's default planner (greedy).
+    Default = 0,
     /// The whole 15 × 5 action sequence at once (GAIT's CMA-ES baseline).
-    Sequence = 0,
-    /// One action per step, each maximizing its step's reward (faster, myopic).
-    Greedy = 1,
+    Sequence = 1,
+    /// One action per step, each maximizing its step's reward.
+    Greedy = 2,
 }
 
 /// What `gait_suggest_tour` plans. Zero means "the default" for every numeric field.
@@ -197,9 +199,10 @@ fn tour_request(r: &GaitTourRequest) -> FfiResult<TourRequest> {
     let p = &mut req.planner;
     p.seed = r.seed;
     p.mode = match r.planner_mode {
-        0 => PlannerMode::Sequence,
-        1 => PlannerMode::Greedy,
-        other => return Err(FfiError::new(GaitStatus::InvalidArgument, format!("planner_mode {other} is not GAIT_PLANNER_MODE_SEQUENCE (0) or GAIT_PLANNER_MODE_GREEDY (1)"))),
+        0 => gait_runtime::plan::PlannerOptions::default().mode,
+        1 => PlannerMode::Sequence,
+        2 => PlannerMode::Greedy,
+        other => return Err(FfiError::new(GaitStatus::InvalidArgument, format!("planner_mode {other} is not GAIT_PLANNER_MODE_DEFAULT (0), GAIT_PLANNER_MODE_SEQUENCE (1) or GAIT_PLANNER_MODE_GREEDY (2)"))),
     };
     if r.popsize != 0 {
         p.popsize = r.popsize as usize;

@@ -158,6 +158,20 @@ fn an_engine_pushes_meshes_in_its_own_units_and_up_axis() {
     assert!(last_error().contains("no meshes"));
     let bad_axis = GaitSceneDesc { up_axis: 7, ..desc };
     assert_eq!(unsafe { gait_scene_begin(rt, &bad_axis, &mut b2) }, GaitStatus::InvalidArgument);
+    // The wall is structure by its label, unless the host says otherwise.
+    assert_eq!((info.structure_count, info.subject_count), (1, 0));
+    let mut b3 = null_mut();
+    assert_eq!(unsafe { gait_scene_begin(rt, &desc, &mut b3) }, GaitStatus::Ok);
+    assert_eq!(unsafe { gait_scene_add_mesh(b3, &box_room_desc(&p, &idx, &label)) }, GaitStatus::Ok);
+    let wall = CString::new("wall").unwrap();
+    assert_eq!(unsafe { gait_scene_set_role(b3, wall.as_ptr(), 7) }, GaitStatus::InvalidArgument);
+    assert!(last_error().contains("GaitRole"), "{}", last_error());
+    assert_eq!(unsafe { gait_scene_set_role(b3, std::ptr::null(), GaitRole::Subject as u32) }, GaitStatus::NullPointer);
+    assert_eq!(unsafe { gait_scene_set_role(b3, wall.as_ptr(), GaitRole::Subject as u32) }, GaitStatus::Ok, "{}", last_error());
+    let mut scene3 = null_mut();
+    assert_eq!(unsafe { gait_scene_end(b3, &mut scene3) }, GaitStatus::Ok, "{}", last_error());
+    assert_eq!(unsafe { gait_scene_info(scene3, &mut info) }, GaitStatus::Ok);
+    assert_eq!((info.structure_count, info.subject_count), (0, 1));
     assert_eq!(gait_runtime_destroy(rt), GaitStatus::Ok);
 }
 

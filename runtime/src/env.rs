@@ -50,11 +50,20 @@ pub struct EnvConfig {
     pub training_exclusions: bool,
     /// Radius range (normalized units) of training exclusions. Default [0.3, 1.3].
     pub exclusion_radius: [f32; 2],
+    /// Threshold of the reward's motion term ([`reward::motion`]) in action units: S_t is
+    /// multiplied by min(1, ‖a_t‖ / `min_motion`), so a camera that stands still earns
+    /// nothing. Default [`reward::DEFAULT_MIN_MOTION`] (0.2); 0 turns the term off.
+    #[serde(default = "default_min_motion")]
+    pub min_motion: f32,
+}
+
+fn default_min_motion() -> f32 {
+    reward::DEFAULT_MIN_MOTION
 }
 
 impl Default for EnvConfig {
     fn default() -> Self {
-        Self { steps: 15, action_scale: [0.25; 5], observation_size: 84, aesthetic_size: 240, clearance: crate::collide::DEFAULT_CLEARANCE_M, training_exclusions: false, exclusion_radius: [0.3, 1.3] }
+        Self { steps: 15, action_scale: [0.25; 5], observation_size: 84, aesthetic_size: 240, clearance: crate::collide::DEFAULT_CLEARANCE_M, training_exclusions: false, exclusion_radius: [0.3, 1.3], min_motion: reward::DEFAULT_MIN_MOTION }
     }
 }
 
@@ -210,7 +219,7 @@ impl EnvScene {
 
     fn score_views(&self, views: &Views, poses: &[Pose5]) -> Result<Vec<f32>, EnvError> {
         let list: Vec<View<'_>> = (0..views.count)
-            .map(|i| View { width: views.width, height: views.height, rgb: views.rgb_of(i).unwrap_or(&[]), depth: views.depth_of(i), ids: views.ids_of(i), pitch: poses[i].pitch })
+            .map(|i| View::of(views, i, poses[i].pitch))
             .collect();
         // Scoring is CPU work independent per view: spread it over the cores.
         let threads = self.score_threads.min(list.len().max(1));
@@ -299,6 +308,9 @@ impl VecTourEnv {
         let [lo, hi] = config.exclusion_radius;
         if !(lo > 0.0 && lo <= hi && hi.is_finite()) {
             return Err(EnvError::Config(format!("exclusion_radius must satisfy 0 < min <= max, got {:?}", config.exclusion_radius)));
+        }
+        if !(config.min_motion.is_finite() && config.min_motion >= 0.0) {
+            return Err(EnvError::Config(format!("min_motion must be finite and >= 0 (action units), got {}", config.min_motion)));
         }
         let episodes = (0..count)
             .map(|i| Episode { rng: ChaCha8Rng::seed_from_u64(i as u64), pose: Pose5::new(glam::Vec3::ZERO, 0.0, 0.0), norm: [0.0; 5], t: 0, history: VecDeque::new(), exclusions: Vec::new(), past_ends: VecDeque::new(), active: false })
@@ -510,7 +522,7 @@ impl VecTourEnv {
         for (i, (ep, a)) in self.episodes.iter_mut().zip(actions).enumerate() {
             let a = clamp_action(*a);
             let previous: Vec<[f32; 5]> = ep.history.iter().copied().collect();
-            let p = RewardParts { aesthetic: aesthetic[i], smoothness: reward::smoothness(&a, &previous), diversity: reward::diversity(&ep.norm, &ep.exclusions), valid: invalid[i].is_none() };
+            let p = RewardParts { aesthetic: aesthetic[i], smoothness: reward::smoothness(&a, &previous) * reward::motion(&a, self.config.min_motion), diversity: reward::diversity(&ep.norm, &ep.exclusions), valid: invalid[i].is_none() };
             parts.push(p);
             ep.history.push_front(a);
             ep.history.truncate(ACTION_HISTORY);
@@ -600,6 +612,17 @@ impl TourEnv {
     /// Current world pose.
     pub fn pose(&self) -> Pose5 {
         self.inner.episodes[0].pose
+    }
+
+    /// A copy of the episode state ([`VecTourEnv::snapshot`]).
+    pub fn snapshot(&self) -> EpisodeSnapshot {
+        EpisodeSnapshot(self.inner.episodes[0].clone())
+    }
+
+    /// Continues from a [`TourEnv::snapshot`] (or one of a [`VecTourEnv`] on the same
+    /// scene and config).
+    pub fn restore(&mut self, snapshot: &EpisodeSnapshot) {
+        self.inner.episodes[0] = snapshot.0.clone();
     }
 
     /// The configuration.

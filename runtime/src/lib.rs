@@ -19,6 +19,7 @@ pub mod plan;
 pub mod policy;
 pub mod render;
 pub mod reward;
+pub mod roles;
 pub mod scene;
 mod tract_cpu;
 
@@ -26,4 +27,5 @@ pub use camera::{NormalizedPose, Pose5};
 pub use policy::{Policy, PolicyError, PolicyManifest};
 pub use render::{Outputs, RenderError, RenderSettings, Renderer, Views};
 pub use reward::{Exclusion, RewardParts};
+pub use roles::{Role, RoleSource, SceneRoles};
 pub use scene::{Aabb, Material, Mesh, Scene, SceneError, SceneMetadata, Texture, TextureId};

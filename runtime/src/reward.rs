@@ -1,8 +1,18 @@
-//! The GAIT reward (DESIGN.md § 4): r_t = A_t · S_t · D_t for a valid camera, else the
-//! invalid-pose penalty. A_t is the aesthetic score (see `aesthetics`), S_t the temporal
-//! smoothness of the action sequence and D_t the diversity with respect to exclusion
-//! poses. All poses and actions here are in normalized units (see
-//! [`crate::camera::NormalizedPose`]).
+//! The GAIT reward (DESIGN.md § 4, docs/architecture.md § Reward): r_t = A_t · S_t · D_t
+//! for a valid camera, else the invalid-pose penalty. A_t is the aesthetic score (see
+//! `aesthetics`), S_t the temporal smoothness of the action sequence times the motion
+//! term ([`motion`]), and D_t the diversity with respect to exclusion poses. All poses
+//! and actions here are in normalized units (see [`crate::camera::NormalizedPose`]).
+
+/// Version of the reward's definition: the built-in judge's terms and default weights,
+/// S, D and B. A policy's manifest records the version it was trained on, and a policy
+/// trained on another one is refused. 1: the first reward (no motion term, a judge
+/// blind to roles); 2: the motion term and the role-aware judge.
+pub const REWARD_VERSION: u32 = 2;
+
+/// Default [`motion`] threshold: an action of norm at least 0.2 (in action units, each
+/// component in [−1, 1]) counts as moving.
+pub const DEFAULT_MIN_MOTION: f32 = 0.2;
 
 /// Reward of an invalid camera (outside the domain, inside or too close to geometry, or a
 /// step through geometry): GAIT's B = −10.
@@ -38,10 +48,24 @@ fn smoothness_part(action: &[f32], previous: &[&[f32]], width_scale: f32) -> f32
     (min + sum / previous.len() as f32) / 2.0
 }
 
+/// The motion term M(a) = min(1, ‖a‖ / `min_motion`) ∈ [0, 1] of an action (in action
+/// units): 0 for a camera that stands still, 1 once it translates or rotates by at least
+/// `min_motion`. GAIT's smoothness "will penalize the agent when a_t is close to zero",
+/// but its kernel gives repeated zero actions S = 1; this factor makes that intent hold.
+/// A pure pan or a pure dolly is motion: only translation *and* rotation both near zero
+/// are penalized. `min_motion` ≤ 0 turns the term off (M = 1).
+pub fn motion(action: &[f32; 5], min_motion: f32) -> f32 {
+    if min_motion <= 0.0 {
+        return 1.0;
+    }
+    (norm(action) / min_motion).min(1.0)
+}
+
 /// Temporal smoothness S_t ∈ [0, 1] of `action` given up to [`SMOOTHNESS_HISTORY`]
-/// previous actions, most recent first (extra entries are ignored). 1 when there is no
-/// previous action. Translation (components 0..3, c_i = ‖a_{t−i}‖/2) and rotation
-/// (components 3..5, c_i = ‖a_{t−i}‖) are scored separately and averaged.
+/// previous actions, most recent first (extra entries are ignored), without the motion
+/// term (the environment multiplies it by [`motion`]). 1 when there is no previous
+/// action. Translation (components 0..3, c_i = ‖a_{t−i}‖/2) and rotation (components
+/// 3..5, c_i = ‖a_{t−i}‖) are scored separately and averaged.
 pub fn smoothness(action: &[f32; 5], previous: &[[f32; 5]]) -> f32 {
     let previous = &previous[..previous.len().min(SMOOTHNESS_HISTORY)];
     if previous.is_empty() {
@@ -93,7 +117,7 @@ pub fn diversity(pose: &[f32; 5], exclusions: &[Exclusion]) -> f32 {
 pub struct RewardParts {
     /// Aesthetic score A_t ∈ [0, 1] of the view.
     pub aesthetic: f32,
-    /// Smoothness S_t ∈ [0, 1].
+    /// Smoothness S_t ∈ [0, 1]: the kernel [`smoothness`] times the [`motion`] term.
     pub smoothness: f32,
     /// Diversity D_t ∈ [0, 1].
     pub diversity: f32,
@@ -207,6 +231,18 @@ mod tests {
         assert_eq!(diversity(&[0.9, 0.0, 0.0, 0.0, 0.0], &[e]), 1.0);
         let near = Exclusion { pose: [0.1, 0.0, 0.0, 0.0, 0.0], radius: 1.0 };
         assert!((diversity(&[0.2, 0.0, 0.0, 0.0, 0.0], &[e, near]) - 0.1).abs() < 1e-6);
+    }
+
+    #[test]
+    fn motion_penalizes_only_a_camera_that_stands_still() {
+        assert_eq!(motion(&[0.0; 5], DEFAULT_MIN_MOTION), 0.0);
+        assert!((motion(&[0.1, 0.0, 0.0, 0.0, 0.0], 0.2) - 0.5).abs() < 1e-6);
+        assert_eq!(motion(&[0.0, 0.0, 0.0, 0.3, 0.0], 0.2), 1.0, "a pan is motion");
+        assert_eq!(motion(&[0.0, 0.0, 0.5, 0.0, 0.0], 0.2), 1.0, "a dolly is motion");
+        assert_eq!(motion(&[0.0; 5], 0.0), 1.0, "0 turns the term off");
+        // Repeated zero actions have perfect kernel smoothness; the motion term is what
+        // keeps that from paying.
+        assert_eq!(smoothness(&[0.0; 5], &[[0.0; 5]; 3]), 1.0);
     }
 
     #[test]

@@ -8,6 +8,7 @@ use glam::{Vec2, Vec3};
 use serde::{Deserialize, Serialize};
 
 use crate::camera::Pose5;
+use crate::roles::{infer_roles, Role, RoleOverride, RoleRules, SceneRoles};
 
 /// Default distance in meters by which the camera domain is kept inside the scene bounds.
 pub const DEFAULT_DOMAIN_MARGIN: f32 = 0.25;
@@ -228,12 +229,13 @@ pub struct Scene {
     /// Camera poses suggested by the source (glTF / USD cameras, builtin viewpoints).
     pub start_poses: Vec<Pose5>,
     domain_override: Option<Aabb>,
+    role_overrides: Vec<RoleOverride>,
 }
 
 impl Scene {
     /// An empty scene with the given metadata.
     pub fn new(metadata: SceneMetadata) -> Self {
-        Self { metadata, meshes: Vec::new(), textures: Vec::new(), start_poses: Vec::new(), domain_override: None }
+        Self { metadata, meshes: Vec::new(), textures: Vec::new(), start_poses: Vec::new(), domain_override: None, role_overrides: Vec::new() }
     }
 
     /// Adds a texture and returns its id.
@@ -284,6 +286,33 @@ impl Scene {
         }
         self.domain_override = domain;
         Ok(())
+    }
+
+    /// Gives every mesh whose name, label or `id:N` matches `selector` the role `role`
+    /// (docs/architecture.md § Roles); later calls win. Returns how many meshes it
+    /// selects now (0 is not an error: meshes may be added later).
+    pub fn set_role(&mut self, selector: &str, role: Role) -> usize {
+        let o = RoleOverride { selector: selector.to_string(), role };
+        let n = self.meshes.iter().filter(|m| o.selects(m)).count();
+        self.role_overrides.push(o);
+        n
+    }
+
+    /// Applies a role file's assignments ([`crate::roles::RoleFile`]), after any given
+    /// before; returns how many meshes they select now.
+    pub fn apply_role_file(&mut self, file: &crate::roles::RoleFile) -> usize {
+        file.overrides().into_iter().map(|o| self.set_role(&o.selector, o.role)).sum()
+    }
+
+    /// The host's role overrides, in the order given.
+    pub fn role_overrides(&self) -> &[RoleOverride] {
+        &self.role_overrides
+    }
+
+    /// The role of every instance: host overrides over names over geometry
+    /// ([`crate::roles::infer_roles`] with default rules).
+    pub fn roles(&self) -> SceneRoles {
+        infer_roles(self, &RoleRules::default(), &self.role_overrides)
     }
 
     /// Checks indices, attribute lengths, finiteness and texture references.

@@ -30,7 +30,7 @@ fn tract_matches_onnxruntime_for_scalar_and_distribution_outputs() {
         let reference: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(data(&format!("reference_{kind}.json"))).unwrap()).unwrap();
         let size = reference["size"].as_u64().unwrap() as usize;
         let images: Vec<Vec<u8>> = (0..reference["images"].as_u64().unwrap() as usize).map(|k| image(k, size)).collect();
-        let views: Vec<View<'_>> = images.iter().map(|rgb| View { width: size as u32, height: size as u32, rgb, depth: None, ids: None, pitch: 0.0 }).collect();
+        let views: Vec<View<'_>> = images.iter().map(|rgb| View { width: size as u32, height: size as u32, rgb, depth: None, ids: None, pitch: 0.0, vertical_fov: std::f32::consts::FRAC_PI_3 }).collect();
         let scores = model.score(&views).unwrap();
         let expected: Vec<f64> = serde_json::from_value(reference["expected"].clone()).unwrap();
         assert_eq!(scores.len(), expected.len());
@@ -46,7 +46,7 @@ fn tract_matches_onnxruntime_for_scalar_and_distribution_outputs() {
 fn larger_views_are_resized_to_the_model_input() {
     let model = OnnxAesthetics::load(&data("aesthetic_bins.onnx"), None).unwrap();
     let big = image(1, 48);
-    let s = model.score(&[View { width: 48, height: 48, rgb: &big, depth: None, ids: None, pitch: 0.0 }]).unwrap();
+    let s = model.score(&[View { width: 48, height: 48, rgb: &big, depth: None, ids: None, pitch: 0.0, vertical_fov: std::f32::consts::FRAC_PI_3 }]).unwrap();
     assert!((0.0..=1.0).contains(&s[0]));
 }
 

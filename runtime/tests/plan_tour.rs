@@ -7,7 +7,7 @@ use gait_runtime::collide::CollisionWorld;
 use gait_runtime::env::{EnvConfig, EnvScene, Observation};
 use gait_runtime::plan::interp::{dense_path, KeyframeCurve};
 use gait_runtime::plan::planner::evaluate_sequences;
-use gait_runtime::plan::{suggest_shots, suggest_tour, Actor, ExclusionSession, Interpolation, PlanError, PlannerMode, PlannerOptions, ShotOptions, Tour, TourRequest, TourSource};
+use gait_runtime::plan::{suggest_shots, suggest_tour, Actor, ExclusionSession, Interpolation, PlanError, PlannerMode, PlannerOptions, ShotOptions, Tour, TourConstraints, TourRequest, TourSource};
 use gait_runtime::reward::{diversity, pose_distance};
 use gait_runtime::scene::SceneMetadata;
 use gait_runtime::{Exclusion, Pose5, Scene};
@@ -89,7 +89,7 @@ fn xorshift_sequences(seed: u32, count: usize, steps: usize) -> Vec<Vec<[f32; 5]
 #[test]
 fn cmaes_tour_beats_random_sequences_with_the_same_budget() {
     let scene = builtin_room();
-    let request = TourRequest { start_candidates: 4, seed: 1, planner: small_planner(PlannerMode::Sequence, 4), ..TourRequest::default() };
+    let request = TourRequest { start_candidates: 4, seed: 1, planner: small_planner(PlannerMode::Sequence, 4), constraints: TourConstraints::NONE, ..TourRequest::default() };
     let tour = suggest_tour(&scene, &config(), &request, None).unwrap();
     assert_tour_shape(&scene, &tour);
     assert_eq!(tour.source, TourSource::CmaEsSequence);
@@ -107,7 +107,7 @@ fn cmaes_tour_beats_random_sequences_with_the_same_budget() {
 #[test]
 fn greedy_mode_plans_step_by_step() {
     let scene = builtin_room();
-    let request = TourRequest { start_candidates: 2, seed: 5, planner: small_planner(PlannerMode::Greedy, 2), interpolation: Interpolation::Smooth, ..TourRequest::default() };
+    let request = TourRequest { start_candidates: 2, seed: 5, planner: small_planner(PlannerMode::Greedy, 2), interpolation: Interpolation::Smooth, constraints: TourConstraints::NONE, ..TourRequest::default() };
     let tour = suggest_tour(&scene, &config(), &request, None).unwrap();
     assert_tour_shape(&scene, &tour);
     assert_eq!(tour.source, TourSource::CmaEsGreedy);
@@ -120,7 +120,7 @@ fn greedy_mode_plans_step_by_step() {
 #[test]
 fn seeded_tours_are_bit_identical() {
     let scene = builtin_room();
-    let request = TourRequest { start_candidates: 3, seed: 2, planner: small_planner(PlannerMode::Sequence, 2), ..TourRequest::default() };
+    let request = TourRequest { start_candidates: 3, seed: 2, planner: small_planner(PlannerMode::Sequence, 2), constraints: TourConstraints::NONE, ..TourRequest::default() };
     let a = suggest_tour(&scene, &config(), &request, None).unwrap();
     let b = suggest_tour(&scene, &config(), &request, None).unwrap();
     assert_eq!(a.keyframes, b.keyframes);
@@ -159,7 +159,7 @@ fn an_actor_is_rolled_out_in_the_environment() {
     let scene = builtin_room();
     let actions: Vec<[f32; 5]> = (0..15).map(|t| [0.3, 0.0, if t < 7 { 0.2 } else { -0.2 }, 0.15, 0.0]).collect();
     let actor = Scripted { actions: actions.clone(), seen: Mutex::new(Vec::new()), extra: false };
-    let request = TourRequest { start_candidates: 4, seed: 8, interpolation: Interpolation::Smooth, ..TourRequest::default() };
+    let request = TourRequest { start_candidates: 4, seed: 8, interpolation: Interpolation::Smooth, constraints: TourConstraints::NONE, ..TourRequest::default() };
     let tour = suggest_tour(&scene, &config(), &request, Some(&actor)).unwrap();
     assert_tour_shape(&scene, &tour);
     assert_eq!(tour.source, TourSource::Policy);
@@ -186,7 +186,7 @@ fn an_actor_is_rolled_out_in_the_environment() {
 fn bad_requests_are_clear_errors() {
     let scene = builtin_room();
     let e = Exclusion { pose: [0.0; 5], radius: 0.5 };
-    let request = TourRequest { exclusions: vec![e; 5], planner: small_planner(PlannerMode::Sequence, 1), ..TourRequest::default() };
+    let request = TourRequest { exclusions: vec![e; 5], planner: small_planner(PlannerMode::Sequence, 1), constraints: TourConstraints::NONE, ..TourRequest::default() };
     let err = suggest_tour(&scene, &config(), &request, None).unwrap_err();
     assert!(matches!(err, PlanError::TooManyExclusions(5)));
     assert!(err.to_string().contains("at most 4"), "{err}");
@@ -196,15 +196,15 @@ fn bad_requests_are_clear_errors() {
     let boxed = room_with_cabinet();
     let scene = Arc::new(EnvScene::new(&boxed, &config(), None).unwrap());
     let inside = Pose5::new(Vec3::new(0.1, 0.7, 0.05), 0.0, 0.0);
-    let request = TourRequest { start: Some(inside), planner: small_planner(PlannerMode::Sequence, 1), ..TourRequest::default() };
+    let request = TourRequest { start: Some(inside), planner: small_planner(PlannerMode::Sequence, 1), constraints: TourConstraints::NONE, ..TourRequest::default() };
     let err = suggest_tour(&scene, &config(), &request, None).unwrap_err();
     assert!(matches!(err, PlanError::InvalidStart { .. }), "{err}");
     assert!(err.to_string().contains("not a valid camera pose"), "{err}");
     let ok_start = Pose5::new(Vec3::new(-1.5, 1.5, -1.5), 0.5, 0.0);
-    let request = TourRequest { start: Some(ok_start), planner: PlannerOptions { popsize: 1, ..small_planner(PlannerMode::Sequence, 1) }, ..TourRequest::default() };
+    let request = TourRequest { start: Some(ok_start), planner: PlannerOptions { popsize: 1, ..small_planner(PlannerMode::Sequence, 1) }, constraints: TourConstraints::NONE, ..TourRequest::default() };
     let err = suggest_tour(&scene, &config(), &request, None).unwrap_err();
     assert!(err.to_string().contains("popsize"), "{err}");
-    let request = TourRequest { start: Some(ok_start), planner: small_planner(PlannerMode::Sequence, 1), duration_s: f32::NAN, ..TourRequest::default() };
+    let request = TourRequest { start: Some(ok_start), planner: small_planner(PlannerMode::Sequence, 1), duration_s: f32::NAN, constraints: TourConstraints::NONE, ..TourRequest::default() };
     assert!(matches!(suggest_tour(&scene, &config(), &request, None), Err(PlanError::BadOption { name: "duration_s", .. })));
 }
 
@@ -320,7 +320,7 @@ fn a_session_remembers_and_the_next_tour_differs() {
     // Wider than any two normalized poses are apart (≤ 4.1), so D < 1 on every step.
     session.remember_radius = 5.0;
     let start = scene.collision().sample_start_pose(17).unwrap();
-    let request = TourRequest { start: Some(start), planner: small_planner(PlannerMode::Sequence, 2), ..TourRequest::default() };
+    let request = TourRequest { start: Some(start), planner: small_planner(PlannerMode::Sequence, 2), constraints: TourConstraints::NONE, ..TourRequest::default() };
     let first = session.suggest_tour(&request, None, true).unwrap();
     assert!(first.keyframes[1..].iter().all(|k| k.parts.unwrap().diversity == 1.0), "no exclusions yet");
     assert_eq!(session.count(), 1);
@@ -385,7 +385,7 @@ fn measure_cmaes_against_random_on_the_apartment() {
         let mut start = None;
         for mode in [PlannerMode::Sequence, PlannerMode::Greedy] {
             let planner = PlannerOptions { mode, max_generations: generations, seed, ..PlannerOptions::default() };
-            let request = TourRequest { start, seed, planner, ..TourRequest::default() };
+            let request = TourRequest { start, seed, planner, constraints: TourConstraints::NONE, ..TourRequest::default() };
             let t0 = std::time::Instant::now();
             let tour = suggest_tour(&scene, &config, &request, None).unwrap();
             let stats = tour.planning.clone().unwrap();

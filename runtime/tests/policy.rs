@@ -311,6 +311,16 @@ fn check_compatible_says_exactly_what_differs() {
     let e = Policy::load_dir(&dir).unwrap().check_compatible("00", &config, DEFAULT_VERTICAL_FOV).unwrap_err().to_string();
     assert!(e.contains(&format!("shading version 2 vs {}", gait_runtime::render::SHADING_VERSION)), "{e}");
 
+    // A policy trained on the reward before versions (no field: version 1) is refused,
+    // naming both versions, even where every other setting fits.
+    let dir = with_manifest("reward", |m| {
+        m.as_object_mut().unwrap().remove("reward_version");
+    });
+    let old = Policy::load_dir(&dir).unwrap();
+    assert_eq!(old.manifest().reward_version, 1);
+    let e = old.check_compatible("00", &config, DEFAULT_VERTICAL_FOV).unwrap_err().to_string();
+    assert!(e.contains(&format!("trained on reward version 1, this runtime's reward is version {}", gait_runtime::reward::REWARD_VERSION)), "{e}");
+
     // The training config of a non-default policy.
     let dir = with_manifest("config", |m| {
         m["steps"] = 10.into();

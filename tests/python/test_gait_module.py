@@ -99,6 +99,20 @@ def test_the_camera_domain_can_be_given():
         gait.Scene.load("builtin:room", camera_domain=((0, float("nan"), 0), (1, 1, 1)))
 
 
+def test_roles_are_inferred_and_can_be_overridden():
+    default = gait.Scene.load("builtin:room", aesthetic_size=64)
+    roles = {i: (r, src) for i, r, src in default.roles}
+    assert {r for r, _ in roles.values()} == {"structure", "subject"}
+    assert all(src == "name" for _, src in roles.values()), "built-in scenes label every mesh"
+    # The sofa becomes structure when the host says so, and the judge then sees less subject.
+    moved = gait.Scene.load("builtin:room", aesthetic_size=64, roles={"sofa": "structure"})
+    changed = [(i, r, src) for i, r, src in moved.roles if roles[i][0] != r]
+    assert changed and all(r == "structure" and src == "host" for _, r, src in changed)
+    with pytest.raises(gait.GaitError, match="roles"):
+        gait.Scene.load("builtin:room", roles={"sofa": "furniture"})
+    assert gait.REWARD_VERSION >= 2
+
+
 def test_errors_name_the_file_or_argument(room):
     with pytest.raises(gait.GaitError, match="no/such/file.gltf"):
         gait.Scene.load("no/such/file.gltf")

@@ -254,3 +254,29 @@ fn standing_in_the_middle_and_panning_earns_more_than_random_actions() {
     // Not only the −10 penalties: the views themselves score higher.
     assert!(pan_a > random_a, "mean A: pan {pan_a} vs random {random_a}");
 }
+
+/// The reward's motion term: a camera that never moves returns less than a slow pan from
+/// the same start, on every built-in kind and the living room (the GAIT smoothness kernel
+/// alone gives repeated zero actions S = 1, so without the term standing still pays).
+#[test]
+fn a_still_camera_returns_less_than_a_slow_pan() {
+    for spec in ["builtin:room", "builtin:apartment", "builtin:office", LIVING_ROOM] {
+        let scene = load(spec);
+        let config = EnvConfig { aesthetic_size: 96, observation_size: 32, ..EnvConfig::default() };
+        let mut env = TourEnv::new(&scene, config.clone(), None).unwrap();
+        // A start that scores well, so the pan's views are worth something.
+        let env_scene = env.scene().clone();
+        let starts: Vec<Pose5> = (0..16).filter_map(|i| env_scene.collision().sample_start_pose(i)).collect();
+        let scores = env_scene.score_poses(&starts, 96).unwrap();
+        let start = starts[scores.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)).unwrap().0];
+        let mut episode = |action: [f32; 5]| -> f32 {
+            env.reset(ResetOptions { start: Some(start), exclusions: Some(vec![]), seed: Some(0) }).unwrap();
+            (0..config.steps).map(|_| env.step(action).unwrap()).map(|r| r.reward).sum()
+        };
+        let still = episode([0.0; 5]);
+        // 0.25 of a full yaw step: 11° a step, under 3 turns in 15 steps.
+        let pan = episode([0.0, 0.0, 0.0, 0.25, 0.0]);
+        assert_eq!(still, 0.0, "{spec}: a still camera earns nothing");
+        assert!(pan > still, "{spec}: pan {pan} vs still {still}");
+    }
+}

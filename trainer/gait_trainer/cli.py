@@ -88,8 +88,16 @@ def cmd_evaluate(args) -> dict:
         randoms = [ev.random(seed).summary() for seed in range(args.random_seeds)]
         out["random"] = {k: float(np.mean([r[k] for r in randoms])) for k in randoms[0]} | {"seeds": args.random_seeds, "returns": [round(r["return"], 4) for r in randoms]}
         out["stand_still"] = ev.stand_still().summary()
-        cm = ev.cmaes(popsize=args.popsize, generations=args.generations)
-        out["cmaes"] = {"return": float(cm.mean()), "popsize": args.popsize, "generations": args.generations, "returns": [round(float(v), 4) for v in cm]}
+        cm, seconds = ev.tours(popsize=args.popsize, generations=args.generations, greedy=False)
+        out["cmaes"] = {"return": float(cm.mean()), "popsize": args.popsize, "generations": args.generations, "seconds": seconds, "returns": [round(float(v), 4) for v in cm]}
+        if args.greedy_popsize:
+            cm, seconds = ev.tours(popsize=args.greedy_popsize, generations=args.generations, greedy=True)
+            out["cmaes_greedy"] = {"return": float(cm.mean()), "popsize": args.greedy_popsize, "generations": args.generations, "seconds": seconds, "returns": [round(float(v), 4) for v in cm]}
+    if args.policy is not None:
+        # The product's policy tour: the same policy through suggest_tour, whose score
+        # floor and exclusion repair replace the steps that break them.
+        returns, seconds = ev.tours(policy=gait.Policy.load(str(args.policy)))
+        out["onnx_policy_tour"] = {"return": float(returns.mean()), "seconds": seconds, "returns": [round(float(v), 4) for v in returns]}
     return out
 
 
@@ -131,7 +139,8 @@ def main(argv: list[str] | None = None) -> int:
     v.add_argument("--episodes", type=int, default=20)
     v.add_argument("--baselines", action="store_true", help="also the random policy and the CMA-ES planner")
     v.add_argument("--random-seeds", type=int, default=5, help="seeds of the random policy (their mean is reported)")
-    v.add_argument("--popsize", type=int, default=16)
+    v.add_argument("--popsize", type=int, default=16, help="population of the sequence CMA-ES baseline (GAIT's)")
+    v.add_argument("--greedy-popsize", type=int, default=0, help="also greedy CMA-ES at this population (0: not run)")
     v.add_argument("--generations", type=int, default=20)
     v.set_defaults(func=cmd_evaluate)
 

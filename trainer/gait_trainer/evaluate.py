@@ -9,6 +9,7 @@ by the runtime — is scored on exactly these episodes.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -66,14 +67,22 @@ class Evaluator:
 
         return self.run(act)
 
-    def cmaes(self, *, popsize: int, generations: int, seed: int = 0) -> np.ndarray:
-        """Returns of the runtime's CMA-ES planner (sequence mode) on the same episodes."""
-        out = []
+    def tours(self, *, seed: int = 0, **options) -> tuple[np.ndarray, float]:
+        """Returns of `gait.suggest_tour` on the same episodes (its score floor and
+        exclusion repair included), and the mean planning seconds per tour."""
+        out, seconds = [], []
         for i, start in enumerate(self.set.starts):
             self.scene.clear_exclusions()
             for pose, radius in self.set.exclusion_world[i]:
                 self.scene.add_exclusion(pose, radius)
-            tour = gait.suggest_tour(self.scene, start=start, seed=seed + i, popsize=popsize, generations=generations)
+            t0 = time.perf_counter()
+            tour = gait.suggest_tour(self.scene, start=start, seed=seed + i, **options)
+            seconds.append(time.perf_counter() - t0)
             out.append(tour["total_return"])
         self.scene.clear_exclusions()
-        return np.array(out, np.float64)
+        return np.array(out, np.float64), float(np.mean(seconds))
+
+    def cmaes(self, *, popsize: int, generations: int, seed: int = 0, greedy: bool = False) -> np.ndarray:
+        """Returns of the runtime's CMA-ES planner on the same episodes: GAIT's sequence
+        mode, or greedy (one step at a time)."""
+        return self.tours(seed=seed, popsize=popsize, generations=generations, greedy=greedy)[0]

@@ -66,6 +66,7 @@ def manifest(agent: Agent, scene: gait.Scene, *, steps: int, evaluation_return: 
         "exclusion_slots": 4,
         "renderer": {"observation_size": size, "vertical_fov": gait.VERTICAL_FOV, "shading_version": gait.SHADING_VERSION},
         "scene_fingerprint": "any" if any_scene else scene.fingerprint,
+        "reward_version": gait.REWARD_VERSION,
         "training": {"steps": int(steps), "evaluation_return": float(evaluation_return), "date": date or _dt.date.today().isoformat()},
     }
 

@@ -88,6 +88,7 @@ fn _gait(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("VERTICAL_FOV", gait_runtime::render::DEFAULT_VERTICAL_FOV)?;
     m.add("SHADING_VERSION", gait_runtime::render::SHADING_VERSION)?;
+    m.add("REWARD_VERSION", gait_runtime::reward::REWARD_VERSION)?;
     m.add("POLICY_FORMAT_VERSION", gait_runtime::policy::POLICY_FORMAT_VERSION)?;
     m.add("GaitError", m.py().get_type::<GaitError>())?;
     m.add_class::<scene::Scene>()?;

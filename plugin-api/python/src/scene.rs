@@ -66,6 +66,16 @@ fn set_domain(scene: &mut RuntimeScene, domain: Option<Corners>) -> PyResult<()>
     scene.set_camera_domain(Some(gait_runtime::Aabb::from_corners(a, b))).map_err(|e| gait_msg(format!("camera_domain: {e}")))
 }
 
+/// Applies `roles` ({selector: "structure" | "subject"}, selector a mesh name, label or
+/// `id:N`) to `scene`, in sorted selector order.
+fn set_roles(scene: &mut RuntimeScene, roles: Option<std::collections::BTreeMap<String, String>>) -> PyResult<()> {
+    for (selector, role) in roles.into_iter().flatten() {
+        let role: gait_runtime::Role = role.parse().map_err(|e| gait_msg(format!("roles[{selector:?}]: {e}")))?;
+        scene.set_role(&selector, role);
+    }
+    Ok(())
+}
+
 fn corners(b: gait_runtime::Aabb) -> Corners {
     ((b.min.x, b.min.y, b.min.z), (b.max.x, b.max.y, b.max.z))
 }
@@ -74,11 +84,12 @@ fn corners(b: gait_runtime::Aabb) -> Corners {
 impl Scene {
     /// Loads a .gltf/.glb/.usd/.usda/.usdc/.usdz path or `builtin:NAME[?seed=N]`.
     #[staticmethod]
-    #[pyo3(signature = (spec, *, aesthetic_size = 240, camera_domain = None))]
-    fn load(py: Python<'_>, spec: &str, aesthetic_size: u32, camera_domain: Option<Corners>) -> PyResult<Self> {
+    #[pyo3(signature = (spec, *, aesthetic_size = 240, camera_domain = None, roles = None))]
+    fn load(py: Python<'_>, spec: &str, aesthetic_size: u32, camera_domain: Option<Corners>, roles: Option<std::collections::BTreeMap<String, String>>) -> PyResult<Self> {
         let owned = spec.to_string();
         let mut scene = py.detach(move || gait_importers::load_scene(&owned)).map_err(gait_err)?;
         set_domain(&mut scene, camera_domain)?;
+        set_roles(&mut scene, roles)?;
         Self::prepare(py, scene, aesthetic_size)
     }
 
@@ -164,6 +175,14 @@ impl Scene {
     #[getter]
     fn camera_domain(&self) -> Corners {
         corners(self.env.domain())
+    }
+
+    /// Every instance's role: a list of (instance id, "structure" | "subject", source),
+    /// source one of "host", "name", "geometry", "default".
+    #[getter]
+    fn roles(&self) -> Vec<(u32, String, String)> {
+        let source = |s: gait_runtime::RoleSource| format!("{s:?}").to_lowercase();
+        self.scene.roles().by_instance.iter().map(|(id, (role, s))| (*id, role.as_str().to_string(), source(*s))).collect()
     }
 
     #[getter]
@@ -281,7 +300,7 @@ impl Policy {
 
 /// A tour against the scene's exclusions (see the stubs for the arguments).
 #[pyfunction]
-#[pyo3(signature = (scene, *, policy = None, start = None, seed = 0, start_candidates = 32, greedy = false, popsize = 100, sigma = 1.0, generations = 20, plan_size = 120, smooth = false, remember = false))]
+#[pyo3(signature = (scene, *, policy = None, start = None, seed = 0, start_candidates = 32, greedy = true, popsize = 100, sigma = 1.0, generations = 20, plan_size = 120, smooth = false, remember = false))]
 #[allow(clippy::too_many_arguments)]
 pub fn suggest_tour<'py>(py: Python<'py>, scene: &Scene, policy: Option<&Policy>, start: Option<(f32, f32, f32, f32, f32)>, seed: u64, start_candidates: usize, greedy: bool, popsize: usize, sigma: f64, generations: u64, plan_size: u32, smooth: bool, remember: bool) -> PyResult<Bound<'py, PyAny>> {
     let start = start.map(|s| pose_tuple(s, "start")).transpose()?;

@@ -1,11 +1,26 @@
-//! The built-in computational-aesthetics score (DESIGN.md § 5).
+//! The built-in computational-aesthetics score (DESIGN.md § 5, docs/architecture.md §
+//! Judge).
 //!
-//! Each term is its own function returning a score in [0, 1] (1 = good); the model combines
-//! them as a weighted geometric mean, so one very bad term (a wall in the face, a view of
-//! the void) pulls the whole score down, as a photographer's judgement would.
+//! Each term is its own function returning a score in [0, 1] (1 = good). They come in two
+//! kinds, combined as
+//!
+//! score = Π_g gate_g^{w_g} · exp(Σ_s w_s ln style_s / Σ_s w_s)
+//!
+//! - **Gates** are what makes a view useless however well it is composed: the void
+//!   ([`coverage`]), no subject in view ([`subject_coverage`]), a camera staring at the
+//!   floor or ceiling ([`pitch_sanity`]), something right in front of the lens
+//!   ([`foreground_blocker`]). They multiply, so none of them can be outvoted: a view of
+//!   floorboards scores near 0 however colourful and well exposed it is.
+//! - **Style terms** are the composition rules a photographer weighs against each other
+//!   (entropy, thirds, balance, depth, horizon, truncation, colour, contrast, exposure);
+//!   their weighted geometric mean lets one weak rule be made up by others.
+//!
+//! What counts as a subject comes from the scene's roles ([`crate::roles`]): the id
+//! buffer tells per pixel which instance, the roles which of those are structure.
 
 use std::collections::{HashMap, HashSet};
 
+use crate::roles::Role;
 use crate::scene::Scene;
 
 use super::{AestheticModel, AestheticsError, View, ViewNeeds};
@@ -13,54 +28,101 @@ use super::{AestheticModel, AestheticsError, View, ViewNeeds};
 /// Ids below this are counted in tables rather than hash maps.
 const DENSE_IDS: usize = 1 << 20;
 
-/// Labels of room structure: never the subject of a shot.
-pub const STRUCTURAL_LABELS: &[&str] = &["wall", "floor", "ceiling", "baseboard", "room", "door", "window", "stairs"];
-
-/// Weights of the terms in the geometric mean. Defaults favour what most breaks a view
-/// (void, a surface in the face, a tilted camera) over subtler composition rules.
+/// Weights of the terms. Gates are exponents (1 = full multiplicative effect, 0 = off);
+/// style terms are weights in the geometric mean. The defaults were fitted by coordinate
+/// search to the pairwise agreement with the views labelled by eye on the tuning scenes
+/// of tests/data/judged_views.jsonl (never the held-out ones; `gait bench judge`).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
 pub struct CompositionWeights {
-    /// [`viewpoint_entropy`], default 1.0.
-    pub entropy: f32,
-    /// [`rule_of_thirds`], default 0.5.
-    pub thirds: f32,
-    /// [`visual_balance`], default 0.25.
-    pub balance: f32,
-    /// [`depth_composition`], default 1.5.
-    pub depth: f32,
-    /// [`level_horizon`], default 1.0.
-    pub horizon: f32,
-    /// [`colorfulness`], default 0.25.
-    pub colorfulness: f32,
-    /// [`contrast`], default 0.25.
-    pub contrast: f32,
-    /// [`exposure`], default 0.5.
-    pub exposure: f32,
-    /// [`coverage`] (penalty for pixels that see nothing), default 2.0.
+    /// Gate [`coverage`] (pixels that see nothing), default 1.0.
     pub coverage: f32,
+    /// Gate [`subject_coverage`], default 1.0.
+    pub subject: f32,
+    /// Gate [`pitch_sanity`], default 2.0.
+    pub pitch: f32,
+    /// Gate [`foreground_blocker`], default 0.25.
+    pub blocker: f32,
+    /// Gate [`bare_surfaces`] (a frame of floor or ceiling), default 1.0.
+    pub surfaces: f32,
+    /// Style [`viewpoint_entropy`] (all instances, walls included), default 3.0.
+    pub entropy: f32,
+    /// Style [`subject_entropy`] (distinct subjects), default 3.0.
+    pub subjects: f32,
+    /// Style [`rule_of_thirds`], default 0.5.
+    pub thirds: f32,
+    /// Style [`visual_balance`], default 2.0.
+    pub balance: f32,
+    /// Style [`depth_composition`], default 1.0.
+    pub depth: f32,
+    /// Style [`level_horizon`], default 0.25.
+    pub horizon: f32,
+    /// Style [`truncation`] (subjects cut by the frame), default 3.0.
+    pub truncation: f32,
+    /// Style [`colorfulness`], default 1.5.
+    pub colorfulness: f32,
+    /// Style [`contrast`], default 0.5.
+    pub contrast: f32,
+    /// Style [`exposure`], default 0.5.
+    pub exposure: f32,
 }
 
 impl Default for CompositionWeights {
     fn default() -> Self {
-        Self { entropy: 1.0, thirds: 0.5, balance: 0.25, depth: 1.5, horizon: 1.0, colorfulness: 0.25, contrast: 0.25, exposure: 0.5, coverage: 2.0 }
+        Self {
+            coverage: 1.0,
+            subject: 1.0,
+            pitch: 2.0,
+            blocker: 0.25,
+            surfaces: 1.0,
+            entropy: 3.0,
+            subjects: 3.0,
+            thirds: 0.5,
+            balance: 2.0,
+            depth: 1.0,
+            horizon: 0.25,
+            truncation: 3.0,
+            colorfulness: 1.5,
+            contrast: 0.5,
+            exposure: 0.5,
+        }
     }
 }
 
-/// Every term of one view, each in [0, 1], for inspection and debugging; the fields are
-/// the outputs of the functions of the same names.
+/// Every term of one view, each in [0, 1], for inspection (`gait score`) and debugging;
+/// the fields are the outputs of the functions of the same names.
 #[allow(missing_docs)]
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct CompositionTerms {
+    pub coverage: f32,
+    pub subject: f32,
+    pub pitch: f32,
+    pub blocker: f32,
+    pub surfaces: f32,
     pub entropy: f32,
+    pub subjects: f32,
     pub thirds: f32,
     pub balance: f32,
     pub depth: f32,
     pub horizon: f32,
+    pub truncation: f32,
     pub colorfulness: f32,
     pub contrast: f32,
     pub exposure: f32,
-    pub coverage: f32,
+    /// Share of the frame's pixels that see a subject (what [`subject_coverage`] scores).
+    pub subject_fraction: f32,
+    /// Share of the frame's pixels that see floor: horizontal structure below the camera
+    /// ([`floor_and_ceiling`]).
+    pub floor_fraction: f32,
+    /// Share of the frame's pixels that see ceiling: horizontal structure above it.
+    pub ceiling_fraction: f32,
+    /// Distinct subject instances covering at least [`MIN_SUBJECT_PIXELS`] of the frame.
+    pub subject_count: u32,
 }
+
+/// A subject counts as "in view" for [`CompositionTerms::subject_count`] when it covers
+/// at least this share of the frame.
+pub const MIN_SUBJECT_PIXELS: f32 = 0.005;
 
 /// The built-in composition model. Needs RGB, depth and instance ids.
 #[derive(Clone, Debug, Default)]
@@ -74,19 +136,23 @@ pub struct CompositionModel {
     structural_table: Vec<bool>,
 }
 
+/// Per-instance statistics of one view, gathered in one pass over its pixels.
+struct InstanceStats {
+    /// Pixels per instance.
+    area: u32,
+    /// Pixels on the frame's outermost rows and columns.
+    border: u32,
+    /// Pixels closer than [`BLOCKER_DEPTH_M`].
+    near: u32,
+    subject: bool,
+}
+
 impl CompositionModel {
-    /// A model for `scene`: instance ids whose label is in [`STRUCTURAL_LABELS`], or whose
-    /// bounds span more than 60 % of the scene's diagonal (a room shell imported as one
-    /// mesh), count as structure; everything else is a potential subject.
+    /// A model for `scene`: instances whose role ([`Scene::roles`]) is structure are
+    /// context, everything else is a potential subject.
     pub fn for_scene(scene: &Scene, weights: CompositionWeights) -> Self {
-        let diag = scene.bounds().diagonal();
-        let structural = scene
-            .meshes
-            .iter()
-            .filter(|m| STRUCTURAL_LABELS.contains(&m.label.as_str()) || m.bounds().diagonal() > 0.6 * diag)
-            .map(|m| m.instance_id)
-            .collect();
-        Self::with_structural(weights, structural)
+        let roles = scene.roles();
+        Self::with_structural(weights, roles.structural_ids().collect())
     }
 
     fn with_structural(weights: CompositionWeights, structural: HashSet<u32>) -> Self {
@@ -100,11 +166,107 @@ impl CompositionModel {
         Self { weights, structural, structural_table }
     }
 
+    /// The role of instance `id` as this model sees it.
+    pub fn role(&self, id: u32) -> Role {
+        if self.is_structural(id) { Role::Structure } else { Role::Subject }
+    }
+
     fn is_structural(&self, id: u32) -> bool {
         match self.structural_table.get(id as usize) {
             Some(&s) => s,
             None => (id as usize) >= DENSE_IDS && self.structural.contains(&id),
         }
+    }
+
+    /// Statistics per instance in view, in the order first seen (row-major), so every
+    /// float sum over them is deterministic.
+    fn instance_stats(&self, ids: &[u32], depth: &[f32], width: usize) -> Vec<InstanceStats> {
+        let width = width.max(1);
+        let height = ids.len() / width;
+        let max = ids.iter().copied().max().unwrap_or(0) as usize;
+        // Instance ids are small: a table from id to slot, not a hash map.
+        let mut dense: Vec<u32> = if max < DENSE_IDS { vec![u32::MAX; max + 1] } else { Vec::new() };
+        let mut sparse: HashMap<u32, u32> = HashMap::new();
+        let mut stats: Vec<InstanceStats> = Vec::new();
+        let near = blocker_depth(depth);
+        for (i, &id) in ids.iter().enumerate() {
+            if id == 0 {
+                continue;
+            }
+            let slot = match dense.get_mut(id as usize) {
+                Some(slot) => slot,
+                None => sparse.entry(id).or_insert(u32::MAX),
+            };
+            if *slot == u32::MAX {
+                *slot = stats.len() as u32;
+                stats.push(InstanceStats { area: 0, border: 0, near: 0, subject: !self.is_structural(id) });
+            }
+            let s = &mut stats[*slot as usize];
+            s.area += 1;
+            let (x, y) = (i % width, i / width);
+            if x == 0 || y == 0 || x + 1 == width || y + 1 == height {
+                s.border += 1;
+            }
+            if depth.get(i).is_some_and(|&d| d > 0.0 && d < near) {
+                s.near += 1;
+            }
+        }
+        stats
+    }
+
+    /// The subject instances of a view's id buffer that cover at least
+    /// [`MIN_SUBJECT_PIXELS`] of it, in ascending id order.
+    pub fn subjects_in_view(&self, ids: &[u32]) -> Vec<u32> {
+        let n = ids.len().max(1) as f32;
+        let mut counts: std::collections::BTreeMap<u32, u32> = std::collections::BTreeMap::new();
+        for &id in ids.iter().filter(|&&id| id != 0 && !self.is_structural(id)) {
+            *counts.entry(id).or_default() += 1;
+        }
+        counts.into_iter().filter(|&(_, c)| c as f32 / n >= MIN_SUBJECT_PIXELS).map(|(id, _)| id).collect()
+    }
+
+    /// Shares of the frame that see floor and ceiling: structure pixels whose surface is
+    /// horizontal (|world-up component of its normal| > 0.9, the normal from the depths of
+    /// the pixel and its right and lower neighbours on the same instance), below or above
+    /// the camera. Needs depth, ids and the field of view; (0, 0) without them.
+    pub fn floor_and_ceiling(&self, v: &View<'_>) -> (f32, f32) {
+        let (Some(depth), Some(ids)) = (v.depth, v.ids) else { return (0.0, 0.0) };
+        let (w, h) = (v.width as usize, v.height as usize);
+        if w < 2 || h < 2 || depth.len() != w * h || ids.len() != w * h || !(v.vertical_fov > 0.0) {
+            return (0.0, 0.0);
+        }
+        let ty = (v.vertical_fov * 0.5).tan();
+        let tx = ty * w as f32 / h as f32;
+        let (sp, cp) = v.pitch.sin_cos();
+        // Camera-space point of pixel (x, y): −Z forward, +Y up.
+        let point = |x: usize, y: usize, d: f32| {
+            let u = 2.0 * (x as f32 + 0.5) / w as f32 - 1.0;
+            let vv = 1.0 - 2.0 * (y as f32 + 0.5) / h as f32;
+            glam::Vec3::new(d * u * tx, d * vv * ty, -d)
+        };
+        let world_up = |p: glam::Vec3| p.y * cp - p.z * sp;
+        let (mut floor, mut ceiling) = (0u32, 0u32);
+        for y in 0..h - 1 {
+            for x in 0..w - 1 {
+                let i = y * w + x;
+                let (id, d) = (ids[i], depth[i]);
+                if id == 0 || !self.is_structural(id) || !(d.is_finite() && d > 0.0) {
+                    continue;
+                }
+                let (r, dn) = (i + 1, i + w);
+                if ids[r] != id || ids[dn] != id || !(depth[r].is_finite() && depth[dn].is_finite()) {
+                    continue;
+                }
+                let p = point(x, y, d);
+                let n = (point(x + 1, y, depth[r]) - p).cross(point(x, y + 1, depth[dn]) - p);
+                let len = n.length();
+                if len > 0.0 && (world_up(n) / len).abs() > 0.9 {
+                    if world_up(p) < 0.0 { floor += 1 } else { ceiling += 1 }
+                }
+            }
+        }
+        let total = (w * h) as f32;
+        (floor as f32 / total, ceiling as f32 / total)
     }
 
     /// All terms of one view (buffers must be checked by the caller).
@@ -113,41 +275,62 @@ impl CompositionModel {
         let ids = v.ids.unwrap_or(&[]);
         let w = v.width as usize;
         let salient: Vec<bool> = ids.iter().map(|&id| id != 0 && !self.is_structural(id)).collect();
+        let stats = self.instance_stats(ids, depth, w);
+        let n = ids.len().max(1) as f32;
+        let subject_pixels: u32 = stats.iter().filter(|s| s.subject).map(|s| s.area).sum();
+        let subject_fraction = subject_pixels as f32 / n;
+        let subject_count = stats.iter().filter(|s| s.subject && s.area as f32 / n >= MIN_SUBJECT_PIXELS).count() as u32;
+        let (floor_fraction, ceiling_fraction) = self.floor_and_ceiling(v);
         let luma = luma(v.rgb);
         CompositionTerms {
+            coverage: coverage(ids),
+            subject: subject_coverage(subject_fraction),
+            pitch: pitch_sanity(v.pitch),
+            blocker: foreground_blocker(&stats, n),
+            surfaces: bare_surfaces(floor_fraction + ceiling_fraction),
             entropy: viewpoint_entropy(ids),
+            subjects: subject_entropy(&stats),
             thirds: rule_of_thirds(&salient, w),
             balance: visual_balance(&salient, w),
             depth: depth_composition(depth),
             horizon: level_horizon(v.pitch),
+            truncation: truncation(&stats),
             colorfulness: colorfulness(v.rgb),
             contrast: contrast_of_luma(&luma),
             exposure: exposure_of_luma(&luma),
-            coverage: coverage(ids),
+            subject_fraction,
+            floor_fraction,
+            ceiling_fraction,
+            subject_count,
         }
     }
 
-    /// Weighted geometric mean of the terms.
+    /// The gates' product times the style terms' weighted geometric mean (module doc).
     pub fn combine(&self, t: &CompositionTerms) -> f32 {
         let w = &self.weights;
-        let pairs = [
+        let gates = [(t.coverage, w.coverage), (t.subject, w.subject), (t.pitch, w.pitch), (t.blocker, w.blocker), (t.surfaces, w.surfaces)];
+        let style = [
             (t.entropy, w.entropy),
+            (t.subjects, w.subjects),
             (t.thirds, w.thirds),
             (t.balance, w.balance),
             (t.depth, w.depth),
             (t.horizon, w.horizon),
+            (t.truncation, w.truncation),
             (t.colorfulness, w.colorfulness),
             (t.contrast, w.contrast),
             (t.exposure, w.exposure),
-            (t.coverage, w.coverage),
         ];
-        let total: f32 = pairs.iter().map(|p| p.1.max(0.0)).sum();
-        if total <= 0.0 {
-            return 0.0;
-        }
-        // ε keeps ln finite; a zero term still drives the mean to ~0.
-        let log_sum: f32 = pairs.iter().map(|(s, wt)| wt.max(0.0) * s.clamp(1e-4, 1.0).ln()).sum();
-        (log_sum / total).exp().clamp(0.0, 1.0)
+        let gate: f32 = gates.iter().map(|&(s, wt)| s.clamp(0.0, 1.0).powf(wt.max(0.0))).product();
+        let total: f32 = style.iter().map(|p| p.1.max(0.0)).sum();
+        let mean = if total <= 0.0 {
+            1.0
+        } else {
+            // ε keeps ln finite; a zero term still drives the mean to ~0.
+            let log_sum: f32 = style.iter().map(|(s, wt)| wt.max(0.0) * s.clamp(1e-4, 1.0).ln()).sum();
+            (log_sum / total).exp()
+        };
+        (gate * mean).clamp(0.0, 1.0)
     }
 }
 
@@ -166,6 +349,100 @@ impl AestheticModel for CompositionModel {
             })
             .collect()
     }
+}
+
+fn smoothstep(e0: f32, e1: f32, x: f32) -> f32 {
+    let t = ((x - e0) / (e1 - e0)).clamp(0.0, 1.0);
+    t * t * (3.0 - 2.0 * t)
+}
+
+/// Share of the frame that must show subjects for [`subject_coverage`] to be 1.
+pub const FULL_SUBJECT_FRACTION: f32 = 0.25;
+
+/// Subject coverage (gate): smoothstep(0, [`FULL_SUBJECT_FRACTION`], f) of the share f
+/// of pixels that see a subject. A view of floor, wall or ceiling alone is of nothing and
+/// scores 0 here, whatever its colours; 5 % subject scores 0.1, 12.5 % 0.5, 25 % or more 1.
+pub fn subject_coverage(subject_fraction: f32) -> f32 {
+    smoothstep(0.0, FULL_SUBJECT_FRACTION, subject_fraction)
+}
+
+/// Pitch sanity (gate), in radians: 1 from −25° to +20°, then smoothly to 0 at −55°
+/// (down at the floor) and +50° (up at the ceiling). A tour that dives to stare at the
+/// floorboards is not cinematography, however it scores otherwise.
+pub fn pitch_sanity(pitch: f32) -> f32 {
+    let deg = pitch.to_degrees();
+    if deg < 0.0 { 1.0 - smoothstep(25.0, 55.0, -deg) } else { 1.0 - smoothstep(20.0, 50.0, deg) }
+}
+
+/// Distance under which an instance always counts as in front of the lens for
+/// [`foreground_blocker`], meters.
+pub const BLOCKER_DEPTH_M: f32 = 1.2;
+
+/// Share of the view's median depth under which an instance counts as in front of the
+/// lens (a chair back 1.8 m away before shelves 5 m away).
+pub const BLOCKER_RELATIVE_DEPTH: f32 = 0.55;
+
+/// The depth under which a pixel is "in front of the lens": the larger of
+/// [`BLOCKER_DEPTH_M`] and [`BLOCKER_RELATIVE_DEPTH`] × the median seen depth.
+fn blocker_depth(depth: &[f32]) -> f32 {
+    let mut seen: Vec<f32> = depth.iter().copied().filter(|d| d.is_finite() && *d > 0.0).collect();
+    if seen.is_empty() {
+        return BLOCKER_DEPTH_M;
+    }
+    let mid = seen.len() / 2;
+    let (_, median, _) = seen.select_nth_unstable_by(mid, f32::total_cmp);
+    BLOCKER_DEPTH_M.max(BLOCKER_RELATIVE_DEPTH * *median)
+}
+
+/// Foreground blocker (gate): 1 − smoothstep(0.05, 0.3, b), b the largest share of the
+/// frame that one subject covers in front of the lens ([`blocker_depth`]). One thing
+/// filling the frame before the scene hides it: a chair back, a plant, a table edge, the
+/// corner of a block. (Structure is left out: the floor under the camera is always
+/// near; a wall in the face is [`depth_composition`]'s.)
+fn foreground_blocker(stats: &[InstanceStats], pixels: f32) -> f32 {
+    let b = stats.iter().filter(|s| s.subject).map(|s| s.near as f32 / pixels).fold(0.0f32, f32::max);
+    1.0 - smoothstep(0.05, 0.3, b)
+}
+
+/// Bare surfaces (gate): 1 − smoothstep(0.45, 0.8, f), f the share of the frame that is
+/// floor or ceiling ([`CompositionModel::floor_and_ceiling`]). A room view shows some of
+/// both; a frame that is mostly floorboards or ceiling tiles is of nothing.
+pub fn bare_surfaces(floor_and_ceiling: f32) -> f32 {
+    1.0 - smoothstep(0.45, 0.8, floor_and_ceiling)
+}
+
+/// Truncation (style): 1 − Σ a_i c_i / Σ a_i over the subjects i in view, a_i their
+/// pixel areas and c_i = min(1, e_i / (4 √a_i)) how much of their outline the frame cuts
+/// (e_i their pixels on the frame's outermost rows and columns; 4 √a is the perimeter of
+/// a square of that area). A subject framed whole scores 1, one cut along one side about
+/// 0.75, one filling the frame 0.
+fn truncation(stats: &[InstanceStats]) -> f32 {
+    let (mut cut, mut total) = (0f64, 0f64);
+    for s in stats.iter().filter(|s| s.subject) {
+        let a = s.area as f64;
+        let c = (s.border as f64 / (4.0 * a.sqrt())).min(1.0);
+        cut += a * c;
+        total += a;
+    }
+    if total <= 0.0 { 1.0 } else { (1.0 - cut / total) as f32 }
+}
+
+/// Subject entropy (style): 0.35 + 0.65 · min(1, H / ln 4), H the entropy of the
+/// subjects' pixel areas (walls, floor and ceiling excluded). One subject alone scores
+/// 0.35, four or more sharing the frame evenly 1: an interior shot shows how things
+/// relate. Nothing in view scores 0.35 too (the subject gate handles that case).
+fn subject_entropy(stats: &[InstanceStats]) -> f32 {
+    let mut areas: Vec<u32> = stats.iter().filter(|s| s.subject).map(|s| s.area).collect();
+    let total: u32 = areas.iter().sum();
+    if total == 0 {
+        return 0.35;
+    }
+    areas.sort_unstable();
+    let h: f64 = areas.iter().map(|&a| {
+        let p = a as f64 / total as f64;
+        -p * p.ln()
+    }).sum();
+    0.35 + 0.65 * ((h / 4f64.ln()) as f32).min(1.0)
 }
 
 /// Viewpoint entropy (Vázquez et al. 2001) of the visible objects' projected areas,
@@ -427,20 +704,125 @@ mod tests {
         let rgb = vec![0u8; 900 * 3];
         let depth = vec![f32::INFINITY; 900];
         let ids = vec![0u32; 900];
-        let v = View { width: 30, height: 30, rgb: &rgb, depth: Some(&depth), ids: Some(&ids), pitch: 0.0 };
+        let v = View { width: 30, height: 30, rgb: &rgb, depth: Some(&depth), ids: Some(&ids), pitch: 0.0, vertical_fov: std::f32::consts::FRAC_PI_3 };
         let s = model.score(&[v]).unwrap()[0];
         assert!(s < 0.01, "{s}");
         assert_eq!(coverage(&ids), 0.0);
+    }
+
+    /// A W×W view: floor (id 1, structure) everywhere at `floor_m`, and a square subject
+    /// (id 2) of side `side` px at (x0, y0) at depth `subject_m`.
+    fn scene_view(x0: usize, y0: usize, side: usize, subject_m: f32) -> (Vec<u32>, Vec<f32>) {
+        let mut ids = vec![1u32; W * W];
+        let mut depth = vec![3.0f32; W * W];
+        for y in y0..(y0 + side).min(W) {
+            for x in x0..(x0 + side).min(W) {
+                ids[y * W + x] = 2;
+                depth[y * W + x] = subject_m;
+            }
+        }
+        (ids, depth)
+    }
+
+    fn model_with_floor() -> CompositionModel {
+        CompositionModel::with_structural(CompositionWeights::default(), [1u32].into_iter().collect())
+    }
+
+    #[test]
+    fn structure_alone_scores_near_zero_and_a_framed_subject_does_not() {
+        let model = model_with_floor();
+        let rgb: Vec<u8> = (0..W * W).flat_map(|i| [(i * 7 % 200) as u8 + 30, 90, (i * 3 % 150) as u8 + 50]).collect();
+        let (ids, depth) = scene_view(0, 0, 0, 2.0);
+        let floor = View { width: W as u32, height: W as u32, rgb: &rgb, depth: Some(&depth), ids: Some(&ids), pitch: 0.0, vertical_fov: std::f32::consts::FRAC_PI_3 };
+        let t = model.terms(&floor);
+        assert_eq!(t.subject, 0.0);
+        assert!(model.combine(&t) < 0.01);
+        let (ids, depth) = scene_view(7, 7, 16, 2.0);
+        let framed = View { ids: Some(&ids), depth: Some(&depth), ..floor };
+        let t = model.terms(&framed);
+        assert_eq!(t.subject, 1.0);
+        assert_eq!(t.subject_count, 1);
+        assert_eq!(t.truncation, 1.0);
+        assert!(model.combine(&t) > 0.2, "{t:?}");
+    }
+
+    #[test]
+    fn gates_follow_their_definitions() {
+        assert_eq!(subject_coverage(0.0), 0.0);
+        assert!((subject_coverage(FULL_SUBJECT_FRACTION / 2.0) - 0.5).abs() < 1e-6);
+        assert_eq!(subject_coverage(0.5), 1.0);
+        assert_eq!(pitch_sanity(-20f32.to_radians()), 1.0);
+        assert_eq!(pitch_sanity(15f32.to_radians()), 1.0);
+        assert!((pitch_sanity(-40f32.to_radians()) - 0.5).abs() < 1e-4);
+        assert_eq!(pitch_sanity(-60f32.to_radians()), 0.0);
+        assert_eq!(pitch_sanity(55f32.to_radians()), 0.0);
+        let model = model_with_floor();
+        // A subject filling the frame 0.3 m away blocks it; the same 3 m away does not.
+        let (ids, near) = scene_view(0, 0, W, 0.3);
+        let stats = model.instance_stats(&ids, &near, W);
+        assert_eq!(foreground_blocker(&stats, (W * W) as f32), 0.0);
+        let (ids, far) = scene_view(0, 0, W, 3.0);
+        assert_eq!(foreground_blocker(&model.instance_stats(&ids, &far, W), (W * W) as f32), 1.0);
+    }
+
+    #[test]
+    fn floor_and_ceiling_are_told_from_walls_by_their_depths() {
+        // A level camera 1.5 m above a floor, a wall 5 m ahead above the horizon.
+        let n = 40usize;
+        let fov = std::f32::consts::FRAC_PI_3;
+        let ty = (fov / 2.0).tan();
+        let (mut ids, mut depth) = (vec![0u32; n * n], vec![0f32; n * n]);
+        for y in 0..n {
+            let v = 1.0 - 2.0 * (y as f32 + 0.5) / n as f32;
+            for x in 0..n {
+                let (id, d) = if v < 0.0 { (1, (1.5 / (-v * ty)).min(5.0)) } else { (2, 5.0) };
+                ids[y * n + x] = if d >= 5.0 { 2 } else { id };
+                depth[y * n + x] = d;
+            }
+        }
+        let model = CompositionModel::with_structural(CompositionWeights::default(), [1u32, 2].into_iter().collect());
+        let rgb = vec![100u8; n * n * 3];
+        let view = View { width: n as u32, height: n as u32, rgb: &rgb, depth: Some(&depth), ids: Some(&ids), pitch: 0.0, vertical_fov: fov };
+        let (floor, ceiling) = model.floor_and_ceiling(&view);
+        let floor_rows = ids.iter().filter(|&&i| i == 1).count() as f32 / (n * n) as f32;
+        assert!(floor > 0.8 * floor_rows && floor <= floor_rows, "floor {floor} of {floor_rows}");
+        assert_eq!(ceiling, 0.0);
+        // The same depths mirrored top to bottom: a plane 1.5 m above the camera, a ceiling.
+        let flipped: Vec<f32> = (0..n * n).map(|i| depth[(n - 1 - i / n) * n + i % n]).collect();
+        let flipped_ids: Vec<u32> = (0..n * n).map(|i| ids[(n - 1 - i / n) * n + i % n]).collect();
+        let up = View { depth: Some(&flipped), ids: Some(&flipped_ids), ..view };
+        let (floor, ceiling) = model.floor_and_ceiling(&up);
+        assert_eq!(floor, 0.0);
+        assert!(ceiling > 0.8 * floor_rows, "ceiling {ceiling}");
+        assert_eq!(bare_surfaces(0.2), 1.0);
+        assert_eq!(bare_surfaces(0.9), 0.0);
+    }
+
+    #[test]
+    fn truncation_and_subject_entropy_move_the_right_way() {
+        let model = model_with_floor();
+        let whole = model.instance_stats(&scene_view(10, 10, 10, 2.0).0, &[], W);
+        let cut = model.instance_stats(&scene_view(0, 10, 10, 2.0).0, &[], W);
+        let filling = model.instance_stats(&scene_view(0, 0, W, 2.0).0, &[], W);
+        assert_eq!(truncation(&whole), 1.0);
+        assert!((truncation(&cut) - 0.75).abs() < 1e-6, "{}", truncation(&cut));
+        assert!(truncation(&filling) < 0.05);
+        assert!((subject_entropy(&whole) - 0.35).abs() < 1e-6);
+        let four: Vec<u32> = (0..W * W).map(|i| 2 + (i % 4) as u32).collect();
+        assert!((subject_entropy(&model.instance_stats(&four, &[], W)) - 1.0).abs() < 1e-6);
+        // Walls do not count as subjects.
+        let walls: Vec<u32> = (0..W * W).map(|i| if i % 2 == 0 { 1 } else { 2 }).collect();
+        assert!((subject_entropy(&model.instance_stats(&walls, &[], W)) - 0.35).abs() < 1e-6);
     }
 
     #[test]
     fn wrong_buffer_sizes_are_errors() {
         let model = CompositionModel::default();
         let rgb = vec![0u8; 10];
-        let v = View { width: 30, height: 30, rgb: &rgb, depth: None, ids: None, pitch: 0.0 };
+        let v = View { width: 30, height: 30, rgb: &rgb, depth: None, ids: None, pitch: 0.0, vertical_fov: std::f32::consts::FRAC_PI_3 };
         assert!(matches!(model.score(&[v]), Err(AestheticsError::BufferSize { buffer: "rgb", .. })));
         let rgb = vec![0u8; 2700];
-        let v = View { width: 30, height: 30, rgb: &rgb, depth: None, ids: None, pitch: 0.0 };
+        let v = View { width: 30, height: 30, rgb: &rgb, depth: None, ids: None, pitch: 0.0, vertical_fov: std::f32::consts::FRAC_PI_3 };
         assert!(matches!(model.score(&[v]), Err(AestheticsError::MissingBuffer { buffer: "depth", .. })));
     }
 }

@@ -8,7 +8,7 @@
 pub mod composition;
 pub mod onnx;
 
-pub use composition::{CompositionModel, CompositionWeights};
+pub use composition::{CompositionModel, CompositionTerms, CompositionWeights};
 pub use onnx::{OnnxAesthetics, OnnxAestheticsSpec};
 
 /// One rendered view as an aesthetic model reads it. Rows top to bottom.
@@ -27,6 +27,15 @@ pub struct View<'a> {
     pub ids: Option<&'a [u32]>,
     /// Camera pitch in radians (positive up), for the level-horizon term.
     pub pitch: f32,
+    /// Vertical field of view in radians, to turn depths into surfaces.
+    pub vertical_fov: f32,
+}
+
+impl<'a> View<'a> {
+    /// View `i` of a rendered batch, seen from a camera at `pitch` radians.
+    pub fn of(views: &'a crate::render::Views, i: usize, pitch: f32) -> Self {
+        View { width: views.width, height: views.height, rgb: views.rgb_of(i).unwrap_or(&[]), depth: views.depth_of(i), ids: views.ids_of(i), pitch, vertical_fov: views.vertical_fov }
+    }
 }
 
 /// Which render outputs a model needs, so callers render only those.

@@ -31,6 +31,76 @@ pub use tour::{suggest_tour, suggest_tour_with_progress, Keyframe, Tour, TourReq
 
 use crate::collide::Invalid;
 use crate::env::{EnvError, Observation, EXCLUSION_SLOTS};
+use crate::reward::RewardParts;
+
+/// Default [`TourConstraints::score_floor`].
+pub const DEFAULT_SCORE_FLOOR: f32 = 0.5;
+
+/// What every keyframe of a planned tour must satisfy while a valid alternative exists
+/// (docs/architecture.md § Planners): every planner ranks a candidate that breaks them
+/// below every one that does not (and above an invalid move), and the final rollout
+/// repairs a keyframe that still breaks them with a local search.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct TourConstraints {
+    /// Lowest aesthetic score A ∈ [0, 1] a keyframe may have. Default
+    /// [`DEFAULT_SCORE_FLOOR`] (0.5); 0 turns the floor off.
+    pub score_floor: f32,
+    /// Searches at a smaller aesthetic size aim this much above the floor, since the
+    /// final keyframes are scored at the configured size. Default 0.05.
+    pub planning_margin: f32,
+    /// Keep keyframes outside every exclusion's radius (diversity D = 1). Default true.
+    pub avoid_exclusions: bool,
+    /// Replace a step of the final rollout that breaks the constraints or is refused
+    /// (invalid) by the best step of a local search around it. Default true.
+    pub repair: bool,
+}
+
+impl Default for TourConstraints {
+    fn default() -> Self {
+        Self { score_floor: DEFAULT_SCORE_FLOOR, planning_margin: 0.05, avoid_exclusions: true, repair: true }
+    }
+}
+
+impl TourConstraints {
+    /// No constraints: planners rank by the reward alone and nothing is repaired (GAIT's
+    /// planners as published).
+    pub const NONE: Self = Self { score_floor: 0.0, planning_margin: 0.0, avoid_exclusions: false, repair: false };
+
+    /// Checks the ranges.
+    pub fn validate(&self) -> Result<(), PlanError> {
+        if !(0.0..=1.0).contains(&self.score_floor) {
+            return Err(PlanError::BadOption { name: "score_floor", reason: format!("must be in [0, 1], got {}", self.score_floor) });
+        }
+        if !(0.0..=1.0).contains(&self.planning_margin) {
+            return Err(PlanError::BadOption { name: "planning_margin", reason: format!("must be in [0, 1], got {}", self.planning_margin) });
+        }
+        Ok(())
+    }
+
+    /// How far a valid step with reward parts `parts` is from satisfying the constraints
+    /// (0: it satisfies them), `margin` added to the floor.
+    pub fn violation(&self, parts: &RewardParts, margin: f32) -> f32 {
+        let mut v = 0.0;
+        if self.score_floor > 0.0 {
+            v += (self.score_floor + margin - parts.aesthetic).max(0.0);
+        }
+        if self.avoid_exclusions {
+            v += (1.0 - parts.diversity).max(0.0);
+        }
+        v
+    }
+
+    /// The reward a planner ranks by: r for a valid step that satisfies the constraints,
+    /// r − 2 − violation for one that does not (below any satisfying step, above an
+    /// invalid one at B = −10), r itself for an invalid step.
+    pub fn ranked_reward(&self, reward: f32, parts: &RewardParts, margin: f32) -> f32 {
+        if !parts.valid {
+            return reward;
+        }
+        let v = self.violation(parts, margin);
+        if v > 0.0 { reward - 2.0 - v } else { reward }
+    }
+}
 
 /// How far a long planning call has got, reported after each unit of work so that a
 /// host can draw a progress bar.

@@ -39,7 +39,7 @@ use std::time::{Duration, Instant};
 use crate::camera::Pose5;
 use crate::env::{EnvConfig, EnvScene, EpisodeSnapshot, ResetOptions, VecTourEnv};
 use crate::plan::cmaes::{CmaEs, CmaOptions, StopReason};
-use crate::plan::{check_exclusions, mix_seed, PlanError, Progress};
+use crate::plan::{check_exclusions, mix_seed, PlanError, Progress, TourConstraints};
 use crate::reward::Exclusion;
 
 /// Largest accepted population (each member is one environment stepped in the batch).
@@ -49,16 +49,18 @@ pub const MAX_POPSIZE: usize = 10_000;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum PlannerMode {
     /// The whole T × 5 action sequence at once (GAIT's CMA-ES baseline).
-    #[default]
     Sequence,
-    /// One 5-D action per step, in order, each maximizing its step's reward.
+    /// One 5-D action per step, in order, each maximizing its step's reward. The
+    /// default: at the same budget it returns about three times the sequence's return
+    /// (README, "Tours and shots").
+    #[default]
     Greedy,
 }
 
 /// Options of the CMA-ES planner.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PlannerOptions {
-    /// Sequence or greedy search. Default [`PlannerMode::Sequence`].
+    /// Sequence or greedy search. Default [`PlannerMode::Greedy`].
     pub mode: PlannerMode,
     /// Population λ per generation, 2 to [`MAX_POPSIZE`]. Default 100 (GAIT).
     pub popsize: usize,
@@ -78,7 +80,7 @@ pub struct PlannerOptions {
 
 impl Default for PlannerOptions {
     fn default() -> Self {
-        Self { mode: PlannerMode::Sequence, popsize: 100, sigma: 1.0, max_generations: 20, time_budget: None, seed: 0, aesthetic_size: Some(120) }
+        Self { mode: PlannerMode::Greedy, popsize: 100, sigma: 1.0, max_generations: 20, time_budget: None, seed: 0, aesthetic_size: Some(120) }
     }
 }
 
@@ -139,16 +141,21 @@ pub fn evaluate_sequences(scene: &Arc<EnvScene>, config: &EnvConfig, start: Pose
         return Err(PlanError::BadOption { name: "sequences", reason: format!("each sequence needs {} actions, one has {}", config.steps, s.len()) });
     }
     let mut env = VecTourEnv::with_scene(scene.clone(), sequences.len(), EnvConfig { training_exclusions: false, ..config.clone() })?;
-    run_sequences(&mut env, start, exclusions, sequences)
+    run_sequences(&mut env, start, exclusions, sequences, None)
 }
 
-fn run_sequences(env: &mut VecTourEnv, start: Pose5, exclusions: &[Exclusion], sequences: &[Vec<[f32; 5]>]) -> Result<Vec<f32>, PlanError> {
+/// Returns of `sequences`; with `ranked`, each step counts its
+/// [`TourConstraints::ranked_reward`] at that margin instead of its reward.
+fn run_sequences(env: &mut VecTourEnv, start: Pose5, exclusions: &[Exclusion], sequences: &[Vec<[f32; 5]>], ranked: Option<(&TourConstraints, f32)>) -> Result<Vec<f32>, PlanError> {
     env.reset_all(&reset_options(start, exclusions))?;
     let mut returns = vec![0.0f32; sequences.len()];
     for t in 0..env.config().steps {
         let actions: Vec<[f32; 5]> = sequences.iter().map(|s| s[t]).collect();
         for (r, o) in returns.iter_mut().zip(env.step_rewards(&actions)?) {
-            *r += o.reward;
+            *r += match ranked {
+                Some((c, margin)) => c.ranked_reward(o.reward, &o.parts, margin),
+                None => o.reward,
+            };
         }
     }
     Ok(returns)
@@ -159,27 +166,28 @@ fn to_actions(x: &[f64]) -> Vec<[f32; 5]> {
 }
 
 /// Plans an action sequence from `start` (a valid pose) with CMA-ES.
-pub fn plan_actions(scene: &Arc<EnvScene>, config: &EnvConfig, start: Pose5, exclusions: &[Exclusion], options: &PlannerOptions) -> Result<PlanOutcome, PlanError> {
-    plan_actions_with_progress(scene, config, start, exclusions, options, &mut |_| {})
+pub fn plan_actions(scene: &Arc<EnvScene>, config: &EnvConfig, start: Pose5, exclusions: &[Exclusion], options: &PlannerOptions, constraints: &TourConstraints) -> Result<PlanOutcome, PlanError> {
+    plan_actions_with_progress(scene, config, start, exclusions, options, constraints, &mut |_| {})
 }
 
 /// [`plan_actions`], calling `progress` after every generation (counted over all steps
 /// in greedy mode).
-pub fn plan_actions_with_progress(scene: &Arc<EnvScene>, config: &EnvConfig, start: Pose5, exclusions: &[Exclusion], options: &PlannerOptions, progress: &mut dyn FnMut(Progress)) -> Result<PlanOutcome, PlanError> {
+pub fn plan_actions_with_progress(scene: &Arc<EnvScene>, config: &EnvConfig, start: Pose5, exclusions: &[Exclusion], options: &PlannerOptions, constraints: &TourConstraints, progress: &mut dyn FnMut(Progress)) -> Result<PlanOutcome, PlanError> {
     options.validate()?;
+    constraints.validate()?;
     check_exclusions(exclusions)?;
     let started = Instant::now();
     let cfg = planning_config(config, options);
     let mut env = VecTourEnv::with_scene(scene.clone(), options.popsize, cfg)?;
     let mut outcome = match options.mode {
-        PlannerMode::Sequence => plan_sequence(&mut env, start, exclusions, options, progress)?,
-        PlannerMode::Greedy => plan_greedy(&mut env, start, exclusions, options, progress)?,
+        PlannerMode::Sequence => plan_sequence(&mut env, start, exclusions, options, constraints, progress)?,
+        PlannerMode::Greedy => plan_greedy(&mut env, start, exclusions, options, constraints, progress)?,
     };
     outcome.seconds = started.elapsed().as_secs_f64();
     Ok(outcome)
 }
 
-fn plan_sequence(env: &mut VecTourEnv, start: Pose5, exclusions: &[Exclusion], options: &PlannerOptions, progress: &mut dyn FnMut(Progress)) -> Result<PlanOutcome, PlanError> {
+fn plan_sequence(env: &mut VecTourEnv, start: Pose5, exclusions: &[Exclusion], options: &PlannerOptions, constraints: &TourConstraints, progress: &mut dyn FnMut(Progress)) -> Result<PlanOutcome, PlanError> {
     let steps = env.config().steps;
     let dim = steps * 5;
     let cma = CmaOptions {
@@ -196,7 +204,7 @@ fn plan_sequence(env: &mut VecTourEnv, start: Pose5, exclusions: &[Exclusion], o
     while es.stop_reason().is_none() {
         let xs = es.ask();
         let sequences: Vec<Vec<[f32; 5]>> = xs.iter().map(|x| to_actions(x)).collect();
-        let returns = run_sequences(env, start, exclusions, &sequences)?;
+        let returns = run_sequences(env, start, exclusions, &sequences, Some((constraints, constraints.planning_margin)))?;
         views += (sequences.len() * steps) as u64;
         for (r, s) in returns.iter().zip(&sequences) {
             if best.as_ref().is_none_or(|(b, _)| r > b) {
@@ -211,55 +219,87 @@ fn plan_sequence(env: &mut VecTourEnv, start: Pose5, exclusions: &[Exclusion], o
     Ok(PlanOutcome { actions, planned_return, generations: es.generation(), evaluations: es.evaluations(), views, stop_reason: es.stop_reason(), seconds: 0.0 })
 }
 
-fn plan_greedy(env: &mut VecTourEnv, start: Pose5, exclusions: &[Exclusion], options: &PlannerOptions, progress: &mut dyn FnMut(Progress)) -> Result<PlanOutcome, PlanError> {
+/// The best single step found by a CMA-ES over the 5-D action from `state`, started at
+/// `mean`: (its ranked reward, its reward, the action, the state after it, generations,
+/// evaluations). `env`'s environments are overwritten. Used by the greedy planner for
+/// every step and by the tour rollout to repair a keyframe that breaks the constraints.
+pub(crate) struct StepSearch {
+    pub ranked: f32,
+    pub reward: f32,
+    pub action: [f32; 5],
+    pub after: EpisodeSnapshot,
+    pub generations: u64,
+    pub evaluations: u64,
+    pub stop: Option<StopReason>,
+}
+
+/// Options of one [`search_step`]: population, step size, generations, budget and seed.
+pub(crate) struct StepSearchOptions {
+    pub sigma: f64,
+    pub max_generations: u64,
+    pub time_budget: Option<Duration>,
+    pub seed: u64,
+    pub margin: f32,
+}
+
+pub(crate) fn search_step(env: &mut VecTourEnv, state: &EpisodeSnapshot, mean: &[f32; 5], o: &StepSearchOptions, constraints: &TourConstraints, progress: &mut dyn FnMut(u64)) -> Result<StepSearch, PlanError> {
+    let cma = CmaOptions {
+        popsize: Some(env.len().max(2)),
+        seed: o.seed,
+        bounds: Some((vec![-1.0; 5], vec![1.0; 5])),
+        max_generations: Some(o.max_generations),
+        time_budget: o.time_budget,
+        ..CmaOptions::default()
+    };
+    let mut es = CmaEs::new(mean.iter().map(|&v| v as f64).collect(), o.sigma, cma)?;
+    let mut best: Option<(f32, f32, [f32; 5], EpisodeSnapshot)> = None;
+    while es.stop_reason().is_none() {
+        let xs = es.ask();
+        for i in 0..env.len() {
+            env.restore(i, state)?;
+        }
+        let candidates: Vec<[f32; 5]> = xs.iter().map(|x| to_actions(x)[0]).collect();
+        let results = env.step_rewards(&candidates)?;
+        let mut fitness = Vec::with_capacity(results.len());
+        for (i, (r, a)) in results.iter().zip(&candidates).enumerate() {
+            let ranked = constraints.ranked_reward(r.reward, &r.parts, o.margin);
+            if best.as_ref().is_none_or(|(b, ..)| ranked > *b) {
+                if let Some(snap) = env.snapshot(i) {
+                    best = Some((ranked, r.reward, *a, snap));
+                }
+            }
+            fitness.push(-(ranked as f64));
+        }
+        es.tell(&xs, &fitness)?;
+        progress(es.generation());
+    }
+    let Some((ranked, reward, action, after)) = best else {
+        return Err(PlanError::BadOption { name: "max_generations", reason: "the search evaluated nothing".into() });
+    };
+    Ok(StepSearch { ranked, reward, action, after, generations: es.generation(), evaluations: es.evaluations(), stop: es.stop_reason() })
+}
+
+fn plan_greedy(env: &mut VecTourEnv, start: Pose5, exclusions: &[Exclusion], options: &PlannerOptions, constraints: &TourConstraints, progress: &mut dyn FnMut(Progress)) -> Result<PlanOutcome, PlanError> {
     let steps = env.config().steps;
     env.reset_all(&reset_options(start, exclusions))?;
     let mut state: EpisodeSnapshot = env.snapshot(0).ok_or(PlanError::BadOption { name: "popsize", reason: "no environment".into() })?;
     let per_step_budget = options.time_budget.map(|b| b / steps as u32);
     let mut actions = Vec::with_capacity(steps);
-    let (mut total, mut generations, mut evaluations, mut views) = (0.0f32, 0u64, 0u64, 0u64);
+    let (mut total, mut generations, mut evaluations) = (0.0f32, 0u64, 0u64);
     let mut stop = None;
-    let mut mean = vec![0.0f64; 5];
+    let mut mean = [0.0f32; 5];
     for t in 0..steps {
-        let cma = CmaOptions {
-            popsize: Some(options.popsize),
-            seed: mix_seed(options.seed, t as u64),
-            bounds: Some((vec![-1.0; 5], vec![1.0; 5])),
-            max_generations: Some(options.max_generations),
-            time_budget: per_step_budget,
-            ..CmaOptions::default()
-        };
-        let mut es = CmaEs::new(mean.clone(), options.sigma, cma)?;
-        let mut best: Option<(f32, [f32; 5], EpisodeSnapshot)> = None;
-        while es.stop_reason().is_none() {
-            let xs = es.ask();
-            for i in 0..env.len() {
-                env.restore(i, &state)?;
-            }
-            let candidates: Vec<[f32; 5]> = xs.iter().map(|x| to_actions(x)[0]).collect();
-            let results = env.step_rewards(&candidates)?;
-            views += candidates.len() as u64;
-            for (i, (o, a)) in results.iter().zip(&candidates).enumerate() {
-                if best.as_ref().is_none_or(|(b, _, _)| o.reward > *b) {
-                    if let Some(snap) = env.snapshot(i) {
-                        best = Some((o.reward, *a, snap));
-                    }
-                }
-            }
-            let fitness: Vec<f64> = results.iter().map(|o| -(o.reward as f64)).collect();
-            es.tell(&xs, &fitness)?;
-            progress(Progress { unit: "generations", done: t as u64 * options.max_generations + es.generation(), total: steps as u64 * options.max_generations });
-        }
-        generations += es.generation();
-        evaluations += es.evaluations();
-        stop = es.stop_reason();
-        let Some((r, a, snap)) = best else {
-            return Err(PlanError::BadOption { name: "max_generations", reason: "the search evaluated nothing".into() });
-        };
-        total += r;
-        actions.push(a);
-        mean = a.iter().map(|&v| v as f64).collect();
-        state = snap;
+        let o = StepSearchOptions { sigma: options.sigma, max_generations: options.max_generations, time_budget: per_step_budget, seed: mix_seed(options.seed, t as u64), margin: constraints.planning_margin };
+        let total_generations = steps as u64 * options.max_generations;
+        let found = search_step(env, &state, &mean, &o, constraints, &mut |g| progress(Progress { unit: "generations", done: t as u64 * options.max_generations + g, total: total_generations }))?;
+        generations += found.generations;
+        evaluations += found.evaluations;
+        stop = found.stop;
+        total += found.reward;
+        actions.push(found.action);
+        mean = found.action;
+        state = found.after;
     }
+    let views = evaluations;
     Ok(PlanOutcome { actions, planned_return: total, generations, evaluations, views, stop_reason: stop, seconds: 0.0 })
 }

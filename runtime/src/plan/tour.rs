@@ -11,10 +11,10 @@ use std::sync::Arc;
 
 use crate::camera::{NormalizedPose, Pose5};
 use crate::collide::Invalid;
-use crate::env::{EnvConfig, EnvScene, Observation, ResetOptions, TourEnv};
+use crate::env::{EnvConfig, EnvScene, Observation, ResetOptions, TourEnv, VecTourEnv};
 use crate::plan::interp::{self, Interpolation, SegmentRepair};
-use crate::plan::planner::{self, PlanOutcome, PlannerMode, PlannerOptions};
-use crate::plan::{check_exclusions, mix_seed, Actor, PlanError, Progress};
+use crate::plan::planner::{self, PlanOutcome, PlannerMode, PlannerOptions, StepSearchOptions};
+use crate::plan::{check_exclusions, mix_seed, Actor, PlanError, Progress, TourConstraints};
 use crate::reward::{self, Exclusion, RewardParts};
 
 /// GAIT's discount factor, for [`Tour::discounted_return`].
@@ -49,13 +49,26 @@ pub struct TourRequest {
     /// Duration of the whole tour in seconds, for [`Tour::sample`] and the frame rate.
     /// Default 5.
     pub duration_s: f32,
+    /// What every keyframe must satisfy while an alternative exists: the score floor and
+    /// staying out of exclusions. Default [`TourConstraints::default`].
+    #[serde(default)]
+    pub constraints: TourConstraints,
 }
 
 impl Default for TourRequest {
     fn default() -> Self {
-        Self { start: None, start_candidates: 32, exclusions: Vec::new(), seed: 0, planner: PlannerOptions::default(), interpolation: Interpolation::Linear, frames_between: 9, duration_s: 5.0 }
+        Self { start: None, start_candidates: 32, exclusions: Vec::new(), seed: 0, planner: PlannerOptions::default(), interpolation: Interpolation::Linear, frames_between: 9, duration_s: 5.0, constraints: TourConstraints::default() }
     }
 }
+
+/// Population, generations and step size (action units) of the local search that
+/// repairs a keyframe breaking the [`TourConstraints`] (96 views at the configured size).
+const REPAIR_POPSIZE: usize = 16;
+const REPAIR_GENERATIONS: u64 = 6;
+const REPAIR_SIGMA: f64 = 0.5;
+/// Rounds of sampling for a start pose that satisfies the constraints: up to this many
+/// times `start_candidates`.
+const START_ROUNDS: u64 = 8;
 
 /// Where a tour's actions came from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -86,6 +99,9 @@ pub struct Keyframe {
     pub reward: Option<f32>,
     /// Why that step was refused, if it was.
     pub invalid: Option<Invalid>,
+    /// True when the planner's or policy's step broke the [`TourConstraints`] and a local
+    /// search replaced it.
+    pub repaired: bool,
 }
 
 /// CMA-ES statistics of a planned tour.
@@ -164,8 +180,10 @@ impl Tour {
     }
 }
 
-/// Picks the start: the given one (validated) or the best of the sampled candidates.
-/// Returns the pose and its aesthetic score at the configured size.
+/// Picks the start: the given one (validated) or the best of the sampled candidates,
+/// preferring those that satisfy the constraints (sampling up to [`START_ROUNDS`] times
+/// as many while none does). Returns the pose and its aesthetic score at the configured
+/// size.
 fn choose_start(scene: &EnvScene, config: &EnvConfig, request: &TourRequest) -> Result<(Pose5, f32), PlanError> {
     if let Some(p) = request.start {
         if !p.to_array().iter().all(|v| v.is_finite()) {
@@ -178,38 +196,69 @@ fn choose_start(scene: &EnvScene, config: &EnvConfig, request: &TourRequest) -> 
     if request.start_candidates == 0 {
         return Err(PlanError::BadOption { name: "start_candidates", reason: "must be at least 1 when no start is given".into() });
     }
-    let candidates: Vec<Pose5> = (0..request.start_candidates as u64).filter_map(|i| scene.collision().sample_start_pose(mix_seed(request.seed, 0x5747_0000 + i))).collect();
-    if candidates.is_empty() {
-        return Err(PlanError::NoStart);
-    }
-    let mut scores = Vec::with_capacity(candidates.len());
-    for chunk in candidates.chunks(64) {
-        scores.extend(scene.score_poses(chunk, config.aesthetic_size)?);
-    }
     let domain = scene.domain();
-    let mut best: Option<(f32, usize)> = None;
-    for (i, (p, a)) in candidates.iter().zip(&scores).enumerate() {
-        let value = a * reward::diversity(&p.normalized(&domain), &request.exclusions);
-        if best.is_none_or(|(b, _)| value > b) {
-            best = Some((value, i));
+    let n = request.start_candidates as u64;
+    // (satisfies the constraints, A · D, pose, A)
+    let mut best: Option<(bool, f32, Pose5, f32)> = None;
+    for round in 0..START_ROUNDS {
+        let candidates: Vec<Pose5> = (round * n..(round + 1) * n).filter_map(|i| scene.collision().sample_start_pose(mix_seed(request.seed, 0x5747_0000 + i))).collect();
+        for chunk in candidates.chunks(64) {
+            let scores = scene.score_poses(chunk, config.aesthetic_size)?;
+            for (p, &a) in chunk.iter().zip(&scores) {
+                let d = reward::diversity(&p.normalized(&domain), &request.exclusions);
+                let parts = RewardParts { aesthetic: a, smoothness: 1.0, diversity: d, valid: true };
+                let ok = request.constraints.violation(&parts, 0.0) <= 0.0;
+                let value = a * d;
+                if best.is_none_or(|(bok, bv, ..)| (ok, value) > (bok, bv)) {
+                    best = Some((ok, value, *p, a));
+                }
+            }
+        }
+        if best.is_some_and(|b| b.0) {
+            break;
         }
     }
-    let (_, i) = best.ok_or(PlanError::NoStart)?;
-    Ok((candidates[i], scores[i]))
+    let (_, _, pose, score) = best.ok_or(PlanError::NoStart)?;
+    Ok((pose, score))
 }
 
-/// Runs one episode, asking `next` for each action.
-fn rollout(scene: &Arc<EnvScene>, config: &EnvConfig, start: Pose5, start_score: f32, exclusions: &[Exclusion], seed: u64, mut next: impl FnMut(usize, &Observation) -> Result<[f32; 5], PlanError>) -> Result<(Vec<Keyframe>, Vec<f32>), PlanError> {
-    let mut env = TourEnv::with_scene(scene.clone(), EnvConfig { training_exclusions: false, ..config.clone() })?;
+/// Runs one episode, asking `next` for each action. A step that breaks `constraints`
+/// (or is refused) is replaced by the best step of a local CMA-ES around it when that
+/// one ranks higher ([`TourConstraints::ranked_reward`]).
+#[allow(clippy::too_many_arguments)]
+fn rollout(scene: &Arc<EnvScene>, config: &EnvConfig, start: Pose5, start_score: f32, exclusions: &[Exclusion], seed: u64, constraints: &TourConstraints, mut next: impl FnMut(usize, &Observation) -> Result<[f32; 5], PlanError>) -> Result<(Vec<Keyframe>, Vec<f32>), PlanError> {
+    let env_config = EnvConfig { training_exclusions: false, ..config.clone() };
+    let mut env = TourEnv::with_scene(scene.clone(), env_config.clone())?;
     let mut obs = env.reset(ResetOptions { start: Some(start), exclusions: Some(exclusions.to_vec()), seed: Some(seed) })?;
+    let mut repair_env: Option<VecTourEnv> = None;
     let domain = scene.domain();
-    let mut keyframes = vec![Keyframe { pose: start, normalized: start.normalized(&domain), aesthetic: start_score, action: None, parts: None, reward: None, invalid: None }];
+    let mut keyframes = vec![Keyframe { pose: start, normalized: start.normalized(&domain), aesthetic: start_score, action: None, parts: None, reward: None, invalid: None, repaired: false }];
     let mut rewards = Vec::with_capacity(config.steps);
     for t in 0..config.steps {
-        let a = next(t, &obs)?;
-        let r = env.step(a)?;
+        let mut a = next(t, &obs)?;
+        let before = env.snapshot();
+        let mut r = env.step(a)?;
+        let mut repaired = false;
+        let ranked = constraints.ranked_reward(r.reward, &r.parts, 0.0);
+        if constraints.repair && (ranked < r.reward || !r.parts.valid) {
+            if repair_env.is_none() {
+                repair_env = Some(VecTourEnv::with_scene(scene.clone(), REPAIR_POPSIZE, env_config.clone())?);
+            }
+            let search = repair_env.as_mut().map(|re| {
+                let o = StepSearchOptions { sigma: REPAIR_SIGMA, max_generations: REPAIR_GENERATIONS, time_budget: None, seed: mix_seed(seed, 0x4E9A + t as u64), margin: 0.0 };
+                planner::search_step(re, &before, &a.map(|v| v.clamp(-1.0, 1.0)), &o, constraints, &mut |_| {})
+            });
+            if let Some(found) = search.transpose()? {
+                if found.ranked > ranked {
+                    env.restore(&before);
+                    a = found.action;
+                    r = env.step(a)?;
+                    repaired = true;
+                }
+            }
+        }
         let aesthetic = if r.parts.valid { r.parts.aesthetic } else { keyframes.last().map_or(0.0, |k| k.aesthetic) };
-        keyframes.push(Keyframe { pose: r.pose, normalized: r.observation.pose, aesthetic, action: Some(a.map(|v| v.clamp(-1.0, 1.0))), parts: Some(r.parts), reward: Some(r.reward), invalid: r.invalid });
+        keyframes.push(Keyframe { pose: r.pose, normalized: r.observation.pose, aesthetic, action: Some(a.map(|v| v.clamp(-1.0, 1.0))), parts: Some(r.parts), reward: Some(r.reward), invalid: r.invalid, repaired });
         rewards.push(r.reward);
         obs = r.observation;
     }
@@ -242,6 +291,7 @@ pub fn suggest_tour_with_progress(scene: &Arc<EnvScene>, config: &EnvConfig, req
     if actor.is_none() {
         request.planner.validate()?;
     }
+    request.constraints.validate()?;
     if request.frames_between > MAX_FRAMES_BETWEEN {
         return Err(PlanError::BadOption { name: "frames_between", reason: format!("at most {MAX_FRAMES_BETWEEN}, got {}", request.frames_between) });
     }
@@ -253,7 +303,7 @@ pub fn suggest_tour_with_progress(scene: &Arc<EnvScene>, config: &EnvConfig, req
     let (keyframes, rewards, source, planning) = match actor {
         Some(actor) => {
             let total = config.steps as u64;
-            let (k, r) = rollout(scene, config, start, start_score, &request.exclusions, seed, |step, obs| {
+            let (k, r) = rollout(scene, config, start, start_score, &request.exclusions, seed, &request.constraints, |step, obs| {
                 progress(Progress { unit: "steps", done: step as u64, total });
                 let out = actor.act(std::slice::from_ref(obs)).map_err(|source| PlanError::Actor { step, source })?;
                 match out.as_slice() {
@@ -265,9 +315,9 @@ pub fn suggest_tour_with_progress(scene: &Arc<EnvScene>, config: &EnvConfig, req
             (k, r, TourSource::Policy, None)
         }
         None => {
-            let outcome = planner::plan_actions_with_progress(scene, config, start, &request.exclusions, &request.planner, progress)?;
+            let outcome = planner::plan_actions_with_progress(scene, config, start, &request.exclusions, &request.planner, &request.constraints, progress)?;
             let actions = outcome.actions.clone();
-            let (k, r) = rollout(scene, config, start, start_score, &request.exclusions, seed, |step, _| Ok(actions.get(step).copied().unwrap_or([0.0; 5])))?;
+            let (k, r) = rollout(scene, config, start, start_score, &request.exclusions, seed, &request.constraints, |step, _| Ok(actions.get(step).copied().unwrap_or([0.0; 5])))?;
             let source = match request.planner.mode {
                 PlannerMode::Sequence => TourSource::CmaEsSequence,
                 PlannerMode::Greedy => TourSource::CmaEsGreedy,

@@ -18,11 +18,13 @@
 //!   "exclusion_slots": 4,
 //!   "renderer": { "observation_size": 84, "vertical_fov": 1.0471975511965976, "shading_version": 1 },
 //!   "scene_fingerprint": "any",
+//!   "reward_version": 2,
 //!   "training": { "steps": 3000000, "evaluation_return": 9.1, "date": "2026-12-12" }
 //! }
 //! ```
 //!
-//! Every field is required and unknown fields are refused (a typo is an error, not a
+//! Every field but `reward_version` (absent: 1, the reward before versions) is required
+//! and unknown fields are refused (a typo is an error, not a
 //! silently ignored setting); a later format that adds fields raises `format_version`.
 
 use serde::{Deserialize, Serialize};
@@ -160,8 +162,16 @@ pub struct PolicyManifest {
     /// [`crate::Scene::fingerprint`] (lowercase hex) of the scene the policy was trained
     /// on, or [`ANY_SCENE`] for a multi-scene policy.
     pub scene_fingerprint: String,
+    /// [`crate::reward::REWARD_VERSION`] of the reward the policy was trained on. Absent
+    /// in manifests written before reward versions existed, which means version 1.
+    #[serde(default = "first_reward_version")]
+    pub reward_version: u32,
     /// Training record.
     pub training: TrainingInfo,
+}
+
+fn first_reward_version() -> u32 {
+    1
 }
 
 impl PolicyManifest {

@@ -35,6 +35,7 @@ use tract_onnx::prelude::*;
 
 use crate::env::{EnvConfig, Observation, ACTION_HISTORY, EXCLUSION_FEATURES, EXCLUSION_SLOTS};
 use crate::render::{DEFAULT_VERTICAL_FOV, SHADING_VERSION};
+use crate::reward::REWARD_VERSION;
 
 /// File name of the network in a policy folder.
 pub const POLICY_ONNX: &str = "policy.onnx";
@@ -188,6 +189,13 @@ pub enum Mismatch {
         /// This runtime's renderer's [`SHADING_VERSION`].
         renderer: u32,
     },
+    /// Trained on another definition of the reward ([`REWARD_VERSION`]).
+    RewardVersion {
+        /// The policy's.
+        policy: u32,
+        /// This runtime's.
+        runtime: u32,
+    },
     /// Different vertical field of view in radians.
     VerticalFov {
         /// The policy's.
@@ -213,6 +221,7 @@ impl fmt::Display for Mismatch {
             Mismatch::Steps { policy, env } => write!(f, "T {policy} vs {env} steps (policy vs environment)"),
             Mismatch::ActionStepSizes { policy, env } => write!(f, "action step sizes {policy:?} vs {env:?} (policy vs environment)"),
             Mismatch::ShadingVersion { policy, renderer } => write!(f, "shading version {policy} vs {renderer} (policy vs renderer)"),
+            Mismatch::RewardVersion { policy, runtime } => write!(f, "trained on reward version {policy}, this runtime's reward is version {runtime} (retrain the policy on this runtime's environment)"),
             Mismatch::VerticalFov { policy, renderer } => write!(f, "fov {policy} vs {renderer} rad (policy vs renderer)"),
         }
     }
@@ -564,6 +573,9 @@ impl Policy {
         }
         if m.renderer.shading_version != SHADING_VERSION {
             out.push(Mismatch::ShadingVersion { policy: m.renderer.shading_version, renderer: SHADING_VERSION });
+        }
+        if m.reward_version != REWARD_VERSION {
+            out.push(Mismatch::RewardVersion { policy: m.reward_version, runtime: REWARD_VERSION });
         }
         // False for a NaN fov too.
         let fov_matches = (m.renderer.vertical_fov - fov).abs() <= FOV_TOLERANCE;

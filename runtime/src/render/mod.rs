@@ -201,6 +201,8 @@ pub struct Views {
     pub depth: Vec<f32>,
     /// `count × height × width` instance ids (0: nothing hit).
     pub ids: Vec<u32>,
+    /// Vertical field of view the views were rendered with, radians.
+    pub vertical_fov: f32,
 }
 
 impl Views {
@@ -352,6 +354,7 @@ impl Renderer {
         out.width = w;
         out.height = h;
         out.count = n;
+        out.vertical_fov = settings.camera.vertical_fov;
         out.rgb.resize(if outputs.color { n * pixels * 3 } else { 0 }, 0);
         out.depth.resize(if outputs.depth { n * pixels } else { 0 }, 0.0);
         out.ids.resize(if outputs.ids { n * pixels } else { 0 }, 0);

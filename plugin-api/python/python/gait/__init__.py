@@ -17,6 +17,7 @@ meters and radians; yaw 0 looks along -Z, yaw > 0 turns left, pitch > 0 looks up
 from ._gait import (
     POLICY_FORMAT_VERSION,
     SHADING_VERSION,
+    REWARD_VERSION,
     VERTICAL_FOV,
     GaitError,
     Policy,
@@ -32,6 +33,7 @@ from ._gait import suggest_tour as _suggest_tour
 __all__ = [
     "POLICY_FORMAT_VERSION",
     "SHADING_VERSION",
+    "REWARD_VERSION",
     "VERTICAL_FOV",
     "GaitError",
     "Policy",

@@ -16,6 +16,7 @@ __version__: str
 VERTICAL_FOV: float
 #: Version of the renderer's shading; a policy manifest records the one it was trained with.
 SHADING_VERSION: int
+REWARD_VERSION: int
 #: The policy.json format this runtime reads (DESIGN.md section 7).
 POLICY_FORMAT_VERSION: int
 
@@ -32,10 +33,12 @@ class Scene:
     `add_exclusion` fill)."""
 
     @staticmethod
-    def load(spec: str, *, aesthetic_size: int = 240, camera_domain: Optional[Corners] = None) -> "Scene":
+    def load(spec: str, *, aesthetic_size: int = 240, camera_domain: Optional[Corners] = None, roles: Optional[dict[str, str]] = None) -> "Scene":
         """A .gltf/.glb/.usd/.usda/.usdc/.usdz path or `builtin:NAME[?seed=N]`.
         `camera_domain` ((x0, y0, z0), (x1, y1, z1)), meters, world space (+Y up), is the
-        box the camera may occupy; default: the scene bounds shrunk by 0.25 m."""
+        box the camera may occupy; default: the scene bounds shrunk by 0.25 m.
+        `roles` {selector: "structure" | "subject"} overrides the inferred roles of the
+        meshes whose name, label or `id:N` is the selector."""
     @staticmethod
     def from_arrays(
         positions: npt.ArrayLike,
@@ -65,6 +68,10 @@ class Scene:
     @property
     def camera_domain(self) -> Tuple[Tuple[float, float, float], Tuple[float, float, float]]:
         """The box cameras may stand in, meters."""
+    @property
+    def roles(self) -> list[tuple[int, str, str]]:
+        """(instance id, "structure" | "subject", source) per instance; source is "host",
+        "name", "geometry" or "default"."""
     @property
     def warnings(self) -> list[str]: ...
     def render(self, poses: npt.ArrayLike, size: int = 84, *, depth: bool = False, ids: bool = False) -> dict[str, np.ndarray]:
@@ -109,7 +116,7 @@ def suggest_tour(
     start: Optional[Pose] = None,
     seed: int = 0,
     start_candidates: int = 32,
-    greedy: bool = False,
+    greedy: bool = True,
     popsize: int = 100,
     sigma: float = 1.0,
     generations: int = 20,
@@ -118,7 +125,9 @@ def suggest_tour(
     remember: bool = False,
 ) -> dict[str, Any]:
     """A tour against the scene's exclusions: a policy rollout, or CMA-ES without a
-    policy. Returns the "tour" object of tour.json (README): "keyframes" (16, each with
+    policy (greedy, one step at a time, by default; greedy=False: GAIT's whole-sequence
+    baseline). Every keyframe stays above the score floor and outside the exclusions
+    while an alternative exists. Returns the "tour" object of tour.json (README): "keyframes" (16, each with
     "pose" {"position", "yaw", "pitch"}, "aesthetic", "reward", "parts", ...), "frames"
     (151 dense poses), "fps", "duration_s", "total_return", "source", ... `remember`
     adds its end pose to the scene's exclusions. Releases the GIL while it plans."""

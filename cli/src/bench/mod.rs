@@ -1,4 +1,5 @@
-//! `gait bench render`: renderer throughput, printed as a markdown table.
+//! `gait bench`: renderer, collision, environment, aesthetics, tour latency, the judge
+//! against labelled views, and tour quality, each printed as a markdown table.
 
 use std::time::Instant;
 
@@ -9,6 +10,9 @@ use gait_runtime::env::{EnvConfig, EnvScene, ResetOptions, VecTourEnv};
 use gait_runtime::render::{Outputs, RenderSettings, RenderTimings, Renderer, RendererOptions, Views};
 use gait_runtime::{Pose5, Scene};
 use glam::Vec3;
+
+mod judge;
+mod quality;
 
 /// Arguments of `gait bench`.
 #[derive(Args)]
@@ -34,6 +38,13 @@ enum BenchWhat {
     /// a 15-step rollout with one observation render, one aesthetic render and one
     /// policy forward per step, plus the dense path.
     Tour(TourBenchArgs),
+    /// The judge against views labelled by eye: pairwise agreement and Spearman ρ per
+    /// split (tuning scenes, held-out scenes) and on the top-scored half.
+    Judge(judge::JudgeBenchArgs),
+    /// Tour quality of every planner and the policy on the built-in scenes and given
+    /// files: mean and minimum A, keyframes below the floor, subject coverage, distinct
+    /// subjects, path length, jerk, planning seconds.
+    Quality(quality::QualityBenchArgs),
 }
 
 /// Arguments of `gait bench tour`.
@@ -395,5 +406,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         BenchWhat::Env(a) => run_env(a),
         BenchWhat::Aesthetics(a) => run_aesthetics(a),
         BenchWhat::Tour(a) => run_tour(a),
+        BenchWhat::Judge(a) => judge::run(a),
+        BenchWhat::Quality(a) => quality::run(a),
     }
 }

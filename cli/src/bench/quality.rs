@@ -1,0 +1,136 @@
+//! `gait bench quality`: what the planners' tours look like in numbers (docs/architecture.md
+//! § Planners): per tour the mean and minimum aesthetic score A, the keyframes below the
+//! score floor, subject coverage, distinct subjects seen, path length, jerk, planning
+//! time, and — for a second tour planned after remembering the first — the share of its
+//! keyframes inside the remembered exclusion.
+
+use std::collections::BTreeSet;
+use std::sync::Arc;
+use std::time::Instant;
+
+use anyhow::Context;
+use clap::Args;
+use gait_runtime::aesthetics::{CompositionModel, CompositionWeights, View};
+use gait_runtime::env::{EnvConfig, EnvScene};
+use gait_runtime::plan::{suggest_tour, Actor, ExclusionSession, PlannerMode, PlannerOptions, Tour, TourConstraints, TourRequest};
+use gait_runtime::render::{Outputs, RenderSettings};
+use gait_runtime::reward::pose_distance;
+
+/// Arguments of `gait bench quality`.
+#[derive(Args)]
+pub struct QualityBenchArgs {
+    /// Scenes (repeatable): paths or `builtin:NAME[?seed=N]`. Default: every built-in kind
+    /// with seeds 0, 1, 2.
+    #[arg(long)]
+    scene: Vec<String>,
+    /// Planners to run (comma-separated): sequence, greedy, policy (where a built-in
+    /// policy fits the scene).
+    #[arg(long, value_delimiter = ',', default_value = "sequence,greedy,policy")]
+    planners: Vec<String>,
+    /// CMA-ES population.
+    #[arg(long, default_value_t = PlannerOptions::default().popsize)]
+    popsize: usize,
+    /// CMA-ES generations (per step for greedy).
+    #[arg(long, default_value_t = PlannerOptions::default().max_generations)]
+    generations: u64,
+    /// Tour seed.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Skip the second tour after remembering the first (the exclusion column).
+    #[arg(long)]
+    no_exclusion_tour: bool,
+}
+
+/// The numbers of one tour.
+struct TourQuality {
+    mean_a: f32,
+    min_a: f32,
+    below_floor: usize,
+    subject_coverage: f32,
+    subjects: usize,
+    path_m: f32,
+    jerk: f32,
+    seconds: f64,
+}
+
+fn measure(env: &EnvScene, model: &CompositionModel, tour: &Tour, floor: f32, seconds: f64) -> anyhow::Result<TourQuality> {
+    let poses = tour.keyframe_poses();
+    let views = env.renderer().render(&poses, &RenderSettings::square(240, Outputs { color: true, depth: true, ids: true }))?;
+    let (mut coverage, mut seen) = (0.0f32, BTreeSet::new());
+    for (i, p) in poses.iter().enumerate() {
+        let ids = views.ids_of(i).unwrap_or(&[]);
+        let v = View::of(&views, i, p.pitch);
+        coverage += model.terms(&v).subject_fraction;
+        seen.extend(model.subjects_in_view(ids));
+    }
+    let a: Vec<f32> = tour.keyframes.iter().map(|k| k.aesthetic).collect();
+    let f = &tour.frames;
+    let path_m = f.windows(2).map(|w| (w[1].position - w[0].position).length()).sum();
+    // Mean magnitude of the third difference of the dense positions, m/s³.
+    let dt = 1.0 / tour.fps.max(1e-6);
+    let jerks: Vec<f32> = f.windows(4).map(|w| (w[3].position - 3.0 * w[2].position + 3.0 * w[1].position - w[0].position).length() / (dt * dt * dt)).collect();
+    Ok(TourQuality {
+        mean_a: a.iter().sum::<f32>() / a.len().max(1) as f32,
+        min_a: a.iter().copied().fold(f32::INFINITY, f32::min),
+        below_floor: a.iter().filter(|&&x| x < floor).count(),
+        subject_coverage: coverage / poses.len().max(1) as f32,
+        subjects: seen.len(),
+        path_m,
+        jerk: jerks.iter().sum::<f32>() / jerks.len().max(1) as f32,
+        seconds,
+    })
+}
+
+pub fn run(args: QualityBenchArgs) -> anyhow::Result<()> {
+    let scenes = if args.scene.is_empty() {
+        ["room", "apartment", "office"].iter().flat_map(|k| (0..3).map(move |s| format!("builtin:{k}?seed={s}"))).collect()
+    } else {
+        args.scene.clone()
+    };
+    let floor = TourConstraints::default().score_floor;
+    println!("tour quality: {} generations, popsize {}, seed {}, score floor {floor}", args.generations, args.popsize, args.seed);
+    println!();
+    println!("| scene | planner | mean A | min A | below floor | subject coverage | subjects | path m | jerk m/s³ | plan s | 2nd tour in exclusion |");
+    println!("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
+    for spec in &scenes {
+        let scene = crate::scene::load(spec, None)?;
+        let model = CompositionModel::for_scene(&scene, CompositionWeights::default());
+        let base = EnvConfig::default();
+        for planner in &args.planners {
+            let (policy, mode) = match planner.as_str() {
+                "sequence" => (None, PlannerMode::Sequence),
+                "greedy" => (None, PlannerMode::Greedy),
+                "policy" => match crate::bundled::policy_for(&scene.fingerprint())? {
+                    Some((p, _)) => (Some(p), PlannerMode::Greedy),
+                    None => continue,
+                },
+                other => anyhow::bail!("--planners: unknown planner {other:?} (sequence, greedy, policy)"),
+            };
+            let config = match &policy {
+                Some(p) => p.tour_config(&base, &scene.fingerprint())?,
+                None => base.clone(),
+            };
+            let env = Arc::new(EnvScene::new(&scene, &config, None).with_context(|| format!("cannot prepare scene {spec}"))?);
+            let request = TourRequest { seed: args.seed, planner: PlannerOptions { mode, popsize: args.popsize, max_generations: args.generations, seed: args.seed, ..PlannerOptions::default() }, ..TourRequest::default() };
+            let actor = policy.as_ref().map(|p| p as &dyn Actor);
+            let t0 = Instant::now();
+            let tour = suggest_tour(&env, &config, &request, actor).with_context(|| format!("{planner} tour of {spec}"))?;
+            let q = measure(&env, &model, &tour, floor, t0.elapsed().as_secs_f64())?;
+            let inside = if args.no_exclusion_tour {
+                "-".to_string()
+            } else {
+                let mut session = ExclusionSession::new(env.clone(), config.clone());
+                session.remember(tour.end_pose())?;
+                let excl = session.exclusions();
+                let second = session.suggest_tour(&request, actor, false)?;
+                let n = second.keyframes.iter().filter(|k| excl.iter().any(|e| pose_distance(&k.normalized, &e.pose) < e.radius)).count();
+                format!("{:.0} %", 100.0 * n as f32 / second.keyframes.len() as f32)
+            };
+            println!(
+                "| {spec} | {planner} | {:.3} | {:.3} | {} | {:.2} | {} | {:.1} | {:.1} | {:.1} | {inside} |",
+                q.mean_a, q.min_a, q.below_floor, q.subject_coverage, q.subjects, q.path_m, q.jerk, q.seconds
+            );
+        }
+    }
+    Ok(())
+}
