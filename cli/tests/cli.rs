@@ -264,7 +264,7 @@ fn score_tells_the_floor_from_a_framed_subject_and_prints_every_term() {
     for term in ["coverage", "subject", "pitch", "blocker", "subjects", "truncation", "depth", "thirds"] {
         assert!(list[1]["terms"][term].is_number(), "no {term} in {}", list[1]["terms"]);
     }
-    assert_eq!(list[0]["terms"]["subject"], 0.0, "the floor holds no subject");
+    assert_eq!(list[0]["terms"]["pitch"], 0.0, "a camera staring down at the floor");
 
     // --poses reads a JSON list; text output names the score; bad files fail in one line.
     let dir = scratch("score");

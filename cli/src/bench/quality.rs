@@ -43,6 +43,7 @@ pub struct QualityBenchArgs {
 
 /// The numbers of one tour.
 struct TourQuality {
+    total_return: f32,
     mean_a: f32,
     min_a: f32,
     below_floor: usize,
@@ -70,6 +71,7 @@ fn measure(env: &EnvScene, model: &CompositionModel, tour: &Tour, floor: f32, se
     let dt = 1.0 / tour.fps.max(1e-6);
     let jerks: Vec<f32> = f.windows(4).map(|w| (w[3].position - 3.0 * w[2].position + 3.0 * w[1].position - w[0].position).length() / (dt * dt * dt)).collect();
     Ok(TourQuality {
+        total_return: tour.total_return,
         mean_a: a.iter().sum::<f32>() / a.len().max(1) as f32,
         min_a: a.iter().copied().fold(f32::INFINITY, f32::min),
         below_floor: a.iter().filter(|&&x| x < floor).count(),
@@ -90,8 +92,8 @@ pub fn run(args: QualityBenchArgs) -> anyhow::Result<()> {
     let floor = TourConstraints::default().score_floor;
     println!("tour quality: {} generations, popsize {}, seed {}, score floor {floor}", args.generations, args.popsize, args.seed);
     println!();
-    println!("| scene | planner | mean A | min A | below floor | subject coverage | subjects | path m | jerk m/s³ | plan s | 2nd tour in exclusion |");
-    println!("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
+    println!("| scene | planner | return | mean A | min A | below floor | subject coverage | subjects | path m | jerk m/s³ | plan s | 2nd tour in exclusion |");
+    println!("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
     for spec in &scenes {
         let scene = crate::scene::load(spec, None)?;
         let model = CompositionModel::for_scene(&scene, CompositionWeights::default());
@@ -127,7 +129,8 @@ pub fn run(args: QualityBenchArgs) -> anyhow::Result<()> {
                 format!("{:.0} %", 100.0 * n as f32 / second.keyframes.len() as f32)
             };
             println!(
-                "| {spec} | {planner} | {:.3} | {:.3} | {} | {:.2} | {} | {:.1} | {:.1} | {:.1} | {inside} |",
+                "| {spec} | {planner} | {:.2} | {:.3} | {:.3} | {} | {:.2} | {} | {:.1} | {:.1} | {:.1} | {inside} |",
+                q.total_return,
                 q.mean_a, q.min_a, q.below_floor, q.subject_coverage, q.subjects, q.path_m, q.jerk, q.seconds
             );
         }
