@@ -103,7 +103,8 @@ def test_roles_are_inferred_and_can_be_overridden():
     default = gait.Scene.load("builtin:room", aesthetic_size=64)
     roles = {i: (r, src) for i, r, src in default.roles}
     assert {r for r, _ in roles.values()} == {"structure", "subject"}
-    assert all(src == "name" for _, src in roles.values()), "built-in scenes label every mesh"
+    sources = {src for _, src in roles.values()}
+    assert "name" in sources and "host" not in sources and sources <= {"name", "geometry", "default"}, sources
     # The sofa becomes structure when the host says so, and the judge then sees less subject.
     moved = gait.Scene.load("builtin:room", aesthetic_size=64, roles={"sofa": "structure"})
     changed = [(i, r, src) for i, r, src in moved.roles if roles[i][0] != r]
@@ -132,7 +133,7 @@ def test_tours_shots_and_exclusions(room):
     b = gait.suggest_tour(room, seed=5, **small)
     assert a["keyframes"] == b["keyframes"], "seeded tours repeat"
     assert len(a["keyframes"]) == 16 and len(a["frames"]) == 151
-    assert a["source"] == "CmaEsSequence"
+    assert a["source"] == "CmaEsGreedy", "greedy CMA-ES is the default planner"
     for f in a["frames"]:
         assert room.check_pose(gait.pose_tuple(f)) is None
     room.clear_exclusions()

@@ -432,17 +432,24 @@ fn truncation(stats: &[InstanceStats]) -> f32 {
 /// 0.35, four or more sharing the frame evenly 1: an interior shot shows how things
 /// relate. Nothing in view scores 0.35 too (the subject gate handles that case).
 fn subject_entropy(stats: &[InstanceStats]) -> f32 {
-    let mut areas: Vec<u32> = stats.iter().filter(|s| s.subject).map(|s| s.area).collect();
-    let total: u32 = areas.iter().sum();
+    match area_entropy(stats.iter().filter(|s| s.subject).map(|s| s.area).collect()) {
+        Some(h) => 0.35 + 0.65 * ((h / 4f64.ln()) as f32).min(1.0),
+        None => 0.35,
+    }
+}
+
+/// H = −Σ (a_i/A) ln(a_i/A) of pixel areas, in nats; `None` when they sum to 0. Sorted
+/// first, so the float sum is the same whatever the counting order.
+fn area_entropy(mut areas: Vec<u32>) -> Option<f64> {
+    let total: u64 = areas.iter().map(|&a| a as u64).sum();
     if total == 0 {
-        return 0.35;
+        return None;
     }
     areas.sort_unstable();
-    let h: f64 = areas.iter().map(|&a| {
+    Some(areas.iter().map(|&a| {
         let p = a as f64 / total as f64;
-        -p * p.ln()
-    }).sum();
-    0.35 + 0.65 * ((h / 4f64.ln()) as f32).min(1.0)
+        if p > 0.0 { -p * p.ln() } else { 0.0 }
+    }).sum())
 }
 
 /// Viewpoint entropy (Vázquez et al. 2001) of the visible objects' projected areas,
@@ -451,7 +458,7 @@ fn subject_entropy(stats: &[InstanceStats]) -> f32 {
 /// single object 0.
 pub fn viewpoint_entropy(ids: &[u32]) -> f32 {
     let max = ids.iter().copied().max().unwrap_or(0) as usize;
-    let mut counts: Vec<u32> = if max < DENSE_IDS {
+    let counts: Vec<u32> = if max < DENSE_IDS {
         // Instance ids are small: count in a table, not a hash map.
         let mut table = vec![0u32; max + 1];
         for &id in ids {
@@ -465,17 +472,7 @@ pub fn viewpoint_entropy(ids: &[u32]) -> f32 {
         }
         areas.into_values().collect()
     };
-    let total: u32 = counts.iter().sum();
-    if total == 0 {
-        return 0.0;
-    }
-    // Sorted so the float sum is the same whatever the counting order.
-    counts.sort_unstable();
-    let h: f64 = counts.iter().map(|&a| {
-        let p = a as f64 / total as f64;
-        -p * p.ln()
-    }).sum();
-    ((h / 8f64.ln()) as f32).min(1.0)
+    area_entropy(counts).map_or(0.0, |h| ((h / 8f64.ln()) as f32).min(1.0))
 }
 
 fn salient_moments(salient: &[bool], width: usize) -> Option<(f32, f32, f32)> {
