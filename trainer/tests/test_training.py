@@ -30,15 +30,18 @@ def test_smoke_training_beats_random_on_the_same_starts(smoke_run):
     config = load_config("ci_smoke")
     assert summary["steps"] >= config.total_steps
     assert summary["updates"] == (summary["steps"] - config.seed_steps) // config.env_steps_per_update + 1
-    # The deterministic policy against random actions on the same 10 starts. Medians: a
-    # deterministic policy that walks into an invalid pose repeats the refused move (its
-    # observation does not change), and one such episode (-150) would swamp the mean.
+    # The deterministic policy against random actions on the same 10 starts, by the share
+    # of episodes without a refused move (only those make a return negative). Not means:
+    # a deterministic policy that walks into an invalid pose repeats the refused move (its
+    # observation does not change), and one such episode (-150) would swamp the mean. Not
+    # medians: under the motion term (reward version 2) a smoke-sized policy that barely
+    # moves earns about 0, as does the median random episode.
     scene = gait.Scene.load(config.scene, aesthetic_size=config.aesthetic_size)
     ev = Evaluator(scene, config.eval_episodes, observation_size=config.observation_size, aesthetic_size=config.aesthetic_size)
     agent, _ = load_checkpoint(run / "checkpoint.pt")
     trained = ev.run(lambda image, vector: agent.act(image, vector, 0, evaluate=True)).returns
     random = np.concatenate([ev.random(seed).returns for seed in range(3)])
-    assert np.median(trained) > np.median(random) + 2.0, (trained, random)
+    assert np.mean(trained >= 0) >= np.mean(random >= 0) + 0.2, (trained, random)
     # The exploring episodes' return rises from the random-action phase.
     rows = read_csv(run / "train.csv")
     early = [r["return"] for r in rows if r["step"] <= config.random_steps]
