@@ -219,21 +219,23 @@ fn plan_sequence(env: &mut VecTourEnv, start: Pose5, exclusions: &[Exclusion], o
     Ok(PlanOutcome { actions, planned_return, generations: es.generation(), evaluations: es.evaluations(), views, stop_reason: es.stop_reason(), seconds: 0.0 })
 }
 
-/// The best single step found by a CMA-ES over the 5-D action from `state`, started at
-/// `mean`: (its ranked reward, its reward, the action, the state after it, generations,
-/// evaluations). `env`'s environments are overwritten. Used by the greedy planner for
-/// every step and by the tour rollout to repair a keyframe that breaks the constraints.
+/// The best single step a [`search_step`] found.
 pub(crate) struct StepSearch {
+    /// Its [`TourConstraints::ranked_reward`].
     pub ranked: f32,
+    /// Its reward r_t.
     pub reward: f32,
+    /// The action, in [−1, 1]⁵.
     pub action: [f32; 5],
+    /// The episode state after it.
     pub after: EpisodeSnapshot,
     pub generations: u64,
     pub evaluations: u64,
     pub stop: Option<StopReason>,
 }
 
-/// Options of one [`search_step`]: population, step size, generations, budget and seed.
+/// Options of one [`search_step`] (its population is the batch's size): step size,
+/// generations, budget, seed and the margin above the score floor.
 pub(crate) struct StepSearchOptions {
     pub sigma: f64,
     pub max_generations: u64,
@@ -242,6 +244,10 @@ pub(crate) struct StepSearchOptions {
     pub margin: f32,
 }
 
+/// A CMA-ES over the 5-D action of one step from `state`, started at `mean`, ranking by
+/// [`TourConstraints::ranked_reward`]; `env`'s environments are overwritten. The greedy
+/// planner runs one per step, the tour rollout one to repair a step that breaks the
+/// constraints.
 pub(crate) fn search_step(env: &mut VecTourEnv, state: &EpisodeSnapshot, mean: &[f32; 5], o: &StepSearchOptions, constraints: &TourConstraints, progress: &mut dyn FnMut(u64)) -> Result<StepSearch, PlanError> {
     let cma = CmaOptions {
         popsize: Some(env.len().max(2)),
@@ -260,16 +266,15 @@ pub(crate) fn search_step(env: &mut VecTourEnv, state: &EpisodeSnapshot, mean: &
         }
         let candidates: Vec<[f32; 5]> = xs.iter().map(|x| to_actions(x)[0]).collect();
         let results = env.step_rewards(&candidates)?;
-        let mut fitness = Vec::with_capacity(results.len());
-        for (i, (r, a)) in results.iter().zip(&candidates).enumerate() {
-            let ranked = constraints.ranked_reward(r.reward, &r.parts, o.margin);
-            if best.as_ref().is_none_or(|(b, ..)| ranked > *b) {
-                if let Some(snap) = env.snapshot(i) {
-                    best = Some((ranked, r.reward, *a, snap));
-                }
+        let ranked: Vec<f32> = results.iter().map(|r| constraints.ranked_reward(r.reward, &r.parts, o.margin)).collect();
+        // The generation's best (first on ties), snapshotted once.
+        let top = (0..ranked.len()).fold(None, |b: Option<usize>, i| if b.is_none_or(|b| ranked[i] > ranked[b]) { Some(i) } else { b });
+        if let Some(i) = top.filter(|&i| best.as_ref().is_none_or(|(b, ..)| ranked[i] > *b)) {
+            if let Some(snap) = env.snapshot(i) {
+                best = Some((ranked[i], results[i].reward, candidates[i], snap));
             }
-            fitness.push(-(ranked as f64));
         }
+        let fitness: Vec<f64> = ranked.iter().map(|&r| -(r as f64)).collect();
         es.tell(&xs, &fitness)?;
         progress(es.generation());
     }
