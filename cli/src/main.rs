@@ -5,7 +5,6 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod bench;
-mod bundled;
 mod export;
 mod info;
 mod progress;
@@ -45,9 +44,7 @@ enum Command {
 fn main() -> ExitCode {
     // A bug must still end in one line, not a backtrace.
     std::panic::set_hook(Box::new(|info| {
-        let msg = info.payload().downcast_ref::<&str>().map(|s| s.to_string())
-            .or_else(|| info.payload().downcast_ref::<String>().cloned())
-            .unwrap_or_else(|| "unknown panic".into());
+        let msg = gait_runtime::panic::panic_message(info.payload());
         // `gait ... | head`: a closed pipe ends the output, it is not a bug.
         if msg.starts_with("failed printing to stdout") {
             std::process::exit(0);

@@ -3,7 +3,7 @@
 use std::path::Path;
 
 use anyhow::Context;
-use gait_runtime::roles::RoleFile;
+use gait_runtime::roles::{RoleFile, RoleOverride};
 use gait_runtime::Scene;
 
 /// Loads `spec` (a path or `builtin:NAME`) and applies the role file `roles`, if given,
@@ -15,4 +15,12 @@ pub fn load(spec: &str, roles: Option<&Path>) -> anyhow::Result<Scene> {
         scene.apply_role_file(&file);
     }
     Ok(scene)
+}
+
+/// The overrides of the role file `roles`, if given, for [`gait_host::SceneOptions::roles`].
+pub fn role_overrides(roles: Option<&Path>) -> anyhow::Result<Vec<RoleOverride>> {
+    Ok(match roles {
+        Some(path) => RoleFile::load(path).context("--roles")?.overrides(),
+        None => Vec::new(),
+    })
 }

@@ -1,13 +1,9 @@
 //! `gait shots`: the k best distinct single views of a scene.
 
-use std::sync::Arc;
-
-use anyhow::{bail, Context};
 use std::path::PathBuf;
 
 use clap::Args;
-use gait_runtime::env::{EnvConfig, EnvScene};
-use gait_runtime::plan::{suggest_shots, ShotOptions};
+use gait_host::prelude::*;
 use serde_json::json;
 
 use crate::export;
@@ -22,21 +18,21 @@ pub struct ShotsArgs {
     /// Role overrides: {"structure": [names], "subject": [names]} (mesh name, label or id:N).
     #[arg(long)]
     roles: Option<PathBuf>,
-    /// Number of shots.
-    #[arg(short = 'k', long = "count", default_value_t = 5)]
+    /// Number of shots (1..=64).
+    #[arg(short = 'k', long = "count", default_value_t = ShotSpec::default().k)]
     k: usize,
     /// Minimum normalized pose distance between shots (position in domain units [-1, 1],
     /// yaw/pi, pitch/(pi/2)).
-    #[arg(long, default_value_t = 0.5)]
+    #[arg(long, default_value_t = ShotSpec::default().min_separation)]
     min_separation: f32,
     /// Valid poses sampled and scored.
-    #[arg(long, default_value_t = 256)]
+    #[arg(long, default_value_t = ShotSpec::default().samples)]
     samples: usize,
     /// CMA-ES generations refining each of the best 2k samples (0: no refinement).
-    #[arg(long, default_value_t = 6)]
+    #[arg(long, default_value_t = ShotSpec::default().generations)]
     generations: u64,
     /// Side in pixels of the scored views.
-    #[arg(long, default_value_t = 240)]
+    #[arg(long, default_value_t = SceneOptions::default().aesthetic_size)]
     aesthetic_size: u32,
     /// Seed of the sampling and refinement.
     #[arg(long, default_value_t = 0)]
@@ -50,17 +46,14 @@ pub struct ShotsArgs {
 }
 
 pub fn run(args: ShotsArgs) -> anyhow::Result<()> {
-    let scene = crate::scene::load(&args.scene, args.roles.as_deref())?;
-    if args.aesthetic_size == 0 {
-        bail!("--aesthetic-size must be positive");
-    }
-    let config = EnvConfig { aesthetic_size: args.aesthetic_size, ..EnvConfig::default() };
-    let env_scene = Arc::new(EnvScene::new(&scene, &config, None).with_context(|| format!("cannot prepare scene {}", args.scene))?);
-    let options = ShotOptions { samples: args.samples, generations: args.generations, aesthetic_size: args.aesthetic_size, seed: args.seed, ..ShotOptions::default() };
+    let options = SceneOptions { aesthetic_size: args.aesthetic_size, roles: crate::scene::role_overrides(args.roles.as_deref())?, ..SceneOptions::default() };
+    let host = HostScene::load(&args.scene, &options)?;
+    let spec = ShotSpec { k: args.k, min_separation: args.min_separation, samples: args.samples, generations: args.generations, seed: args.seed, remember: false };
     let spinner = progress::spinner("suggesting shots");
-    let shots = suggest_shots(&env_scene, args.k, &[], args.min_separation, &options);
+    let shots = host.shots(&spec);
     spinner.finish_and_clear();
-    let shots = shots.with_context(|| format!("cannot suggest shots of {}", args.scene))?;
+    let shots = shots?;
+    let env_scene = host.stage();
     let report = json!({
         "scene": args.scene,
         "units": { "position": "m", "angles": "rad" },
@@ -68,7 +61,7 @@ pub fn run(args: ShotsArgs) -> anyhow::Result<()> {
         "shots": shots,
     });
     let written = match &args.out {
-        Some(dir) => export::write_shots(dir, &args.scene, &env_scene, args.aesthetic_size, &report, &shots)?,
+        Some(dir) => export::write_shots(dir, &args.scene, env_scene, args.aesthetic_size, &report, &shots)?,
         None => Vec::new(),
     };
     if args.json {

@@ -2,16 +2,12 @@
 
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::time::Duration;
 
-use anyhow::{bail, Context};
 use clap::Args;
-use gait_runtime::env::{EnvConfig, EnvScene};
+use gait_host::prelude::*;
 use gait_runtime::export::tour_document;
-use gait_runtime::plan::{suggest_tour_with_progress, Actor, Interpolation, PlannerMode, PlannerOptions, TourRequest};
 use gait_runtime::policy::Policy;
 
-use crate::bundled;
 use crate::export::{self, TourExportOptions};
 use crate::progress;
 use crate::render::parse_pose_option;
@@ -46,19 +42,19 @@ pub struct TourArgs {
     #[arg(long, allow_hyphen_values = true)]
     start: Option<String>,
     /// Sampled start poses to choose from when --start is not given.
-    #[arg(long, default_value_t = 32)]
+    #[arg(long, default_value_t = TourSpec::default().start_candidates)]
     start_candidates: usize,
     /// Seed of the start sampling and the planner (same seed, same tour).
     #[arg(long, default_value_t = 0)]
     seed: u64,
     /// CMA-ES population per generation (GAIT: 100).
-    #[arg(long, default_value_t = 100)]
+    #[arg(long, default_value_t = TourSpec::default().popsize)]
     popsize: usize,
     /// CMA-ES initial step size in action units (GAIT: 1.0).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = TourSpec::default().sigma)]
     sigma: f64,
     /// CMA-ES generations (per step when greedy).
-    #[arg(long, default_value_t = 20)]
+    #[arg(long, default_value_t = TourSpec::default().generations)]
     generations: u64,
     /// Wall-clock budget of the search in seconds (makes the result machine-dependent).
     #[arg(long)]
@@ -76,10 +72,10 @@ pub struct TourArgs {
     #[arg(long)]
     smooth: bool,
     /// Side in pixels of the aesthetic views the final keyframes are scored at (GAIT: 240).
-    #[arg(long, default_value_t = 240)]
+    #[arg(long, default_value_t = SceneOptions::default().aesthetic_size)]
     aesthetic_size: u32,
     /// Side in pixels of the aesthetic views during the search (0: same as --aesthetic-size).
-    #[arg(long, default_value_t = 120)]
+    #[arg(long, default_value_t = TourSpec::default().plan_size)]
     plan_size: u32,
     /// Print the tour as JSON instead of a table.
     #[arg(long)]
@@ -106,66 +102,45 @@ pub struct TourArgs {
 }
 
 pub fn run(args: TourArgs) -> anyhow::Result<()> {
-    let scene = crate::scene::load(&args.scene, args.roles.as_deref())?;
-    if args.aesthetic_size == 0 {
-        bail!("--aesthetic-size must be positive");
-    }
-    let mut policy = args.policy.as_deref().map(Policy::open).transpose()?;
-    let mut policy_label = args.policy.as_ref().map(|p| format!("policy {}", p.display()));
-    if policy.is_none() && !args.no_policy {
-        if let Some((p, label)) = bundled::policy_for(&scene.fingerprint())? {
-            policy = Some(p);
-            policy_label = Some(label);
-        }
-    }
-    let base = EnvConfig { aesthetic_size: args.aesthetic_size, ..EnvConfig::default() };
-    // A policy runs with the episode settings it was trained with.
-    let config = match &mut policy {
-        Some(p) => {
+    let options = SceneOptions { aesthetic_size: args.aesthetic_size, roles: crate::scene::role_overrides(args.roles.as_deref())?, ..SceneOptions::default() };
+    let host = HostScene::load(&args.scene, &options)?;
+    let policy = match (&args.policy, args.no_policy) {
+        (Some(path), _) => {
+            let mut p = Policy::open(path)?;
             p.set_allow_any_scene(args.any_scene);
-            p.tour_config(&base, &scene.fingerprint()).with_context(|| format!("{} does not fit scene {}", policy_label.as_deref().unwrap_or("the policy"), args.scene))?
+            PolicyChoice::Policy(Arc::new(p))
         }
-        None => base,
+        (None, true) => PolicyChoice::Planner,
+        (None, false) => PolicyChoice::Auto,
     };
-    let env_scene = Arc::new(EnvScene::new(&scene, &config, None).with_context(|| format!("cannot prepare scene {}", args.scene))?);
-    let start = args.start.as_deref().map(|t| parse_pose_option("--start", t)).transpose()?;
-    let time_budget = match args.budget_s {
-        Some(s) if s.is_finite() && s > 0.0 => Some(Duration::from_secs_f64(s)),
-        Some(s) => bail!("--budget-s must be a positive number of seconds, got {s}"),
-        None => None,
-    };
-    let planner = PlannerOptions {
-        mode: if args.greedy { PlannerMode::Greedy } else { args.planner.into() },
-        popsize: args.popsize,
-        sigma: args.sigma,
-        max_generations: args.generations,
-        time_budget,
-        seed: args.seed,
-        aesthetic_size: (args.plan_size > 0).then_some(args.plan_size),
-    };
-    let request = TourRequest {
-        start,
+    let spec = TourSpec {
+        start: args.start.as_deref().map(|t| parse_pose_option("--start", t)).transpose()?,
         start_candidates: args.start_candidates,
         seed: args.seed,
-        planner,
+        policy,
+        planner: if args.greedy { PlannerMode::Greedy } else { args.planner.into() },
+        popsize: args.popsize,
+        sigma: args.sigma,
+        generations: args.generations,
+        time_budget_s: args.budget_s,
+        plan_size: args.plan_size,
         interpolation: if args.smooth { Interpolation::Smooth } else { Interpolation::Linear },
-        ..TourRequest::default()
+        ..TourSpec::default()
     };
-    // With a policy it is rolled out; without one CMA-ES plans.
-    let actor = policy.as_ref().map(|p| p as &dyn Actor);
-    let bar = progress::bar(if actor.is_some() { "policy" } else { "CMA-ES" }, 0);
-    let tour = suggest_tour_with_progress(&env_scene, &config, &request, actor, &mut |p| {
+    let bar = progress::bar("planning", 0);
+    let planned = host.tour_with_progress(&spec, &mut |p| {
         bar.set_length(p.total);
         bar.set_position(p.done);
     });
     bar.finish_and_clear();
-    let tour = tour.with_context(|| format!("cannot plan a tour of {}", args.scene))?;
+    let HostTour { tour, config, policy: policy_label } = planned?;
+    let (scene, env_scene) = (host.scene(), host.stage());
     let written = match &args.out {
-        Some(dir) => export::write_tour(dir, &args.scene, &scene, &env_scene, &config, &tour, &TourExportOptions { frame_size: args.frame_size })?,
+        Some(dir) => export::write_tour(dir, &args.scene, scene, env_scene, &config, &tour, &TourExportOptions { frame_size: args.frame_size })?,
         None => Vec::new(),
     };
     if args.json {
-        let document = tour_document(&args.scene, &scene.fingerprint(), &env_scene.domain(), &config, &tour);
+        let document = tour_document(&args.scene, host.fingerprint(), &env_scene.domain(), &config, &tour);
         println!("{}", serde_json::to_string_pretty(&document)?);
         return Ok(());
     }

@@ -302,3 +302,28 @@ fn info_lists_roles_and_a_role_file_overrides_them() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("roles.json") && err.contains("structur"), "{err}");
 }
+
+#[test]
+fn a_tour_through_the_cli_is_the_host_layers_tour_bit_for_bit() {
+    let out = gait(&["tour", "--scene", "builtin:office?seed=1", "--no-policy", "--planner", "sequence", "--seed", "11", "--popsize", "8", "--generations", "2", "--start-candidates", "4", "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let from_cli: Vec<[u32; 6]> = doc["tour"]["keyframes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|k| {
+            let p = &k["pose"];
+            let v = |x: &serde_json::Value| x.as_f64().unwrap_or(0.0) as f32;
+            [v(&p["position"][0]), v(&p["position"][1]), v(&p["position"][2]), v(&p["yaw"]), v(&p["pitch"]), v(&k["reward"])].map(f32::to_bits)
+        })
+        .collect();
+    let host = gait_host::HostScene::load("builtin:office?seed=1", &gait_host::SceneOptions::default()).unwrap();
+    let spec = gait_host::TourSpec { seed: 11, popsize: 8, generations: 2, start_candidates: 4, planner: gait_runtime::plan::PlannerMode::Sequence, policy: gait_host::PolicyChoice::Planner, ..Default::default() };
+    let direct: Vec<[u32; 6]> = host.tour(&spec).unwrap().tour.keyframes.iter().map(|k| {
+        let [x, y, z, yaw, pitch] = k.pose.to_array();
+        [x, y, z, yaw, pitch, k.reward.unwrap_or(0.0)].map(f32::to_bits)
+    }).collect();
+    assert_eq!(from_cli.len(), 16);
+    assert_eq!(from_cli, direct);
+}

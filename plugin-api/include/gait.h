@@ -15,7 +15,7 @@
 
 // Version of the C ABI. Bumped when an existing function or struct changes meaning;
 // growing a struct at its end (with `struct_size`) does not bump it.
-#define GAIT_ABI_VERSION 2
+#define GAIT_ABI_VERSION 3
 
 // What a `gait_*` call returns. `GAIT_STATUS_OK` is 0; every other value comes with a
 // message from `gait_last_error`.
@@ -122,9 +122,9 @@ typedef struct GaitRuntimeConfig {
   uint32_t struct_size;
   // `GAIT_ABI_VERSION` of the header the caller was compiled with.
   uint32_t abi_version;
-  // Side in pixels of the view the aesthetic model scores; 0: 240 (GAIT).
+  // Side in pixels of the view the aesthetic model scores, 16..=4096; 0: 240 (GAIT).
   uint32_t aesthetic_size;
-  // Minimum camera-to-surface distance in meters; 0: 0.15.
+  // Minimum camera-to-surface distance in meters, > 0; 0: 0.15.
   float clearance_m;
 } GaitRuntimeConfig;
 
@@ -138,6 +138,14 @@ typedef struct GaitSceneDesc {
   float meters_per_unit;
   // Display name, NUL-terminated UTF-8, or NULL. Copied.
   const char *name;
+  // Nonzero: the camera may only stand inside the box `camera_domain_min` ..
+  // `camera_domain_max` (in the caller's units and up axis, like the meshes), for an
+  // open mesh without an enclosing room; zero: the box derived from the scene's bounds.
+  uint32_t has_camera_domain;
+  // Camera box, one corner (caller's coordinates).
+  float camera_domain_min[3];
+  // Camera box, the opposite corner (caller's coordinates).
+  float camera_domain_max[3];
 } GaitSceneDesc;
 
 // One triangle mesh for `gait_scene_add_mesh`. Every array is read during the call and
@@ -210,7 +218,8 @@ typedef struct GaitTourRequest {
   struct GaitPose start;
   // Seed of start sampling and planning: the same seed gives the same tour.
   uint64_t seed;
-  // A policy from `gait_policy_load`, or NULL to plan with CMA-ES.
+  // A policy from `gait_policy_load`, or NULL: the built-in policy trained on this
+  // scene if there is one (builtin:room), else CMA-ES (see `no_policy`).
   const struct GaitPolicy *policy;
   // A `GaitPlannerMode` value (CMA-ES only).
   uint32_t planner_mode;
@@ -233,6 +242,9 @@ typedef struct GaitTourRequest {
   float duration_s;
   // Nonzero: add the tour's end pose to the scene's exclusions, so the next tour differs.
   uint32_t remember;
+  // Nonzero: plan with CMA-ES even where a built-in policy fits the scene (`policy`
+  // must then be NULL).
+  uint32_t no_policy;
 } GaitTourRequest;
 
 // Summary of a tour.
@@ -283,7 +295,7 @@ typedef struct GaitShotsRequest {
   uint32_t k;
   // Seed: the same seed gives the same shots.
   uint64_t seed;
-  // Least normalized pose distance between two shots and from each exclusion; 0: 0.3.
+  // Least normalized pose distance between two shots and from each exclusion; 0: 0.5.
   float min_separation;
   // Valid poses sampled and scored before refinement; 0: 256.
   uint32_t samples;
@@ -398,8 +410,9 @@ enum GaitStatus gait_policy_load(struct GaitRuntime *runtime_handle, const char 
 // Frees a policy.
 enum GaitStatus gait_policy_free(struct GaitPolicy *policy);
 
-// Plans a tour on `scene`: 16 keyframes (T = 15 steps) from a policy rollout, or from
-// CMA-ES when `request->policy` is NULL, against the scene's exclusions, and the dense
+// Plans a tour on `scene`: 16 keyframes (T = 15 steps) from a policy rollout (the
+// request's policy, else the built-in policy trained on this scene, if any, unless
+// `no_policy`) or from CMA-ES, against the scene's exclusions, and the dense
 // collision-checked path between them. On success `*out` owns the tour (free it with
 // `gait_tour_free`). Concurrent calls are allowed; with the same inputs they give the
 // same tour as sequential calls.

@@ -47,6 +47,20 @@ impl FfiError {
     }
 }
 
+impl From<gait_host::HostError> for FfiError {
+    /// The host layer's error with the status of its kind.
+    fn from(e: gait_host::HostError) -> Self {
+        use gait_host::HostError as H;
+        let status = match &e {
+            H::Argument { .. } => GaitStatus::InvalidArgument,
+            H::Scene { .. } => GaitStatus::Scene,
+            H::Policy { .. } => GaitStatus::Policy,
+            H::Plan { .. } => GaitStatus::Plan,
+        };
+        Self::new(status, e.to_string())
+    }
+}
+
 /// `Result` of the functions behind the C entry points.
 pub type FfiResult<T = ()> = Result<T, FfiError>;
 
@@ -69,7 +83,7 @@ pub fn guard(name: &str, f: impl FnOnce() -> FfiResult) -> GaitStatus {
             e.status
         }
         Err(payload) => {
-            let msg = payload.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| payload.downcast_ref::<String>().cloned()).unwrap_or_else(|| "unknown panic".into());
+            let msg = gait_runtime::panic::panic_message(payload.as_ref());
             set_last_error(&format!("{name}: internal error: {msg} (please report this)"));
             GaitStatus::Internal
         }

@@ -12,7 +12,7 @@ use crate::error::{FfiError, FfiResult, GaitStatus};
 #[derive(Clone)]
 pub enum Object {
     Runtime(Arc<crate::runtime::RuntimeState>),
-    Scene(Arc<crate::scene::SceneState>),
+    Scene(Arc<gait_host::HostScene>),
     SceneBuilder(Arc<Mutex<crate::scene::SceneBuilder>>),
     Policy(Arc<gait_runtime::policy::Policy>),
     Tour(Arc<gait_runtime::plan::Tour>),

@@ -30,7 +30,7 @@ pub use scene::{gait_scene_add_mesh, gait_scene_begin, gait_scene_builder_free, 
 
 /// Version of the C ABI. Bumped when an existing function or struct changes meaning;
 /// growing a struct at its end (with `struct_size`) does not bump it.
-pub const GAIT_ABI_VERSION: u32 = 2;
+pub const GAIT_ABI_VERSION: u32 = 3;
 
 /// Live handles of every kind (for leak checks in tests).
 #[doc(hidden)]

@@ -64,7 +64,7 @@ pub unsafe extern "C" fn gait_render_view(scene_handle: *mut GaitScene, pose: *c
             camera.vertical_fov = vertical_fov;
         }
         let settings = RenderSettings { width, height, outputs: Outputs::COLOR, camera };
-        let views = s.env.renderer().render(&[pose], &settings).map_err(|e| FfiError::new(GaitStatus::Render, e.to_string()))?;
+        let views = s.stage().renderer().render(&[pose], &settings).map_err(|e| FfiError::new(GaitStatus::Render, e.to_string()))?;
         let rgb = views.rgb_of(0).ok_or_else(|| FfiError::new(GaitStatus::Render, "the renderer returned no image"))?;
         // SAFETY: `rgba` holds at least `need` writable bytes (checked above).
         let dst = unsafe { std::slice::from_raw_parts_mut(rgba, need) };

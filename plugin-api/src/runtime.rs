@@ -2,7 +2,7 @@
 
 use std::ffi::c_char;
 
-use gait_runtime::env::EnvConfig;
+use gait_host::SceneOptions;
 
 use crate::error::{arg, check_size, guard, out_ptr, FfiError, FfiResult, GaitStatus};
 use crate::handle::{self, Object};
@@ -23,16 +23,17 @@ pub struct GaitRuntimeConfig {
     pub struct_size: u32,
     /// `GAIT_ABI_VERSION` of the header the caller was compiled with.
     pub abi_version: u32,
-    /// Side in pixels of the view the aesthetic model scores; 0: 240 (GAIT).
+    /// Side in pixels of the view the aesthetic model scores, 16..=4096; 0: 240 (GAIT).
     pub aesthetic_size: u32,
-    /// Minimum camera-to-surface distance in meters; 0: 0.15.
+    /// Minimum camera-to-surface distance in meters, > 0; 0: 0.15.
     pub clearance_m: f32,
 }
 
 /// What a runtime holds.
 pub struct RuntimeState {
-    /// Episode, observation and validity settings of every scene of this runtime.
-    pub env: EnvConfig,
+    /// How every scene of this runtime is prepared (the host layer's defaults where the
+    /// config says 0).
+    pub scene_options: SceneOptions,
 }
 
 /// Version of this library as a NUL-terminated string, e.g. "0.1.0". Static; never NULL.
@@ -48,26 +49,21 @@ pub extern "C" fn gait_abi_version() -> u32 {
 }
 
 fn create(config: Option<&GaitRuntimeConfig>) -> FfiResult<RuntimeState> {
-    let mut env = EnvConfig::default();
+    let mut options = SceneOptions::default();
     if let Some(c) = config {
         check_size(c.struct_size, std::mem::size_of::<GaitRuntimeConfig>(), "GaitRuntimeConfig")?;
         if c.abi_version != crate::GAIT_ABI_VERSION {
             return Err(FfiError::new(GaitStatus::InvalidArgument, format!("GaitRuntimeConfig.abi_version is {}, this library implements {}", c.abi_version, crate::GAIT_ABI_VERSION)));
         }
         if c.aesthetic_size != 0 {
-            if !(16..=4096).contains(&c.aesthetic_size) {
-                return Err(FfiError::new(GaitStatus::InvalidArgument, format!("aesthetic_size {} is outside 16..4096 pixels", c.aesthetic_size)));
-            }
-            env.aesthetic_size = c.aesthetic_size;
+            options.aesthetic_size = c.aesthetic_size;
         }
         if c.clearance_m != 0.0 {
-            if !(c.clearance_m.is_finite() && c.clearance_m > 0.0) {
-                return Err(FfiError::new(GaitStatus::InvalidArgument, format!("clearance_m {} must be a positive number of meters", c.clearance_m)));
-            }
-            env.clearance = c.clearance_m;
+            options.clearance_m = c.clearance_m;
         }
     }
-    Ok(RuntimeState { env })
+    options.env_config().map_err(FfiError::from)?;
+    Ok(RuntimeState { scene_options: options })
 }
 
 /// Creates a runtime. `config` may be NULL for the defaults. On success `*out` holds the

@@ -3,9 +3,9 @@
 use std::ffi::c_char;
 use std::sync::{Arc, Mutex};
 
-use gait_runtime::env::EnvScene;
-use gait_runtime::plan::ExclusionSession;
+use gait_host::{HostScene, SceneOptions};
 use gait_runtime::scene::{Material, Mesh, Scene, SceneMetadata, Texture};
+use gait_runtime::{Aabb, SourceFrame, UpAxis};
 use glam::{Mat3, Mat4, Vec2, Vec3};
 
 use crate::error::{arg, check_size, guard, out_ptr, slice_arg, string_arg, FfiError, FfiResult, GaitStatus};
@@ -55,6 +55,14 @@ pub struct GaitSceneDesc {
     pub meters_per_unit: f32,
     /// Display name, NUL-terminated UTF-8, or NULL. Copied.
     pub name: *const c_char,
+    /// Nonzero: the camera may only stand inside the box `camera_domain_min` ..
+    /// `camera_domain_max` (in the caller's units and up axis, like the meshes), for an
+    /// open mesh without an enclosing room; zero: the box derived from the scene's bounds.
+    pub has_camera_domain: u32,
+    /// Camera box, one corner (caller's coordinates).
+    pub camera_domain_min: [f32; 3],
+    /// Camera box, the opposite corner (caller's coordinates).
+    pub camera_domain_max: [f32; 3],
 }
 
 /// One triangle mesh for `gait_scene_add_mesh`. Every array is read during the call and
@@ -121,15 +129,6 @@ pub struct GaitSceneInfo {
     pub subject_count: u32,
 }
 
-/// What a scene handle holds.
-pub struct SceneState {
-    pub scene: Scene,
-    pub env: Arc<EnvScene>,
-    pub fingerprint: String,
-    /// Exclusions of successive tours and shot lists on this scene.
-    pub exclusions: Mutex<ExclusionSession>,
-}
-
 /// A scene under construction.
 pub struct SceneBuilder {
     runtime: Arc<RuntimeState>,
@@ -137,15 +136,8 @@ pub struct SceneBuilder {
     scene: Scene,
     /// Caller coordinates → meters, +Y up.
     to_world: Mat4,
-}
-
-fn prepare(runtime: &RuntimeState, scene: Scene) -> FfiResult<SceneState> {
-    scene.validate().map_err(|e| FfiError::new(GaitStatus::Scene, e.to_string()))?;
-    let env = EnvScene::new(&scene, &runtime.env, None).map_err(|e| FfiError::new(GaitStatus::Scene, e.to_string()))?;
-    let fingerprint = scene.fingerprint();
-    let env = Arc::new(env);
-    let exclusions = Mutex::new(ExclusionSession::new(env.clone(), runtime.env.clone()));
-    Ok(SceneState { scene, env, fingerprint, exclusions })
+    /// The camera box of the desc, world frame.
+    camera_domain: Option<Aabb>,
 }
 
 /// Loads a glTF (.gltf, .glb) or USD (.usd, .usda, .usdc, .usdz) file, or a built-in
@@ -161,8 +153,7 @@ pub unsafe extern "C" fn gait_scene_load(runtime_handle: *mut GaitRuntime, path:
         let (rt, rt_key) = runtime(runtime_handle)?;
         // SAFETY: NUL-terminated by contract.
         let spec = unsafe { string_arg(path, "path") }?;
-        let scene = gait_importers::load_scene(&spec).map_err(|e| FfiError::new(GaitStatus::Scene, format!("cannot load {spec}: {e}")))?;
-        let state = prepare(&rt, scene)?;
+        let state = HostScene::load(&spec, &rt.scene_options)?;
         let key = handle::insert(rt_key, Object::Scene(Arc::new(state)));
         // SAFETY: checked non-null above.
         unsafe { *out = handle::ptr(key) };
@@ -183,18 +174,25 @@ pub unsafe extern "C" fn gait_scene_begin(runtime_handle: *mut GaitRuntime, desc
         // SAFETY: valid by contract when non-null.
         let desc = unsafe { arg(desc, "desc") }?;
         check_size(desc.struct_size, std::mem::size_of::<GaitSceneDesc>(), "GaitSceneDesc")?;
-        let scale = if desc.meters_per_unit == 0.0 { 1.0 } else { desc.meters_per_unit };
-        if !(scale.is_finite() && scale > 0.0) {
-            return Err(FfiError::new(GaitStatus::InvalidArgument, format!("meters_per_unit {} must be positive", desc.meters_per_unit)));
-        }
-        let up = match desc.up_axis {
-            0 => Mat4::IDENTITY,
-            1 => Mat4::from_rotation_x(-std::f32::consts::FRAC_PI_2),
+        let meters_per_unit = if desc.meters_per_unit == 0.0 { 1.0 } else { desc.meters_per_unit };
+        let up_axis = match desc.up_axis {
+            x if x == GaitUpAxis::Y as u32 => UpAxis::Y,
+            x if x == GaitUpAxis::Z as u32 => UpAxis::Z,
             other => return Err(FfiError::new(GaitStatus::InvalidArgument, format!("up_axis {other} is not GAIT_UP_AXIS_Y (0) or GAIT_UP_AXIS_Z (1)"))),
         };
+        let frame = SourceFrame::new(up_axis, meters_per_unit as f64).map_err(|e| FfiError::new(GaitStatus::InvalidArgument, format!("meters_per_unit: {e}")))?;
+        let to_world = frame.to_world_f32();
+        let camera_domain = if desc.has_camera_domain == 0 {
+            None
+        } else {
+            let (a, b) = (Vec3::from(desc.camera_domain_min), Vec3::from(desc.camera_domain_max));
+            finite(&[a.to_array(), b.to_array()].concat(), "camera_domain")?;
+            let (a, b) = (to_world.transform_point3(a), to_world.transform_point3(b));
+            Some(Aabb::from_corners(a.min(b), a.max(b)))
+        };
         let name = if desc.name.is_null() { "host scene".to_string() } else { unsafe { string_arg(desc.name, "desc.name") }? };
-        let scene = Scene::new(SceneMetadata { name, source: "host".into(), unit_scale: scale, warnings: Vec::new() });
-        let builder = SceneBuilder { runtime: rt, runtime_key: rt_key, scene, to_world: up * Mat4::from_scale(Vec3::splat(scale)) };
+        let scene = Scene::new(SceneMetadata { name, source: "host".into(), unit_scale: meters_per_unit, warnings: Vec::new() });
+        let builder = SceneBuilder { runtime: rt, runtime_key: rt_key, scene, to_world, camera_domain };
         let key = handle::insert(rt_key, Object::SceneBuilder(Arc::new(Mutex::new(builder))));
         // SAFETY: checked non-null above.
         unsafe { *out = handle::ptr(key) };
@@ -340,7 +338,8 @@ pub unsafe extern "C" fn gait_scene_end(scene_builder: *mut GaitSceneBuilder, ou
             return Err(FfiError::new(GaitStatus::Scene, "the scene has no meshes (call gait_scene_add_mesh first)"));
         }
         let scene = std::mem::replace(&mut b.scene, Scene::new(SceneMetadata::default()));
-        let state = prepare(&b.runtime, scene)?;
+        let options = SceneOptions { camera_domain: b.camera_domain, ..b.runtime.scene_options.clone() };
+        let state = HostScene::new(scene, &options)?;
         let key = handle::insert(b.runtime_key, Object::Scene(Arc::new(state)));
         // SAFETY: checked non-null above.
         unsafe { *out = handle::ptr(key) };
@@ -361,7 +360,7 @@ pub extern "C" fn gait_scene_free(scene: *mut GaitScene) -> GaitStatus {
 }
 
 /// The scene behind a handle and the key of the runtime that owns it.
-pub fn scene(ptr: *const GaitScene) -> FfiResult<(Arc<SceneState>, u64)> {
+pub fn scene(ptr: *const GaitScene) -> FfiResult<(Arc<HostScene>, u64)> {
     handle::get(handle::key(ptr), "scene", |o| match o {
         Object::Scene(s) => Some(s.clone()),
         _ => None,
@@ -379,18 +378,18 @@ pub unsafe extern "C" fn gait_scene_info(scene_handle: *mut GaitScene, info: *mu
         // SAFETY: valid and writable by contract when non-null.
         let info = unsafe { info.as_mut() }.ok_or_else(|| FfiError::new(GaitStatus::NullPointer, "`info` is NULL"))?;
         check_size(info.struct_size, std::mem::size_of::<GaitSceneInfo>(), "GaitSceneInfo")?;
-        let (bounds, domain) = (s.scene.bounds(), s.env.domain());
-        info.mesh_count = s.scene.meshes.len() as u32;
-        info.triangle_count = s.scene.triangle_count() as u64;
+        let (bounds, domain) = (s.scene().bounds(), s.stage().domain());
+        info.mesh_count = s.scene().meshes.len() as u32;
+        info.triangle_count = s.scene().triangle_count() as u64;
         info.bounds_min = bounds.min.into();
         info.bounds_max = bounds.max.into();
         info.domain_min = domain.min.into();
         info.domain_max = domain.max.into();
         info.fingerprint = [0; 65];
-        for (dst, b) in info.fingerprint.iter_mut().zip(s.fingerprint.bytes().take(64)) {
+        for (dst, b) in info.fingerprint.iter_mut().zip(s.fingerprint().bytes().take(64)) {
             *dst = b as c_char;
         }
-        let roles = s.scene.roles();
+        let roles = s.scene().roles();
         info.structure_count = roles.count(gait_runtime::Role::Structure) as u32;
         info.subject_count = roles.count(gait_runtime::Role::Subject) as u32;
         Ok(())

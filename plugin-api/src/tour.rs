@@ -2,16 +2,16 @@
 
 use std::ffi::c_char;
 use std::sync::Arc;
-use std::time::Duration;
 
-use gait_runtime::plan::{self, Actor, ExclusionId, Interpolation, PlannerMode, Shot, ShotOptions, Tour, TourRequest};
+use gait_host::{HostScene, PolicyChoice, ShotSpec, TourSpec};
+use gait_runtime::plan::{self, ExclusionId, Interpolation, PlannerMode, Shot, Tour};
 use gait_runtime::policy::Policy;
 
 use crate::error::{arg, check_size, guard, out_ptr, string_arg, FfiError, FfiResult, GaitStatus};
 use crate::handle::{self, Object};
 use crate::render::GaitPose;
 use crate::runtime::{runtime, GaitRuntime};
-use crate::scene::{scene, GaitScene, SceneState};
+use crate::scene::{scene, GaitScene};
 
 /// Opaque handle of a trained policy (policy.onnx + policy.json).
 pub struct GaitPolicy {
@@ -52,7 +52,8 @@ pub struct GaitTourRequest {
     pub start: GaitPose,
     /// Seed of start sampling and planning: the same seed gives the same tour.
     pub seed: u64,
-    /// A policy from `gait_policy_load`, or NULL to plan with CMA-ES.
+    /// A policy from `gait_policy_load`, or NULL: the built-in policy trained on this
+    /// scene if there is one (builtin:room), else CMA-ES (see `no_policy`).
     pub policy: *const GaitPolicy,
     /// A `GaitPlannerMode` value (CMA-ES only).
     pub planner_mode: u32,
@@ -75,6 +76,9 @@ pub struct GaitTourRequest {
     pub duration_s: f32,
     /// Nonzero: add the tour's end pose to the scene's exclusions, so the next tour differs.
     pub remember: u32,
+    /// Nonzero: plan with CMA-ES even where a built-in policy fits the scene (`policy`
+    /// must then be NULL).
+    pub no_policy: u32,
 }
 
 /// One keyframe of a tour. Keyframe 0 is the start: reward 0, smoothness and diversity 1.
@@ -131,7 +135,7 @@ pub struct GaitShotsRequest {
     pub k: u32,
     /// Seed: the same seed gives the same shots.
     pub seed: u64,
-    /// Least normalized pose distance between two shots and from each exclusion; 0: 0.3.
+    /// Least normalized pose distance between two shots and from each exclusion; 0: 0.5.
     pub min_separation: f32,
     /// Valid poses sampled and scored before refinement; 0: 256.
     pub samples: u32,
@@ -149,10 +153,6 @@ pub struct GaitShot {
     pub pose: GaitPose,
     /// Aesthetic score ∈ [0, 1].
     pub score: f32,
-}
-
-fn plan_error(e: plan::PlanError) -> FfiError {
-    FfiError::new(GaitStatus::Plan, e.to_string())
 }
 
 fn same_runtime(rt_key: u64, owner: u64, what: &str) -> FfiResult {
@@ -191,53 +191,53 @@ pub extern "C" fn gait_policy_free(policy: *mut GaitPolicy) -> GaitStatus {
     guard("gait_policy_free", || handle::remove(handle::key(policy), "policy", |o| matches!(o, Object::Policy(_))).map(drop))
 }
 
-fn tour_request(r: &GaitTourRequest) -> FfiResult<TourRequest> {
-    let mut req = TourRequest { seed: r.seed, ..TourRequest::default() };
+/// The host layer's tour spec for `r` (zero fields keep the host's defaults) and policy
+/// `policy` (NULL: `r.no_policy` decides between the built-in policy and the planner).
+fn tour_spec(r: &GaitTourRequest, policy: Option<Arc<Policy>>) -> FfiResult<TourSpec> {
+    let mut spec = TourSpec { seed: r.seed, remember: r.remember != 0, ..TourSpec::default() };
     if r.has_start != 0 {
-        req.start = Some(r.start.to_pose("request.start")?);
+        spec.start = Some(r.start.to_pose("request.start")?);
     }
-    let p = &mut req.planner;
-    p.seed = r.seed;
-    p.mode = match r.planner_mode {
-        0 => gait_runtime::plan::PlannerOptions::default().mode,
-        1 => PlannerMode::Sequence,
-        2 => PlannerMode::Greedy,
+    spec.policy = match (policy, r.no_policy != 0) {
+        (Some(_), true) => return Err(FfiError::new(GaitStatus::InvalidArgument, "request.policy is set and request.no_policy asks for none")),
+        (Some(p), false) => PolicyChoice::Policy(p),
+        (None, true) => PolicyChoice::Planner,
+        (None, false) => PolicyChoice::Auto,
+    };
+    spec.planner = match r.planner_mode {
+        x if x == GaitPlannerMode::Default as u32 => spec.planner,
+        x if x == GaitPlannerMode::Sequence as u32 => PlannerMode::Sequence,
+        x if x == GaitPlannerMode::Greedy as u32 => PlannerMode::Greedy,
         other => return Err(FfiError::new(GaitStatus::InvalidArgument, format!("planner_mode {other} is not GAIT_PLANNER_MODE_DEFAULT (0), GAIT_PLANNER_MODE_SEQUENCE (1) or GAIT_PLANNER_MODE_GREEDY (2)"))),
     };
     if r.popsize != 0 {
-        p.popsize = r.popsize as usize;
+        spec.popsize = r.popsize as usize;
     }
     if r.generations != 0 {
-        p.max_generations = r.generations as u64;
+        spec.generations = r.generations as u64;
     }
     if r.sigma != 0.0 {
-        p.sigma = r.sigma as f64;
+        spec.sigma = r.sigma as f64;
     }
     if r.time_budget_s != 0.0 {
-        if !(r.time_budget_s.is_finite() && r.time_budget_s > 0.0) {
-            return Err(FfiError::new(GaitStatus::InvalidArgument, format!("time_budget_s {} must be positive seconds", r.time_budget_s)));
-        }
-        p.time_budget = Some(Duration::from_secs_f32(r.time_budget_s));
+        spec.time_budget_s = Some(r.time_budget_s as f64);
     }
-    p.validate().map_err(|e| FfiError::new(GaitStatus::InvalidArgument, e.to_string()))?;
     if r.start_candidates != 0 {
-        req.start_candidates = r.start_candidates as usize;
+        spec.start_candidates = r.start_candidates as usize;
     }
     if r.frames_between != 0 {
-        req.frames_between = r.frames_between as usize;
+        spec.frames_between = r.frames_between as usize;
     }
     if r.duration_s != 0.0 {
-        if !(r.duration_s.is_finite() && r.duration_s > 0.0) {
-            return Err(FfiError::new(GaitStatus::InvalidArgument, format!("duration_s {} must be positive seconds", r.duration_s)));
-        }
-        req.duration_s = r.duration_s;
+        spec.duration_s = r.duration_s;
     }
-    req.interpolation = if r.smooth != 0 { Interpolation::Smooth } else { Interpolation::Linear };
-    Ok(req)
+    spec.interpolation = if r.smooth != 0 { Interpolation::Smooth } else { Interpolation::Linear };
+    Ok(spec)
 }
 
-/// Plans a tour on `scene`: 16 keyframes (T = 15 steps) from a policy rollout, or from
-/// CMA-ES when `request->policy` is NULL, against the scene's exclusions, and the dense
+/// Plans a tour on `scene`: 16 keyframes (T = 15 steps) from a policy rollout (the
+/// request's policy, else the built-in policy trained on this scene, if any, unless
+/// `no_policy`) or from CMA-ES, against the scene's exclusions, and the dense
 /// collision-checked path between them. On success `*out` owns the tour (free it with
 /// `gait_tour_free`). Concurrent calls are allowed; with the same inputs they give the
 /// same tour as sequential calls.
@@ -248,13 +248,12 @@ fn tour_request(r: &GaitTourRequest) -> FfiResult<TourRequest> {
 pub unsafe extern "C" fn gait_suggest_tour(runtime_handle: *mut GaitRuntime, scene_handle: *mut GaitScene, request: *const GaitTourRequest, out: *mut *mut GaitTour) -> GaitStatus {
     guard("gait_suggest_tour", || {
         let out = out_ptr(out)?;
-        let (rt, rt_key) = runtime(runtime_handle)?;
+        let (_, rt_key) = runtime(runtime_handle)?;
         let (s, owner) = scene(scene_handle)?;
         same_runtime(rt_key, owner, "scene")?;
         // SAFETY: valid by contract when non-null.
         let r = unsafe { arg(request, "request") }?;
         check_size(r.struct_size, std::mem::size_of::<GaitTourRequest>(), "GaitTourRequest")?;
-        let req = tour_request(r)?;
         let policy = if r.policy.is_null() {
             None
         } else {
@@ -265,19 +264,7 @@ pub unsafe extern "C" fn gait_suggest_tour(runtime_handle: *mut GaitRuntime, sce
             same_runtime(rt_key, owner, "policy")?;
             Some(p)
         };
-        // A policy runs with the episode settings it was trained with.
-        let config = match &policy {
-            Some(p) => p.tour_config(&rt.env, &s.fingerprint).map_err(|e| FfiError::new(GaitStatus::Policy, e.to_string()))?,
-            None => rt.env.clone(),
-        };
-        let actor = policy.as_deref().map(|p| p as &dyn Actor);
-        // Plan against a snapshot of the exclusions, without holding their lock, so
-        // concurrent tours on one scene run in parallel.
-        let exclusions = lock(&s).exclusions();
-        let tour = plan::suggest_tour(&s.env, &config, &TourRequest { exclusions, ..req }, actor).map_err(plan_error)?;
-        if r.remember != 0 {
-            lock(&s).remember(tour.end_pose()).map_err(plan_error)?;
-        }
+        let tour = s.tour(&tour_spec(r, policy)?)?.tour;
         let key = handle::insert(rt_key, Object::Tour(Arc::new(tour)));
         // SAFETY: checked non-null above.
         unsafe { *out = handle::ptr(key) };
@@ -400,30 +387,20 @@ pub extern "C" fn gait_tour_free(tour_handle: *mut GaitTour) -> GaitStatus {
 pub unsafe extern "C" fn gait_suggest_shots(runtime_handle: *mut GaitRuntime, scene_handle: *mut GaitScene, request: *const GaitShotsRequest, out: *mut *mut GaitShots) -> GaitStatus {
     guard("gait_suggest_shots", || {
         let out = out_ptr(out)?;
-        let (rt, rt_key) = runtime(runtime_handle)?;
+        let (_, rt_key) = runtime(runtime_handle)?;
         let (s, owner) = scene(scene_handle)?;
         same_runtime(rt_key, owner, "scene")?;
         // SAFETY: valid by contract when non-null.
         let r = unsafe { arg(request, "request") }?;
         check_size(r.struct_size, std::mem::size_of::<GaitShotsRequest>(), "GaitShotsRequest")?;
-        if !(1..=64).contains(&r.k) {
-            return Err(FfiError::new(GaitStatus::InvalidArgument, format!("k {} must be 1..=64", r.k)));
+        let mut spec = ShotSpec { k: r.k as usize, seed: r.seed, remember: r.remember != 0, ..ShotSpec::default() };
+        if r.min_separation != 0.0 {
+            spec.min_separation = r.min_separation;
         }
-        let separation = if r.min_separation == 0.0 { 0.3 } else { r.min_separation };
-        if !(separation.is_finite() && separation > 0.0) {
-            return Err(FfiError::new(GaitStatus::InvalidArgument, format!("min_separation {} must be positive", r.min_separation)));
-        }
-        let mut options = ShotOptions { seed: r.seed, aesthetic_size: rt.env.aesthetic_size, ..ShotOptions::default() };
         if r.samples != 0 {
-            options.samples = r.samples as usize;
+            spec.samples = r.samples as usize;
         }
-        let shots = if r.remember != 0 {
-            lock(&s).suggest_shots(r.k as usize, separation, &options, true)
-        } else {
-            let exclusions = lock(&s).exclusions();
-            plan::suggest_shots(&s.env, r.k as usize, &exclusions, separation, &options)
-        }
-        .map_err(plan_error)?;
+        let shots = s.shots(&spec)?;
         let key = handle::insert(rt_key, Object::Shots(Arc::new(shots)));
         // SAFETY: checked non-null above.
         unsafe { *out = handle::ptr(key) };
@@ -474,12 +451,12 @@ pub extern "C" fn gait_shots_free(shots_handle: *mut GaitShots) -> GaitStatus {
     guard("gait_shots_free", || handle::remove(handle::key(shots_handle), "shot list", |o| matches!(o, Object::Shots(_))).map(drop))
 }
 
-fn session(scene_handle: *const GaitScene) -> FfiResult<Arc<SceneState>> {
+fn session(scene_handle: *const GaitScene) -> FfiResult<Arc<HostScene>> {
     scene(scene_handle).map(|(s, _)| s)
 }
 
-fn lock(s: &SceneState) -> std::sync::MutexGuard<'_, plan::ExclusionSession> {
-    s.exclusions.lock().unwrap_or_else(|e| e.into_inner())
+fn lock(s: &HostScene) -> std::sync::MutexGuard<'_, plan::ExclusionSession> {
+    s.exclusions()
 }
 
 /// Adds an exclusion to `scene`: later tours and shots keep away from `pose` (meters,

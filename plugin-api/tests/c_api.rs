@@ -125,7 +125,7 @@ fn box_room_cm_z_up() -> (Vec<f32>, Vec<u32>) {
 fn an_engine_pushes_meshes_in_its_own_units_and_up_axis() {
     let rt = new_runtime();
     let name = CString::new("unreal level").unwrap();
-    let desc = GaitSceneDesc { struct_size: std::mem::size_of::<GaitSceneDesc>() as u32, up_axis: GaitUpAxis::Z as u32, meters_per_unit: 0.01, name: name.as_ptr() };
+    let desc = GaitSceneDesc { struct_size: std::mem::size_of::<GaitSceneDesc>() as u32, up_axis: GaitUpAxis::Z as u32, meters_per_unit: 0.01, name: name.as_ptr(), has_camera_domain: 0, camera_domain_min: [0.0; 3], camera_domain_max: [0.0; 3] };
     let mut b = null_mut();
     assert_eq!(unsafe { gait_scene_begin(rt, &desc, &mut b) }, GaitStatus::Ok, "{}", last_error());
     let (p, idx) = box_room_cm_z_up();
@@ -224,6 +224,8 @@ fn quick_request(seed: u64) -> GaitTourRequest {
         frames_between: 0,
         duration_s: 0.0,
         remember: 0,
+        // These tests are of the planner: no built-in policy even on builtin:room.
+        no_policy: 1,
     }
 }
 
@@ -371,7 +373,7 @@ fn a_policy_drives_tours_and_a_mismatch_is_refused_with_the_reason() {
 
     // The test policy is trained for "any" scene: it drives a tour.
     let policy = load_policy(POLICY_DIR, 0).unwrap();
-    let request = GaitTourRequest { policy, ..quick_request(5) };
+    let request = GaitTourRequest { policy, no_policy: 0, ..quick_request(5) };
     let tour = plan(rt, scene, &request).unwrap();
     let mut info = GaitTourInfo { struct_size: std::mem::size_of::<GaitTourInfo>() as u32, ..Default::default() };
     assert_eq!(unsafe { gait_tour_info(tour, &mut info) }, GaitStatus::Ok);
@@ -387,16 +389,126 @@ fn a_policy_drives_tours_and_a_mismatch_is_refused_with_the_reason() {
     json["scene_fingerprint"] = serde_json::Value::String("ab".repeat(32));
     std::fs::write(dir.join("policy.json"), json.to_string()).unwrap();
     let strict = load_policy(dir.to_str().unwrap(), 0).unwrap();
-    let (status, msg) = plan(rt, scene, &GaitTourRequest { policy: strict, ..quick_request(5) }).unwrap_err();
+    let (status, msg) = plan(rt, scene, &GaitTourRequest { policy: strict, no_policy: 0, ..quick_request(5) }).unwrap_err();
     assert_eq!(status, GaitStatus::Policy);
     assert!(msg.contains("fingerprint"), "{msg}");
     let lenient = load_policy(dir.to_str().unwrap(), 1).unwrap();
-    assert!(plan(rt, scene, &GaitTourRequest { policy: lenient, ..quick_request(5) }).is_ok(), "{}", last_error());
+    assert!(plan(rt, scene, &GaitTourRequest { policy: lenient, no_policy: 0, ..quick_request(5) }).is_ok(), "{}", last_error());
     assert_eq!(gait_policy_free(strict), GaitStatus::Ok);
-    let (status, _) = plan(rt, scene, &GaitTourRequest { policy: strict, ..quick_request(5) }).unwrap_err();
+    let (status, _) = plan(rt, scene, &GaitTourRequest { policy: strict, no_policy: 0, ..quick_request(5) }).unwrap_err();
     assert_eq!(status, GaitStatus::InvalidHandle, "a freed policy");
     std::fs::remove_dir_all(&dir).ok();
     std::fs::remove_file(&corrupt).ok();
     std::fs::remove_file(corrupt.with_extension("json")).ok();
+    assert_eq!(gait_runtime_destroy(rt), GaitStatus::Ok);
+}
+
+fn tour_info(tour: *mut GaitTour) -> GaitTourInfo {
+    let mut info = GaitTourInfo { struct_size: std::mem::size_of::<GaitTourInfo>() as u32, ..Default::default() };
+    assert_eq!(unsafe { gait_tour_info(tour, &mut info) }, GaitStatus::Ok, "{}", last_error());
+    info
+}
+
+#[test]
+fn the_built_in_policy_tours_the_built_in_room_unless_the_host_opts_out() {
+    let rt = new_runtime();
+    let room = load(rt, "builtin:room").unwrap();
+    let auto = GaitTourRequest { no_policy: 0, ..quick_request(2) };
+    assert_eq!(tour_info(plan(rt, room, &auto).unwrap()).from_policy, 1, "NULL policy on builtin:room: the built-in policy");
+    assert_eq!(tour_info(plan(rt, room, &quick_request(2)).unwrap()).from_policy, 0, "no_policy: CMA-ES");
+    let office = load(rt, "builtin:office").unwrap();
+    assert_eq!(tour_info(plan(rt, office, &auto).unwrap()).from_policy, 0, "no built-in policy fits builtin:office");
+    let c = CString::new(POLICY_DIR).unwrap();
+    let mut policy = null_mut();
+    assert_eq!(unsafe { gait_policy_load(rt, c.as_ptr(), 0, &mut policy) }, GaitStatus::Ok, "{}", last_error());
+    let (status, msg) = plan(rt, room, &GaitTourRequest { policy, ..quick_request(2) }).unwrap_err();
+    assert_eq!(status, GaitStatus::InvalidArgument);
+    assert!(msg.contains("no_policy"), "{msg}");
+    assert_eq!(gait_runtime_destroy(rt), GaitStatus::Ok);
+}
+
+#[test]
+fn a_tour_through_the_c_abi_is_the_host_layers_tour_bit_for_bit() {
+    let rt = new_runtime();
+    let scene = load(rt, "builtin:office?seed=1").unwrap();
+    let request = GaitTourRequest { popsize: 8, generations: 2, planner_mode: GaitPlannerMode::Sequence as u32, ..quick_request(11) };
+    let through_c = keyframes(plan(rt, scene, &request).unwrap());
+    let host = gait_host::HostScene::load("builtin:office?seed=1", &gait_host::SceneOptions::default()).unwrap();
+    let spec = gait_host::TourSpec { seed: 11, popsize: 8, generations: 2, start_candidates: 4, planner: gait_runtime::plan::PlannerMode::Sequence, policy: gait_host::PolicyChoice::Planner, ..Default::default() };
+    let direct: Vec<[u32; 6]> = host.tour(&spec).unwrap().tour.keyframes.iter().map(|k| { let [x, y, z, yaw, pitch] = k.pose.to_array(); [x, y, z, yaw, pitch, k.reward.unwrap_or(0.0)].map(f32::to_bits) }).collect();
+    assert_eq!(through_c, direct);
+    assert_eq!(gait_runtime_destroy(rt), GaitStatus::Ok);
+}
+
+/// A closed box, faces inward, spanning 0..`size` meters (x, up, z), pushed Y-up in meters
+/// or Z-up in centimeters.
+fn push_box(rt: *mut GaitRuntime, size: [f32; 3], z_up_cm: bool, domain: Option<([f32; 3], [f32; 3])>) -> *mut GaitScene {
+    let name = CString::new("box").unwrap();
+    let (up_axis, meters_per_unit) = if z_up_cm { (GaitUpAxis::Z as u32, 0.01) } else { (GaitUpAxis::Y as u32, 1.0) };
+    // World (x, y up, z) → the caller's frame: Z-up swaps (x, y, z) → (x, −z, y).
+    let to_caller = |p: [f32; 3]| if z_up_cm { [p[0] * 100.0, -p[2] * 100.0, p[1] * 100.0] } else { p };
+    let (has_camera_domain, (camera_domain_min, camera_domain_max)) = match domain {
+        Some((a, b)) => (1, (to_caller(a), to_caller(b))),
+        None => (0, ([0.0; 3], [0.0; 3])),
+    };
+    let desc = GaitSceneDesc { struct_size: std::mem::size_of::<GaitSceneDesc>() as u32, up_axis, meters_per_unit, name: name.as_ptr(), has_camera_domain, camera_domain_min, camera_domain_max };
+    let mut b = null_mut();
+    assert_eq!(unsafe { gait_scene_begin(rt, &desc, &mut b) }, GaitStatus::Ok, "{}", last_error());
+    let mut p = Vec::new();
+    for i in 0..8 {
+        p.extend(to_caller([if i & 1 == 0 { 0.0 } else { size[0] }, if i & 2 == 0 { 0.0 } else { size[1] }, if i & 4 == 0 { 0.0 } else { size[2] }]));
+    }
+    let quads = [[0, 1, 3, 2], [4, 6, 7, 5], [0, 4, 5, 1], [2, 3, 7, 6], [0, 2, 6, 4], [1, 5, 7, 3]];
+    let idx: Vec<u32> = quads.iter().flat_map(|q| [q[0], q[1], q[2], q[0], q[2], q[3]]).collect();
+    let label = CString::new("wall").unwrap();
+    assert_eq!(unsafe { gait_scene_add_mesh(b, &box_room_desc(&p, &idx, &label)) }, GaitStatus::Ok, "{}", last_error());
+    let mut scene = null_mut();
+    assert_eq!(unsafe { gait_scene_end(b, &mut scene) }, GaitStatus::Ok, "{}", last_error());
+    scene
+}
+
+fn scene_info(scene: *mut GaitScene) -> GaitSceneInfo {
+    let mut info: GaitSceneInfo = unsafe { std::mem::zeroed() };
+    info.struct_size = std::mem::size_of::<GaitSceneInfo>() as u32;
+    assert_eq!(unsafe { gait_scene_info(scene, &mut info) }, GaitStatus::Ok, "{}", last_error());
+    info
+}
+
+#[test]
+fn the_same_room_has_one_fingerprint_in_y_up_meters_and_z_up_centimeters() {
+    let rt = new_runtime();
+    // Sides that are not round in either unit, so the conversion rounds.
+    let size = [4.137, 2.513, 3.891];
+    let (meters, centimeters) = (scene_info(push_box(rt, size, false, None)), scene_info(push_box(rt, size, true, None)));
+    let fp = |i: &GaitSceneInfo| unsafe { CStr::from_ptr(i.fingerprint.as_ptr()) }.to_str().unwrap().to_string();
+    assert_eq!(fp(&meters), fp(&centimeters));
+    for k in 0..3 {
+        assert!((meters.bounds_max[k] - centimeters.bounds_max[k]).abs() < 1e-5, "{:?} vs {:?}", meters.bounds_max, centimeters.bounds_max);
+    }
+    let other = scene_info(push_box(rt, [4.137, 2.513, 3.892], false, None));
+    assert_ne!(fp(&meters), fp(&other), "a millimeter changes the fingerprint");
+    assert_eq!(gait_runtime_destroy(rt), GaitStatus::Ok);
+}
+
+#[test]
+fn the_host_sets_the_camera_box_in_its_own_units() {
+    let rt = new_runtime();
+    // The camera may only stand in the front half of the room, 1–2 m high.
+    let (lo, hi) = ([0.5, 1.0, 0.3], [3.5, 2.0, 1.8]);
+    let scene = push_box(rt, [4.0, 2.5, 4.0], true, Some((lo, hi)));
+    let info = scene_info(scene);
+    for k in 0..3 {
+        assert!((info.domain_min[k] - lo[k]).abs() < 1e-5 && (info.domain_max[k] - hi[k]).abs() < 1e-5, "{:?} {:?}", info.domain_min, info.domain_max);
+    }
+    let tour = plan(rt, scene, &quick_request(4)).unwrap();
+    for k in keyframes(tour) {
+        let p = [k[0], k[1], k[2]].map(f32::from_bits);
+        assert!((0..3).all(|i| p[i] >= lo[i] - 1e-4 && p[i] <= hi[i] + 1e-4), "keyframe {p:?} outside the box");
+    }
+    let name = CString::new("bad").unwrap();
+    let inverted = GaitSceneDesc { struct_size: std::mem::size_of::<GaitSceneDesc>() as u32, up_axis: 0, meters_per_unit: 1.0, name: name.as_ptr(), has_camera_domain: 1, camera_domain_min: [f32::NAN, 0.0, 0.0], camera_domain_max: [1.0; 3] };
+    let mut b = null_mut();
+    assert_eq!(unsafe { gait_scene_begin(rt, &inverted, &mut b) }, GaitStatus::InvalidArgument);
+    assert!(last_error().contains("camera_domain"), "{}", last_error());
     assert_eq!(gait_runtime_destroy(rt), GaitStatus::Ok);
 }

@@ -2,7 +2,7 @@
 
 use glam::{Mat4, Vec3};
 
-use crate::scene::Aabb;
+use crate::aabb::Aabb;
 use serde::{Deserialize, Serialize};
 
 /// Largest pitch magnitude a pose may have, in radians (89°).
@@ -70,7 +70,8 @@ impl Pose5 {
 }
 
 /// A pose in the policy's normalized units: position mapped from the camera domain box to
-/// [−1, 1]³, then yaw/π ∈ [−1, 1) and pitch/(π/2) ∈ [−89/90, 89/90] (DESIGN.md § 3).
+/// [−1, 1]³, then yaw/π ∈ [−1, 1) and pitch/(π/2) ∈ [−89/90, 89/90]
+/// (docs/architecture.md § Conventions).
 pub type NormalizedPose = [f32; 5];
 
 impl Pose5 {

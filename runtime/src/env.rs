@@ -1,5 +1,5 @@
-//! The GAIT environment (DESIGN.md § 4): a camera moves through a scene for T steps,
-//! rewarded by r_t = A_t · S_t · D_t for valid poses and B = −10 otherwise.
+//! The GAIT environment (docs/architecture.md § The MDP): a camera moves through a scene
+//! for T steps, rewarded by r_t = A_t · S_t · D_t for valid poses and B = −10 otherwise.
 //!
 //! [`VecTourEnv`] steps B episodes per call with one batched render for the observations
 //! (84×84 RGB) and one for the aesthetic views (240×240 RGB + depth + ids) of the valid

@@ -1,4 +1,4 @@
-//! The GAIT reward (DESIGN.md § 4, docs/architecture.md § Reward): r_t = A_t · S_t · D_t
+//! The GAIT reward (docs/architecture.md § Reward): r_t = A_t · S_t · D_t
 //! for a valid camera, else the invalid-pose penalty. A_t is the aesthetic score (see
 //! `aesthetics`), S_t the temporal smoothness of the action sequence times the motion
 //! term ([`motion`]), and D_t the diversity with respect to exclusion poses. All poses

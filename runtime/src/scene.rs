@@ -39,72 +39,7 @@ pub enum SceneError {
     EmptyDomain { min: [f32; 3], max: [f32; 3] },
 }
 
-/// Axis-aligned box in world space, meters. An empty box has `min > max`.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Aabb {
-    /// Smallest corner.
-    pub min: Vec3,
-    /// Largest corner.
-    pub max: Vec3,
-}
-
-impl Aabb {
-    /// The empty box (extending it by a point gives that point).
-    pub const EMPTY: Aabb = Aabb { min: Vec3::splat(f32::INFINITY), max: Vec3::splat(f32::NEG_INFINITY) };
-
-    /// A box from two corners (any order).
-    pub fn from_corners(a: Vec3, b: Vec3) -> Self {
-        Self { min: a.min(b), max: a.max(b) }
-    }
-
-    /// The box around `points` (empty when there are none).
-    pub fn from_points(points: impl IntoIterator<Item = Vec3>) -> Self {
-        points.into_iter().fold(Self::EMPTY, |b, p| b.including(p))
-    }
-
-    /// True when no point is inside.
-    pub fn is_empty(&self) -> bool {
-        self.min.cmpgt(self.max).any()
-    }
-
-    /// This box grown to contain `p`.
-    pub fn including(self, p: Vec3) -> Self {
-        Self { min: self.min.min(p), max: self.max.max(p) }
-    }
-
-    /// The smallest box containing both.
-    pub fn union(self, o: Aabb) -> Self {
-        Self { min: self.min.min(o.min), max: self.max.max(o.max) }
-    }
-
-    /// Center point.
-    pub fn center(&self) -> Vec3 {
-        (self.min + self.max) * 0.5
-    }
-
-    /// Edge lengths in meters.
-    pub fn size(&self) -> Vec3 {
-        self.max - self.min
-    }
-
-    /// Length of the diagonal in meters (0 for an empty box).
-    pub fn diagonal(&self) -> f32 {
-        if self.is_empty() { 0.0 } else { self.size().length() }
-    }
-
-    /// True when `p` is inside or on the boundary.
-    pub fn contains(&self, p: Vec3) -> bool {
-        p.cmpge(self.min).all() && p.cmple(self.max).all()
-    }
-
-    /// The box shrunk by `margin` meters on every side; an axis narrower than twice the
-    /// margin collapses to its center rather than inverting.
-    pub fn shrunk(&self, margin: f32) -> Self {
-        let c = self.center();
-        let half = (self.size() * 0.5 - Vec3::splat(margin)).max(Vec3::ZERO);
-        Self { min: c - half, max: c + half }
-    }
-}
+pub use crate::aabb::Aabb;
 
 /// Index of a texture in [`Scene::textures`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -232,6 +167,13 @@ pub struct Scene {
     role_overrides: Vec<RoleOverride>,
 }
 
+
+/// Grid of positions in [`Scene::fingerprint`], meters (0.1 mm): far below anything a
+/// camera sees, far above the rounding of a unit or up-axis conversion.
+pub const FINGERPRINT_POSITION_STEP_M: f32 = 1e-4;
+/// Grid of normal components in [`Scene::fingerprint`] (unit vectors).
+pub const FINGERPRINT_NORMAL_STEP: f32 = 1e-3;
+
 impl Scene {
     /// An empty scene with the given metadata.
     pub fn new(metadata: SceneMetadata) -> Self {
@@ -355,8 +297,12 @@ impl Scene {
 
     /// Stable content hash (BLAKE3, hex) of geometry, labels, instance ids, materials and
     /// texture pixels, in mesh order. Names, source and warnings are not part of it, so a
-    /// renamed or moved file keeps its fingerprint; identical across runs and machines
-    /// because every number is hashed as its little-endian bit pattern.
+    /// renamed or moved file keeps its fingerprint. Positions are hashed on a grid of
+    /// [`FINGERPRINT_POSITION_STEP_M`] and normals on one of [`FINGERPRINT_NORMAL_STEP`],
+    /// so the same scene authored Z-up in centimeters and Y-up in meters, whose world
+    /// coordinates differ in the last bits after conversion, has one fingerprint
+    /// (docs/architecture.md § Conventions); every other number is hashed as its
+    /// little-endian bit pattern, so it is identical across runs and machines.
     pub fn fingerprint(&self) -> String {
         let mut h = blake3::Hasher::new();
         let f32s = |h: &mut blake3::Hasher, v: &[f32]| {
@@ -364,16 +310,22 @@ impl Scene {
                 h.update(&x.to_le_bytes());
             }
         };
-        h.update(b"gait-scene-v1");
+        let grid = |h: &mut blake3::Hasher, v: &[Vec3], step: f32| {
+            for x in v.iter().flat_map(|p| p.to_array()) {
+                // `+ 0.0` folds −0 into 0, which the grid cannot tell apart.
+                h.update(&(((x / step).round() + 0.0) as i64).to_le_bytes());
+            }
+        };
+        h.update(b"gait-scene-v2");
         h.update(&(self.meshes.len() as u64).to_le_bytes());
         for m in &self.meshes {
             h.update(&(m.label.len() as u64).to_le_bytes());
             h.update(m.label.as_bytes());
             h.update(&m.instance_id.to_le_bytes());
-            for (tag, arr) in [(b'p', bytemuck_vec3(&m.positions)), (b'n', bytemuck_vec3(&m.normals))] {
+            for (tag, arr, step) in [(b'p', &m.positions, FINGERPRINT_POSITION_STEP_M), (b'n', &m.normals, FINGERPRINT_NORMAL_STEP)] {
                 h.update(&[tag]);
                 h.update(&(arr.len() as u64).to_le_bytes());
-                f32s(&mut h, &arr);
+                grid(&mut h, arr, step);
             }
             h.update(b"u");
             h.update(&(m.uvs.len() as u64).to_le_bytes());
@@ -400,10 +352,6 @@ impl Scene {
         }
         h.finalize().to_hex().to_string()
     }
-}
-
-fn bytemuck_vec3(v: &[Vec3]) -> Vec<f32> {
-    v.iter().flat_map(|p| p.to_array()).collect()
 }
 
 #[cfg(test)]

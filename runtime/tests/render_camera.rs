@@ -1,4 +1,5 @@
-//! Pose5 → image: the colored-walls room proves the view convention of DESIGN.md § 3.
+//! Pose5 → image: the colored-walls room proves the view convention of
+//! docs/architecture.md § Conventions.
 
 mod render_support;
 

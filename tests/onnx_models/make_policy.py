@@ -4,11 +4,11 @@ and reference actions computed with onnxruntime (an independent implementation).
 Usage: make_policy.py OUT_DIR
 
 Writes to OUT_DIR:
-- policy.onnx: the GAIT policy interface (DESIGN.md § 7) with a symbolic batch dimension
-  "B": inputs image [B,3,84,84] (0..255), pose [B,5], t [B,1], exclusions [B,4,7],
-  recent_actions [B,3,5]; output action [B,5] in [-1, 1]. Inside: image / 255, a strided
-  conv, relu and a global average pool, concatenated with the flattened vector inputs,
-  then a two-layer tanh MLP.
+- policy.onnx: the GAIT policy interface (docs/architecture.md § Policies) with a symbolic
+  batch dimension "B": inputs image [B,3,84,84] (0..255), pose [B,5], t [B,1], exclusions
+  [B,4,7], recent_actions [B,3,5]; output action [B,5] in [-1, 1]. Inside: image / 255,
+  a strided conv, relu and a global average pool, concatenated with the flattened vector
+  inputs, then a two-layer tanh MLP.
 - policy.json: its manifest (scene fingerprint "any").
 - policy_batch1.onnx: the same weights with a fixed batch of 1 (as exported by a tracer
   without dynamic axes).

@@ -1,7 +1,9 @@
 """The Python module `gait` on the real renderer: scenes, rendering, tours, shots,
 exclusions, policies and the Gymnasium environments."""
 
+import json
 import os
+import subprocess
 import threading
 from pathlib import Path
 
@@ -128,7 +130,8 @@ def test_errors_name_the_file_or_argument(room):
 
 
 def test_tours_shots_and_exclusions(room):
-    small = dict(popsize=4, generations=1, start_candidates=2, plan_size=24)
+    # The planner's options; without no_policy the built-in policy would tour builtin:room.
+    small = dict(popsize=4, generations=1, start_candidates=2, plan_size=24, no_policy=True)
     a = gait.suggest_tour(room, seed=5, **small)
     b = gait.suggest_tour(room, seed=5, **small)
     assert a["keyframes"] == b["keyframes"], "seeded tours repeat"
@@ -155,6 +158,44 @@ def test_tours_shots_and_exclusions(room):
     assert len(shots) == 3
     scores = [s["score"] for s in shots]
     assert scores == sorted(scores, reverse=True)
+
+
+def test_the_built_in_policy_tours_the_built_in_room_unless_opted_out(room):
+    assert gait.suggest_tour(room, seed=1, start_candidates=2)["source"] == "Policy"
+    planner = gait.suggest_tour(room, seed=1, start_candidates=2, popsize=4, generations=1, no_policy=True)
+    assert planner["source"] == "CmaEsGreedy"
+    office = gait.Scene.load("builtin:office", aesthetic_size=64)
+    assert gait.suggest_tour(office, seed=1, start_candidates=2, popsize=4, generations=1)["source"] == "CmaEsGreedy"
+    policy = gait.Policy.load(str(POLICY), any_scene=True)
+    with pytest.raises(gait.GaitError, match="no_policy"):
+        gait.suggest_tour(room, policy=policy, no_policy=True)
+
+
+def gait_binary():
+    """The `gait` CLI built by `cargo test` (CI exports GAIT_BIN)."""
+    candidates = [os.environ.get("GAIT_BIN", "")]
+    target = os.environ.get("CARGO_TARGET_DIR", str(ROOT / "target"))
+    candidates += [str(Path(target) / profile / "gait") for profile in ("debug", "release")]
+    return next((c for c in candidates if c and Path(c).is_file()), None)
+
+
+def test_a_tour_through_python_is_the_clis_tour_bit_for_bit():
+    binary = gait_binary()
+    if binary is None:
+        pytest.skip("the gait binary is not built (cargo test builds it)")
+    args = dict(seed=11, popsize=8, generations=2, start_candidates=4)
+    cli = subprocess.run(
+        [binary, "tour", "--scene", "builtin:office?seed=1", "--no-policy", "--planner", "sequence", "--json"]
+        + [f"--{k.replace('_', '-')}={v}" for k, v in args.items()],
+        check=True, capture_output=True, text=True,
+    )
+    from_cli = json.loads(cli.stdout)["tour"]["keyframes"]
+    scene = gait.Scene.load("builtin:office?seed=1")
+    from_python = gait.suggest_tour(scene, greedy=False, no_policy=True, **args)["keyframes"]
+    f32 = lambda k: np.array(gait.pose_tuple(k["pose"]) + ((k["reward"] or 0.0),), np.float32)
+    assert len(from_cli) == len(from_python) == 16
+    for a, b in zip(from_cli, from_python):
+        assert np.array_equal(f32(a), f32(b)), (a, b)
 
 
 def test_policy_tour_and_act():

@@ -1,6 +1,6 @@
-"""Export: a checkpoint's deterministic policy as policy.onnx + policy.json (DESIGN.md
-§ 7), and the parity check of the ONNX actor run by the Rust runtime (tract, through
-`gait.Policy`) against PyTorch."""
+"""Export: a checkpoint's deterministic policy as policy.onnx + policy.json
+(docs/architecture.md § Policies), and the parity check of the ONNX actor run by the
+Rust runtime (tract, through `gait.Policy`) against PyTorch."""
 
 from __future__ import annotations
 

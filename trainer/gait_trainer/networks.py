@@ -12,14 +12,17 @@ from __future__ import annotations
 
 import math
 
+import gait
 import torch
 import torch.nn.functional as F
 from torch import nn
 
-#: Width of the flattened vector observation: pose 5, t 1, exclusions 4x7, recent actions 3x5.
-VECTOR_DIM = 5 + 1 + 4 * 7 + 3 * 5
-ACTION_DIM = 5
-HISTORY = 3
+_LAYOUT = gait.OBSERVATION_LAYOUT
+ACTION_DIM = _LAYOUT["action_dim"]
+HISTORY = _LAYOUT["action_history"]
+#: Width of the flattened vector observation: pose, t, exclusions, recent actions (today
+#: 5 + 1 + 4x7 + 3x5), as the runtime lays it out.
+VECTOR_DIM = _LAYOUT["pose_dim"] + _LAYOUT["t_dim"] + _LAYOUT["exclusion_slots"] * _LAYOUT["exclusion_features"] + HISTORY * ACTION_DIM
 #: Per recent action: translation distance and rotation distance.
 ACTION_DISTANCE_DIM = 2 * HISTORY
 VECTOR_KEYS = ("pose", "t", "exclusions", "recent_actions")
@@ -32,12 +35,14 @@ def vector_obs(obs: dict[str, torch.Tensor]) -> torch.Tensor:
 
 
 def recent_actions(vec: torch.Tensor) -> torch.Tensor:
-    """The last actions (B, 3, 5), most recent first, out of a flattened vector obs."""
+    """The last actions (B, HISTORY, ACTION_DIM), most recent first, out of a flattened
+    vector obs."""
     return vec[:, -HISTORY * ACTION_DIM :].reshape(-1, HISTORY, ACTION_DIM)
 
 
 def action_distances(action: torch.Tensor, vec: torch.Tensor) -> torch.Tensor:
-    """(B, 6): per recent action, ||translation difference|| and ||rotation difference||."""
+    """(B, 2 HISTORY): per recent action, ||translation difference|| and ||rotation
+    difference||."""
     diff = action.unsqueeze(1) - recent_actions(vec)
     return torch.cat([diff[..., :3].norm(dim=-1), diff[..., 3:].norm(dim=-1)], dim=1)
 

@@ -5,14 +5,14 @@
 //! keyframes inside the remembered exclusion.
 
 use std::collections::BTreeSet;
-use std::sync::Arc;
 use std::time::Instant;
 
 use anyhow::Context;
 use clap::Args;
+use gait_host::prelude::*;
 use gait_runtime::aesthetics::{CompositionModel, CompositionWeights, View};
-use gait_runtime::env::{EnvConfig, EnvScene};
-use gait_runtime::plan::{suggest_tour, Actor, ExclusionSession, PlannerMode, PlannerOptions, Tour, TourConstraints, TourRequest};
+use gait_runtime::env::EnvScene;
+use gait_runtime::plan::TourConstraints;
 use gait_runtime::render::{Outputs, RenderSettings};
 use gait_runtime::reward::pose_distance;
 
@@ -28,10 +28,10 @@ pub struct QualityBenchArgs {
     #[arg(long, value_delimiter = ',', default_value = "sequence,greedy,policy")]
     planners: Vec<String>,
     /// CMA-ES population.
-    #[arg(long, default_value_t = PlannerOptions::default().popsize)]
+    #[arg(long, default_value_t = TourSpec::default().popsize)]
     popsize: usize,
     /// CMA-ES generations (per step for greedy).
-    #[arg(long, default_value_t = PlannerOptions::default().max_generations)]
+    #[arg(long, default_value_t = TourSpec::default().generations)]
     generations: u64,
     /// Tour seed.
     #[arg(long, default_value_t = 0)]
@@ -95,36 +95,28 @@ pub fn run(args: QualityBenchArgs) -> anyhow::Result<()> {
     println!("| scene | planner | return | mean A | min A | below floor | subject coverage | subjects | path m | jerk m/s³ | plan s | 2nd tour in exclusion |");
     println!("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
     for spec in &scenes {
-        let scene = crate::scene::load(spec, None)?;
-        let model = CompositionModel::for_scene(&scene, CompositionWeights::default());
-        let base = EnvConfig::default();
+        let host = HostScene::load(spec, &SceneOptions::default())?;
+        let model = CompositionModel::for_scene(host.scene(), CompositionWeights::default());
         for planner in &args.planners {
             let (policy, mode) = match planner.as_str() {
-                "sequence" => (None, PlannerMode::Sequence),
-                "greedy" => (None, PlannerMode::Greedy),
-                "policy" => match crate::bundled::policy_for(&scene.fingerprint())? {
-                    Some((p, _)) => (Some(p), PlannerMode::Greedy),
+                "sequence" => (PolicyChoice::Planner, PlannerMode::Sequence),
+                "greedy" => (PolicyChoice::Planner, PlannerMode::Greedy),
+                "policy" => match host.resolve_policy(&PolicyChoice::Auto)? {
+                    Some((p, _)) => (PolicyChoice::Policy(p), PlannerMode::Greedy),
                     None => continue,
                 },
                 other => anyhow::bail!("--planners: unknown planner {other:?} (sequence, greedy, policy)"),
             };
-            let config = match &policy {
-                Some(p) => p.tour_config(&base, &scene.fingerprint())?,
-                None => base.clone(),
-            };
-            let env = Arc::new(EnvScene::new(&scene, &config, None).with_context(|| format!("cannot prepare scene {spec}"))?);
-            let request = TourRequest { seed: args.seed, planner: PlannerOptions { mode, popsize: args.popsize, max_generations: args.generations, seed: args.seed, ..PlannerOptions::default() }, ..TourRequest::default() };
-            let actor = policy.as_ref().map(|p| p as &dyn Actor);
+            let spec_of = |remember| TourSpec { seed: args.seed, policy: policy.clone(), planner: mode, popsize: args.popsize, generations: args.generations, remember, ..TourSpec::default() };
+            host.exclusions().clear();
             let t0 = Instant::now();
-            let tour = suggest_tour(&env, &config, &request, actor).with_context(|| format!("{planner} tour of {spec}"))?;
-            let q = measure(&env, &model, &tour, floor, t0.elapsed().as_secs_f64())?;
+            let tour = host.tour(&spec_of(!args.no_exclusion_tour)).with_context(|| format!("{planner} tour of {spec}"))?.tour;
+            let q = measure(host.stage(), &model, &tour, floor, t0.elapsed().as_secs_f64())?;
             let inside = if args.no_exclusion_tour {
                 "-".to_string()
             } else {
-                let mut session = ExclusionSession::new(env.clone(), config.clone());
-                session.remember(tour.end_pose())?;
-                let excl = session.exclusions();
-                let second = session.suggest_tour(&request, actor, false)?;
+                let excl = host.exclusions().exclusions();
+                let second = host.tour(&spec_of(false))?.tour;
                 let n = second.keyframes.iter().filter(|k| excl.iter().any(|e| pose_distance(&k.normalized, &e.pose) < e.radius)).count();
                 format!("{:.0} %", 100.0 * n as f32 / second.keyframes.len() as f32)
             };

@@ -103,11 +103,7 @@ fn guarded<T>(path: &Path, f: impl FnOnce() -> Result<T, UsdError>) -> Result<T,
     match result {
         Ok(r) => r,
         Err(payload) => {
-            let cause = payload
-                .downcast_ref::<String>()
-                .cloned()
-                .or_else(|| payload.downcast_ref::<&str>().map(|s| s.to_string()))
-                .unwrap_or_else(|| "panic without message".into());
+            let cause = gait_runtime::panic::panic_message(payload.as_ref());
             Err(UsdError::ReaderPanic { path: path.to_path_buf(), cause })
         }
     }

@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use glam::{DMat4, DVec3, DVec4};
+use glam::DMat4;
 use openusd::usd::Stage;
 
 use super::value;
@@ -23,13 +23,8 @@ impl StageUnits {
     /// The matrix taking stage coordinates to +Y-up meters: scale by metersPerUnit, then
     /// for Z-up a rotation of -90° about X, (x, y, z) -> (x, z, -y).
     pub fn to_y_up_meters(&self) -> DMat4 {
-        let s = DMat4::from_scale(DVec3::splat(self.meters_per_unit));
-        if self.z_up {
-            let r = DMat4::from_cols(DVec4::X, DVec4::NEG_Z, DVec4::Y, DVec4::W);
-            r * s
-        } else {
-            s
-        }
+        let up_axis = if self.z_up { gait_runtime::UpAxis::Z } else { gait_runtime::UpAxis::Y };
+        gait_runtime::SourceFrame { up_axis, meters_per_unit: self.meters_per_unit }.to_world()
     }
 }
 

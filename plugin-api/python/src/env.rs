@@ -99,7 +99,7 @@ impl VecEnvCore {
         if let Some(c) = clearance {
             config.clearance = c;
         }
-        let env = VecTourEnv::with_scene(scene.env.clone(), num_envs, config).map_err(gait_err)?;
+        let env = VecTourEnv::with_scene(scene.env().clone(), num_envs, config).map_err(gait_err)?;
         Ok(Self { env, side: observation_size as usize })
     }
 

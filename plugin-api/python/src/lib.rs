@@ -11,6 +11,7 @@ mod scene;
 use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 use pyo3::types::PyAny;
 
 use gait_runtime::Pose5;
@@ -82,6 +83,26 @@ pub(crate) fn to_py<'py>(py: Python<'py>, value: &impl serde::Serialize) -> PyRe
     py.import("json")?.call_method1("loads", (text,))
 }
 
+/// The observation and action layout of the environment and the policies (docs/
+/// architecture.md § The MDP), so `gait.envs` and the trainer read the runtime's sizes
+/// instead of restating them.
+fn observation_layout(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    use gait_runtime::env::{EnvConfig, ACTION_HISTORY, EXCLUSION_FEATURES, EXCLUSION_SLOTS};
+    let d = PyDict::new(py);
+    let defaults = EnvConfig::default();
+    d.set_item("image_channels", 3)?;
+    d.set_item("observation_size", defaults.observation_size)?;
+    d.set_item("pose_dim", 5)?;
+    d.set_item("t_dim", 1)?;
+    d.set_item("exclusion_slots", EXCLUSION_SLOTS)?;
+    d.set_item("exclusion_features", EXCLUSION_FEATURES)?;
+    d.set_item("action_history", ACTION_HISTORY)?;
+    d.set_item("action_dim", 5)?;
+    d.set_item("action_scale", defaults.action_scale.to_vec())?;
+    d.set_item("steps", defaults.steps)?;
+    Ok(d)
+}
+
 /// The native module.
 #[pymodule]
 fn _gait(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -90,6 +111,7 @@ fn _gait(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SHADING_VERSION", gait_runtime::render::SHADING_VERSION)?;
     m.add("REWARD_VERSION", gait_runtime::reward::REWARD_VERSION)?;
     m.add("POLICY_FORMAT_VERSION", gait_runtime::policy::POLICY_FORMAT_VERSION)?;
+    m.add("OBSERVATION_LAYOUT", observation_layout(m.py())?)?;
     m.add("GaitError", m.py().get_type::<GaitError>())?;
     m.add_class::<scene::Scene>()?;
     m.add_class::<scene::Policy>()?;

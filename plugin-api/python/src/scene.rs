@@ -1,15 +1,18 @@
 //! Scenes, policies, tours, shots and exclusions for Python.
 
-use std::sync::{Arc, Mutex, MutexGuard};
+use std::collections::BTreeMap;
+use std::sync::{Arc, MutexGuard};
 
+use gait_host::{HostScene, PolicyChoice, SceneOptions, ShotSpec, TourSpec};
 use gait_importers::usd::camera_layer::{stage_camera_matrix, CameraLayerOptions, APERTURE};
 use gait_runtime::env::{EnvConfig, EnvScene};
-use gait_runtime::plan::{self, Actor, ExclusionId, ExclusionSession, Interpolation, PlannerMode, PlannerOptions, ShotOptions, TourRequest};
+use gait_runtime::plan::{ExclusionId, ExclusionSession, Interpolation, PlannerMode};
 use gait_runtime::policy::Policy as RuntimePolicy;
 use gait_runtime::render::{Outputs, RenderSettings, DEFAULT_VERTICAL_FOV};
+use gait_runtime::roles::RoleOverride;
 use gait_runtime::scene::{Material, Mesh, Scene as RuntimeScene, SceneMetadata};
-use gait_runtime::Pose5;
-use glam::{Mat4, Vec3};
+use gait_runtime::{Pose5, SourceFrame};
+use glam::Vec3;
 use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyAny, PyDict};
@@ -18,62 +21,44 @@ use crate::{f32_array, gait_err, gait_msg, pose_tuple, poses_arg, to_py};
 
 type Corners = ((f32, f32, f32), (f32, f32, f32));
 
-/// A scene uploaded to the renderer, with its collision world and exclusion session.
+/// A scene uploaded to the renderer, with its collision world and exclusion session: the
+/// host layer's [`HostScene`].
 #[pyclass(frozen, module = "gait._gait")]
 pub struct Scene {
-    pub(crate) scene: RuntimeScene,
-    pub(crate) env: Arc<EnvScene>,
-    pub(crate) config: EnvConfig,
-    fingerprint: String,
-    session: Mutex<ExclusionSession>,
+    pub(crate) host: HostScene,
 }
 
 impl Scene {
-    fn prepare(py: Python<'_>, scene: RuntimeScene, aesthetic_size: u32) -> PyResult<Self> {
-        if aesthetic_size == 0 {
-            return Err(gait_msg("aesthetic_size must be positive"));
-        }
-        let config = EnvConfig { aesthetic_size, ..EnvConfig::default() };
-        let (scene, env) = py.detach(|| -> PyResult<_> {
-            scene.validate().map_err(gait_err)?;
-            let env = EnvScene::new(&scene, &config, None).map_err(gait_err)?;
-            Ok((scene, env))
-        })?;
-        let env = Arc::new(env);
-        let fingerprint = scene.fingerprint();
-        let session = Mutex::new(ExclusionSession::new(env.clone(), config.clone()));
-        Ok(Self { scene, env, config, fingerprint, session })
+    pub(crate) fn env(&self) -> &Arc<EnvScene> {
+        self.host.stage()
     }
 
-    /// A planning error prefixed with the scene's source, so a batch log names the file.
-    fn error(&self, e: impl std::error::Error) -> PyErr {
-        gait_msg(format!("{}: {}", self.scene.metadata.source, crate::error_chain(&e)))
+    fn config(&self) -> &EnvConfig {
+        self.host.config()
     }
 
     fn session(&self) -> MutexGuard<'_, ExclusionSession> {
-        self.session.lock().unwrap_or_else(|e| e.into_inner())
+        self.host.exclusions()
     }
 }
 
-/// Sets the camera domain of `scene` from `((x0, y0, z0), (x1, y1, z1))` in meters, world
-/// space (+Y up), if given.
-fn set_domain(scene: &mut RuntimeScene, domain: Option<Corners>) -> PyResult<()> {
-    let Some(((x0, y0, z0), (x1, y1, z1))) = domain else { return Ok(()) };
-    let (a, b) = (glam::Vec3::new(x0, y0, z0), glam::Vec3::new(x1, y1, z1));
-    if !(a.is_finite() && b.is_finite()) || a.cmpge(b).any() {
-        return Err(gait_msg(format!("camera_domain: expected ((x0, y0, z0), (x1, y1, z1)) with finite values and x0 < x1, y0 < y1, z0 < z1 in meters, got ({a}, {b})")));
+/// Scene options from the Python arguments: `aesthetic_size` (None: the default), the
+/// camera box `((x0, y0, z0), (x1, y1, z1))` in meters, world frame (+Y up), and `roles`
+/// ({selector: "structure" | "subject"}, selector a mesh name, label or `id:N`), applied
+/// in sorted selector order.
+fn scene_options(aesthetic_size: Option<u32>, domain: Option<Corners>, roles: Option<BTreeMap<String, String>>) -> PyResult<SceneOptions> {
+    let mut options = SceneOptions::default();
+    if let Some(size) = aesthetic_size {
+        options.aesthetic_size = size;
     }
-    scene.set_camera_domain(Some(gait_runtime::Aabb::from_corners(a, b))).map_err(|e| gait_msg(format!("camera_domain: {e}")))
-}
-
-/// Applies `roles` ({selector: "structure" | "subject"}, selector a mesh name, label or
-/// `id:N`) to `scene`, in sorted selector order.
-fn set_roles(scene: &mut RuntimeScene, roles: Option<std::collections::BTreeMap<String, String>>) -> PyResult<()> {
+    if let Some(((x0, y0, z0), (x1, y1, z1))) = domain {
+        options.camera_domain = Some(gait_runtime::Aabb { min: Vec3::new(x0, y0, z0), max: Vec3::new(x1, y1, z1) });
+    }
     for (selector, role) in roles.into_iter().flatten() {
         let role: gait_runtime::Role = role.parse().map_err(|e| gait_msg(format!("roles[{selector:?}]: {e}")))?;
-        scene.set_role(&selector, role);
+        options.roles.push(RoleOverride { selector, role });
     }
-    Ok(())
+    Ok(options)
 }
 
 fn corners(b: gait_runtime::Aabb) -> Corners {
@@ -84,20 +69,18 @@ fn corners(b: gait_runtime::Aabb) -> Corners {
 impl Scene {
     /// Loads a .gltf/.glb/.usd/.usda/.usdc/.usdz path or `builtin:NAME[?seed=N]`.
     #[staticmethod]
-    #[pyo3(signature = (spec, *, aesthetic_size = 240, camera_domain = None, roles = None))]
-    fn load(py: Python<'_>, spec: &str, aesthetic_size: u32, camera_domain: Option<Corners>, roles: Option<std::collections::BTreeMap<String, String>>) -> PyResult<Self> {
-        let owned = spec.to_string();
-        let mut scene = py.detach(move || gait_importers::load_scene(&owned)).map_err(gait_err)?;
-        set_domain(&mut scene, camera_domain)?;
-        set_roles(&mut scene, roles)?;
-        Self::prepare(py, scene, aesthetic_size)
+    #[pyo3(signature = (spec, *, aesthetic_size = None, camera_domain = None, roles = None))]
+    fn load(py: Python<'_>, spec: &str, aesthetic_size: Option<u32>, camera_domain: Option<Corners>, roles: Option<BTreeMap<String, String>>) -> PyResult<Self> {
+        let options = scene_options(aesthetic_size, camera_domain, roles)?;
+        let host = py.detach(|| HostScene::load(spec, &options)).map_err(gait_err)?;
+        Ok(Self { host })
     }
 
     /// One mesh from numpy arrays (positions (N, 3), indices (M, 3) or (3M,)).
     #[staticmethod]
-    #[pyo3(signature = (positions, indices, *, base_color = (0.8, 0.8, 0.8, 1.0), label = String::new(), up_axis = "Y", meters_per_unit = 1.0, aesthetic_size = 240, camera_domain = None))]
+    #[pyo3(signature = (positions, indices, *, base_color = (0.8, 0.8, 0.8, 1.0), label = String::new(), up_axis = "Y", meters_per_unit = 1.0, aesthetic_size = None, camera_domain = None))]
     #[allow(clippy::too_many_arguments)]
-    fn from_arrays(py: Python<'_>, positions: &Bound<'_, PyAny>, indices: &Bound<'_, PyAny>, base_color: (f32, f32, f32, f32), label: String, up_axis: &str, meters_per_unit: f32, aesthetic_size: u32, camera_domain: Option<Corners>) -> PyResult<Self> {
+    fn from_arrays(py: Python<'_>, positions: &Bound<'_, PyAny>, indices: &Bound<'_, PyAny>, base_color: (f32, f32, f32, f32), label: String, up_axis: &str, meters_per_unit: f32, aesthetic_size: Option<u32>, camera_domain: Option<Corners>) -> PyResult<Self> {
         let pos = f32_array(py, positions, "positions")?;
         if pos.ndim() != 2 || pos.shape()[1] != 3 {
             return Err(gait_msg(format!("positions: expected shape (N, 3), got {:?}", pos.shape())));
@@ -117,15 +100,8 @@ impl Scene {
         if let Some(i) = pos.iter().position(|v| !v.is_finite()) {
             return Err(gait_msg(format!("positions: value {i} is not finite")));
         }
-        if !(meters_per_unit.is_finite() && meters_per_unit > 0.0) {
-            return Err(gait_msg(format!("meters_per_unit: must be positive, got {meters_per_unit}")));
-        }
-        let up = match up_axis {
-            "Y" | "y" => Mat4::IDENTITY,
-            "Z" | "z" => Mat4::from_rotation_x(-std::f32::consts::FRAC_PI_2),
-            other => return Err(gait_msg(format!("up_axis: {other:?} is not \"Y\" or \"Z\""))),
-        };
-        let to_world = up * Mat4::from_scale(Vec3::splat(meters_per_unit));
+        let up_axis = up_axis.parse().map_err(|e| gait_msg(format!("up_axis: {e}")))?;
+        let to_world = SourceFrame::new(up_axis, meters_per_unit as f64).map_err(|e| gait_msg(format!("meters_per_unit: {e}")))?.to_world_f32();
         let mut mesh = Mesh {
             name: if label.is_empty() { "mesh".into() } else { label.clone() },
             label,
@@ -139,42 +115,43 @@ impl Scene {
         mesh.compute_normals();
         let mut scene = RuntimeScene::new(SceneMetadata { name: "python".into(), source: "python".into(), unit_scale: meters_per_unit, warnings: Vec::new() });
         scene.meshes.push(mesh);
-        set_domain(&mut scene, camera_domain)?;
-        Self::prepare(py, scene, aesthetic_size)
+        let options = scene_options(aesthetic_size, camera_domain, None)?;
+        let host = py.detach(|| HostScene::new(scene, &options)).map_err(gait_err)?;
+        Ok(Self { host })
     }
 
     /// Display name.
     #[getter]
     fn name(&self) -> String {
-        self.scene.metadata.name.clone()
+        self.host.scene().metadata.name.clone()
     }
 
     /// 64 hex digits of the geometry, materials and textures.
     #[getter]
     fn fingerprint(&self) -> String {
-        self.fingerprint.clone()
+        self.host.fingerprint().to_string()
     }
 
     #[getter]
     fn mesh_count(&self) -> usize {
-        self.scene.meshes.len()
+        self.host.scene().meshes.len()
     }
 
     #[getter]
     fn triangle_count(&self) -> usize {
-        self.scene.triangle_count()
+        self.host.scene().triangle_count()
     }
 
     /// (min, max) corners in meters.
     #[getter]
     fn bounds(&self) -> Corners {
-        corners(self.scene.bounds())
+        corners(self.host.scene().bounds())
     }
 
     /// The box cameras may stand in, meters.
     #[getter]
     fn camera_domain(&self) -> Corners {
-        corners(self.env.domain())
+        corners(self.env().domain())
     }
 
     /// Every instance's role: a list of (instance id, "structure" | "subject", source),
@@ -182,12 +159,12 @@ impl Scene {
     #[getter]
     fn roles(&self) -> Vec<(u32, String, String)> {
         let source = |s: gait_runtime::RoleSource| format!("{s:?}").to_lowercase();
-        self.scene.roles().by_instance.iter().map(|(id, (role, s))| (*id, role.as_str().to_string(), source(*s))).collect()
+        self.host.scene().roles().by_instance.iter().map(|(id, (role, s))| (*id, role.as_str().to_string(), source(*s))).collect()
     }
 
     #[getter]
     fn warnings(&self) -> Vec<String> {
-        self.scene.metadata.warnings.clone()
+        self.host.scene().metadata.warnings.clone()
     }
 
     /// Renders poses (B, 5) in one batch into numpy arrays.
@@ -195,7 +172,7 @@ impl Scene {
     fn render<'py>(&self, py: Python<'py>, poses: &Bound<'py, PyAny>, size: u32, depth: bool, ids: bool) -> PyResult<Bound<'py, PyDict>> {
         let poses = poses_arg(py, poses, "poses")?;
         let settings = RenderSettings::square(size, Outputs { color: true, depth, ids });
-        let views = py.detach(|| self.env.renderer().render(&poses, &settings)).map_err(gait_err)?;
+        let views = py.detach(|| self.env().renderer().render(&poses, &settings)).map_err(gait_err)?;
         let (b, s) = (views.count, size as usize);
         let out = PyDict::new(py);
         out.set_item("rgb", PyArray1::from_vec(py, views.rgb).reshape([b, s, s, 3])?)?;
@@ -212,23 +189,23 @@ impl Scene {
     #[pyo3(signature = (poses, size = None))]
     fn score<'py>(&self, py: Python<'py>, poses: &Bound<'py, PyAny>, size: Option<u32>) -> PyResult<Bound<'py, PyArray1<f32>>> {
         let poses = poses_arg(py, poses, "poses")?;
-        let size = size.unwrap_or(self.config.aesthetic_size);
+        let size = size.unwrap_or(self.config().aesthetic_size);
         if size == 0 {
             return Err(gait_msg("size must be positive"));
         }
-        let scores = py.detach(|| self.env.score_poses(&poses, size)).map_err(gait_err)?;
+        let scores = py.detach(|| self.env().score_poses(&poses, size)).map_err(gait_err)?;
         Ok(PyArray1::from_vec(py, scores))
     }
 
     /// None for a valid camera position, else why not.
     fn check_pose(&self, pose: (f32, f32, f32, f32, f32)) -> PyResult<Option<String>> {
         let p = pose_tuple(pose, "pose")?;
-        Ok(self.env.collision().check_point(p.position).err().map(|why| format!("{why:?}")))
+        Ok(self.env().collision().check_point(p.position).err().map(|why| format!("{why:?}")))
     }
 
     /// A valid random start pose, deterministic in `seed`.
     fn sample_pose(&self, seed: u64) -> PyResult<(f32, f32, f32, f32, f32)> {
-        let p = self.env.collision().sample_start_pose(seed).ok_or_else(|| gait_msg("no valid camera pose found in the scene's free space"))?;
+        let p = self.env().collision().sample_start_pose(seed).ok_or_else(|| gait_msg("no valid camera pose found in the scene's free space"))?;
         let [x, y, z, yaw, pitch] = p.to_array();
         Ok((x, y, z, yaw, pitch))
     }
@@ -236,7 +213,7 @@ impl Scene {
     /// `pose` (meters, radians) in normalized units, as observations and exclusions use
     /// them: the camera domain to [-1, 1]^3, yaw/π wrapped to [-1, 1), pitch/(π/2).
     fn normalize(&self, pose: (f32, f32, f32, f32, f32)) -> PyResult<(f32, f32, f32, f32, f32)> {
-        let [x, y, z, yaw, pitch] = pose_tuple(pose, "pose")?.normalized(&self.env.domain());
+        let [x, y, z, yaw, pitch] = pose_tuple(pose, "pose")?.normalized(&self.env().domain());
         Ok((x, y, z, yaw, pitch))
     }
 
@@ -262,7 +239,7 @@ impl Scene {
     }
 
     fn __repr__(&self) -> String {
-        format!("<gait.Scene {} ({} meshes, {} triangles)>", self.scene.metadata.source, self.scene.meshes.len(), self.scene.triangle_count())
+        format!("<gait.Scene {} ({} meshes, {} triangles)>", self.host.source(), self.host.scene().meshes.len(), self.host.scene().triangle_count())
     }
 }
 
@@ -298,55 +275,65 @@ impl Policy {
     }
 }
 
-/// A tour against the scene's exclusions (see the stubs for the arguments).
+/// A tour against the scene's exclusions (see the stubs for the arguments). Arguments
+/// left at None take the host layer's defaults ([`TourSpec::default`]).
 #[pyfunction]
-#[pyo3(signature = (scene, *, policy = None, start = None, seed = 0, start_candidates = 32, greedy = true, popsize = 100, sigma = 1.0, generations = 20, plan_size = 120, smooth = false, remember = false))]
+#[pyo3(signature = (scene, *, policy = None, no_policy = false, start = None, seed = 0, start_candidates = None, greedy = None, popsize = None, sigma = None, generations = None, plan_size = None, smooth = false, remember = false))]
 #[allow(clippy::too_many_arguments)]
-pub fn suggest_tour<'py>(py: Python<'py>, scene: &Scene, policy: Option<&Policy>, start: Option<(f32, f32, f32, f32, f32)>, seed: u64, start_candidates: usize, greedy: bool, popsize: usize, sigma: f64, generations: u64, plan_size: u32, smooth: bool, remember: bool) -> PyResult<Bound<'py, PyAny>> {
-    let start = start.map(|s| pose_tuple(s, "start")).transpose()?;
-    let config = match policy {
-        Some(p) => p.policy.tour_config(&scene.config, &scene.fingerprint).map_err(gait_err)?,
-        None => scene.config.clone(),
+pub fn suggest_tour<'py>(
+    py: Python<'py>,
+    scene: &Scene,
+    policy: Option<&Policy>,
+    no_policy: bool,
+    start: Option<(f32, f32, f32, f32, f32)>,
+    seed: u64,
+    start_candidates: Option<usize>,
+    greedy: Option<bool>,
+    popsize: Option<usize>,
+    sigma: Option<f64>,
+    generations: Option<u64>,
+    plan_size: Option<u32>,
+    smooth: bool,
+    remember: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    let d = TourSpec::default();
+    let policy = match (policy, no_policy) {
+        (Some(_), true) => return Err(gait_msg("policy is given and no_policy asks for none")),
+        (Some(p), false) => PolicyChoice::Policy(p.policy.clone()),
+        (None, true) => PolicyChoice::Planner,
+        (None, false) => PolicyChoice::Auto,
     };
-    let request = TourRequest {
-        start,
-        start_candidates,
+    let spec = TourSpec {
+        start: start.map(|s| pose_tuple(s, "start")).transpose()?,
+        start_candidates: start_candidates.unwrap_or(d.start_candidates),
         seed,
-        exclusions: scene.session().exclusions(),
-        planner: PlannerOptions {
-            mode: if greedy { PlannerMode::Greedy } else { PlannerMode::Sequence },
-            popsize,
-            sigma,
-            max_generations: generations,
-            seed,
-            aesthetic_size: (plan_size > 0).then_some(plan_size),
-            ..PlannerOptions::default()
+        policy,
+        planner: match greedy {
+            Some(true) => PlannerMode::Greedy,
+            Some(false) => PlannerMode::Sequence,
+            None => d.planner,
         },
+        popsize: popsize.unwrap_or(d.popsize),
+        sigma: sigma.unwrap_or(d.sigma),
+        generations: generations.unwrap_or(d.generations),
+        plan_size: plan_size.unwrap_or(d.plan_size),
         interpolation: if smooth { Interpolation::Smooth } else { Interpolation::Linear },
-        ..TourRequest::default()
+        remember,
+        ..d
     };
-    let actor = policy.map(|p| p.policy.as_ref() as &dyn Actor);
-    let tour = py.detach(|| plan::suggest_tour(&scene.env, &config, &request, actor)).map_err(|e| scene.error(e))?;
-    if remember {
-        scene.session().remember(tour.end_pose()).map_err(gait_err)?;
-    }
-    to_py(py, &tour)
+    let tour = py.detach(|| scene.host.tour(&spec)).map_err(gait_err)?;
+    to_py(py, &tour.tour)
 }
 
-/// The k best distinct views, best first.
+/// The k best distinct views, best first. Arguments left at None take the host layer's
+/// defaults ([`ShotSpec::default`]).
 #[pyfunction]
-#[pyo3(signature = (scene, k = 5, *, seed = 0, samples = 256, generations = 6, min_separation = 0.5, remember = false))]
+#[pyo3(signature = (scene, k = None, *, seed = 0, samples = None, generations = None, min_separation = None, remember = false))]
 #[allow(clippy::too_many_arguments)]
-pub fn suggest_shots<'py>(py: Python<'py>, scene: &Scene, k: usize, seed: u64, samples: usize, generations: u64, min_separation: f32, remember: bool) -> PyResult<Bound<'py, PyAny>> {
-    let options = ShotOptions { samples, generations, aesthetic_size: scene.config.aesthetic_size, seed, ..ShotOptions::default() };
-    let exclusions = scene.session().exclusions();
-    let shots = py.detach(|| plan::suggest_shots(&scene.env, k, &exclusions, min_separation, &options)).map_err(|e| scene.error(e))?;
-    if remember {
-        let mut session = scene.session();
-        for s in shots.iter().take(gait_runtime::env::EXCLUSION_SLOTS).rev() {
-            session.remember(s.pose).map_err(gait_err)?;
-        }
-    }
+pub fn suggest_shots<'py>(py: Python<'py>, scene: &Scene, k: Option<usize>, seed: u64, samples: Option<usize>, generations: Option<u64>, min_separation: Option<f32>, remember: bool) -> PyResult<Bound<'py, PyAny>> {
+    let d = ShotSpec::default();
+    let spec = ShotSpec { k: k.unwrap_or(d.k), min_separation: min_separation.unwrap_or(d.min_separation), samples: samples.unwrap_or(d.samples), generations: generations.unwrap_or(d.generations), seed, remember };
+    let shots = py.detach(|| scene.host.shots(&spec)).map_err(gait_err)?;
     to_py(py, &shots)
 }
 

@@ -1,5 +1,4 @@
-//! The built-in computational-aesthetics score (DESIGN.md § 5, docs/architecture.md §
-//! Judge).
+//! The built-in computational-aesthetics score (docs/architecture.md § Judge).
 //!
 //! Each term is its own function returning a score in [0, 1] (1 = good). They come in two
 //! kinds, combined as
@@ -8,9 +7,10 @@
 //!
 //! - **Gates** are what makes a view useless however well it is composed: the void
 //!   ([`coverage`]), no subject in view ([`subject_coverage`]), a camera staring at the
-//!   floor or ceiling ([`pitch_sanity`]), something right in front of the lens
-//!   ([`foreground_blocker`]). They multiply, so none of them can be outvoted: a view of
-//!   floorboards scores near 0 however colourful and well exposed it is.
+//!   floor or ceiling ([`pitch_sanity`]), a subject right in front of the lens
+//!   ([`foreground_blocker`]), a frame of bare floor or ceiling ([`bare_surfaces`]). They
+//!   multiply, so none of them can be outvoted: a view of floorboards scores near 0
+//!   however colourful and well exposed it is.
 //! - **Style terms** are the composition rules a photographer weighs against each other
 //!   (entropy, thirds, balance, depth, horizon, truncation, colour, contrast, exposure);
 //!   their weighted geometric mean lets one weak rule be made up by others.

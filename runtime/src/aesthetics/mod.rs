@@ -1,5 +1,5 @@
-//! Aesthetic scoring of rendered views (DESIGN.md § 5). An [`AestheticModel`] scores a
-//! batch of views in [0, 1]; the reward's A_t is that score.
+//! Aesthetic scoring of rendered views (docs/architecture.md § Judge). An
+//! [`AestheticModel`] scores a batch of views in [0, 1]; the reward's A_t is that score.
 //!
 //! - [`composition::CompositionModel`] (default, built in): computational-aesthetics
 //!   terms on the renderer's RGB, depth and instance-id buffers.

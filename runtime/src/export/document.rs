@@ -4,7 +4,7 @@ use serde_json::json;
 
 use crate::env::EnvConfig;
 use crate::plan::Tour;
-use crate::scene::Aabb;
+use crate::aabb::Aabb;
 
 /// The `format` field of a tour document.
 pub const TOUR_FORMAT: &str = "gait.tour";

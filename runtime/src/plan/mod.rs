@@ -14,7 +14,7 @@
 //!   ask-and-tell form so that a whole population renders in one batch.
 //!
 //! Units everywhere: world poses ([`crate::Pose5`]) in meters and radians (+Y up); actions
-//! and exclusions in normalized pose units (DESIGN.md § 3).
+//! and exclusions in normalized pose units (docs/architecture.md § Conventions).
 
 pub mod cmaes;
 pub mod interp;
@@ -118,7 +118,8 @@ pub struct Progress {
 /// A tour policy: maps a batch of observations to one action per observation, each
 /// component in [−1, 1] (normalized units, scaled by the environment's step size).
 ///
-/// The ONNX policy of DESIGN.md § 7 implements it; tests use scripted actors.
+/// The ONNX policy (docs/architecture.md § Policies) implements it; tests use scripted
+/// actors.
 pub trait Actor: Send + Sync {
     /// One action per observation, in the same order.
     fn act(&self, observations: &[Observation]) -> Result<Vec<[f32; 5]>, Box<dyn std::error::Error + Send + Sync>>;
@@ -201,11 +202,4 @@ pub(crate) fn check_exclusions(list: &[crate::reward::Exclusion]) -> Result<(), 
     Ok(())
 }
 
-/// SplitMix64: derives independent seeds from one.
-pub(crate) fn mix_seed(seed: u64, stream: u64) -> u64 {
-    let mut z = seed ^ stream.wrapping_mul(0x9E37_79B9_7F4A_7C15);
-    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
+pub(crate) use crate::seed::mix_seed;

@@ -150,23 +150,46 @@ impl ExclusionSession {
         Ok(all)
     }
 
-    fn can_remember(&self) -> Result<(), PlanError> {
+    /// Errors when a `remember` could not be honoured: all 4 slots hold exclusions added
+    /// by hand, none of them evictable. Checked before planning, so no work is wasted.
+    pub fn can_remember(&self) -> Result<(), PlanError> {
         if self.active.len() >= EXCLUSION_SLOTS && !self.active.iter().any(|e| e.remembered) {
             return Err(PlanError::TooManyExclusions(self.active.len() + 1));
         }
         Ok(())
     }
 
-    /// [`suggest_tour`] against the session's exclusions plus the request's own (at most
-    /// 4 together). With `remember`, the tour's end pose becomes an exclusion.
-    pub fn suggest_tour(&mut self, request: &TourRequest, actor: Option<&dyn Actor>, remember: bool) -> Result<Tour, PlanError> {
+    /// The exclusions a request plans against: the session's plus `extra` (at most 4
+    /// together), after checking that a `remember` could be honoured. A host that shares
+    /// the session between threads takes this snapshot under its lock, plans without it,
+    /// and calls [`ExclusionSession::remember`] or [`ExclusionSession::remember_shots`]
+    /// afterwards.
+    pub fn snapshot(&self, extra: &[Exclusion], remember: bool) -> Result<Vec<Exclusion>, PlanError> {
         if remember {
             self.can_remember()?;
         }
-        let request = TourRequest { exclusions: self.combined(&request.exclusions)?, ..request.clone() };
+        self.combined(extra)
+    }
+
+    /// Remembers the best min(k, 4) of `shots` (best first), evicting older remembered
+    /// exclusions; exclusions added by hand stay.
+    pub fn remember_shots(&mut self, shots: &[Shot]) -> Result<(), PlanError> {
+        let free_or_evictable = EXCLUSION_SLOTS - self.active.iter().filter(|e| !e.remembered).count();
+        // Insert the best last so that they survive eviction.
+        for s in shots.iter().take(free_or_evictable.min(EXCLUSION_SLOTS)).rev() {
+            self.insert(s.pose, self.remember_radius, true)?;
+        }
+        Ok(())
+    }
+
+    /// [`suggest_tour`] against the session's exclusions plus the request's own (at most
+    /// 4 together). With `remember`, the tour's end pose becomes an exclusion. Plans
+    /// while borrowing the session; a shared host uses [`ExclusionSession::snapshot`].
+    pub fn suggest_tour(&mut self, request: &TourRequest, actor: Option<&dyn Actor>, remember: bool) -> Result<Tour, PlanError> {
+        let request = TourRequest { exclusions: self.snapshot(&request.exclusions, remember)?, ..request.clone() };
         let tour = suggest_tour(&self.scene, &self.config, &request, actor)?;
         if remember {
-            self.insert(tour.end_pose(), self.remember_radius, true)?;
+            self.remember(tour.end_pose())?;
         }
         Ok(tour)
     }
@@ -174,16 +197,9 @@ impl ExclusionSession {
     /// [`suggest_shots`] against the session's exclusions. With `remember`, the best
     /// min(k, 4) shots become exclusions (evicting older remembered ones).
     pub fn suggest_shots(&mut self, k: usize, min_separation: f32, options: &ShotOptions, remember: bool) -> Result<Vec<Shot>, PlanError> {
+        let shots = suggest_shots(&self.scene, k, &self.snapshot(&[], remember)?, min_separation, options)?;
         if remember {
-            self.can_remember()?;
-        }
-        let shots = suggest_shots(&self.scene, k, &self.exclusions(), min_separation, options)?;
-        if remember {
-            let free_or_evictable = EXCLUSION_SLOTS - self.active.iter().filter(|e| !e.remembered).count();
-            // Insert the best last so that they survive eviction.
-            for s in shots.iter().take(free_or_evictable.min(EXCLUSION_SLOTS)).rev() {
-                self.insert(s.pose, self.remember_radius, true)?;
-            }
+            self.remember_shots(&shots)?;
         }
         Ok(shots)
     }

@@ -1,4 +1,4 @@
-//! `policy.json`: what a policy was trained with (DESIGN.md § 7).
+//! `policy.json`: what a policy was trained with (docs/architecture.md § Policies).
 //!
 //! ```json
 //! {
@@ -85,8 +85,9 @@ pub struct ImageSpec {
     pub height: u32,
     /// Order of the three planes.
     pub channel_order: ChannelOrder,
-    /// Factor applied to each 0..255 byte (1.0: the ONNX input is in [0, 255], DESIGN.md
-    /// § 7; the network normalizes inside). Dimensionless, positive.
+    /// Factor applied to each 0..255 byte (1.0: the ONNX input is in [0, 255],
+    /// docs/architecture.md § Policies; the network normalizes inside). Dimensionless,
+    /// positive.
     pub pixel_scale: f32,
 }
 
@@ -139,7 +140,7 @@ pub struct TrainingInfo {
     pub date: String,
 }
 
-/// The manifest `policy.json` beside `policy.onnx` (DESIGN.md § 7).
+/// The manifest `policy.json` beside `policy.onnx` (docs/architecture.md § Policies).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PolicyManifest {

@@ -1,4 +1,5 @@
-//! Trained GAIT policies (DESIGN.md § 7): `policy.onnx` + `policy.json`, run with tract.
+//! Trained GAIT policies (docs/architecture.md § Policies): `policy.onnx` +
+//! `policy.json`, run with tract.
 //!
 //! A [`Policy`] maps a batch of [`Observation`]s to actions in [−1, 1]⁵ with one forward
 //! pass. Its ONNX graph has the inputs `image` `[B, 3, H, W]` (f32, 0..255 by default,

@@ -10,7 +10,7 @@
 use glam::{Mat4, Vec2, Vec3, Vec4};
 
 use super::gpu_scene::{Chunk, SceneGeometry};
-use crate::scene::Aabb;
+use crate::aabb::Aabb;
 
 /// How far behind a single-sided triangle's plane (meters) the eye must be for the
 /// triangle to be dropped as a back face; the rasterizer decides faces nearly edge-on.

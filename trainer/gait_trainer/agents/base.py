@@ -13,9 +13,9 @@ from ..replay import Batch
 
 
 class PolicyModule(nn.Module):
-    """The deterministic policy with the runtime's ONNX interface (DESIGN.md § 7):
-    image [B,3,S,S] float in [0,255], pose [B,5], t [B,1], exclusions [B,4,7],
-    recent_actions [B,3,5] → action [B,5] in [-1, 1]."""
+    """The deterministic policy with the runtime's ONNX interface (docs/architecture.md
+    § Policies): image [B,3,S,S] float in [0,255], pose [B,5], t [B,1], exclusions
+    [B,4,7], recent_actions [B,3,5] → action [B,5] in [-1, 1]."""
 
     def __init__(self, agent: "Agent"):
         super().__init__()

@@ -15,6 +15,7 @@ meters and radians; yaw 0 looks along -Z, yaw > 0 turns left, pitch > 0 looks up
 """
 
 from ._gait import (
+    OBSERVATION_LAYOUT,
     POLICY_FORMAT_VERSION,
     SHADING_VERSION,
     REWARD_VERSION,
@@ -31,6 +32,7 @@ from ._gait import suggest_shots as _suggest_shots
 from ._gait import suggest_tour as _suggest_tour
 
 __all__ = [
+    "OBSERVATION_LAYOUT",
     "POLICY_FORMAT_VERSION",
     "SHADING_VERSION",
     "REWARD_VERSION",
@@ -66,7 +68,7 @@ def suggest_tour(scene, **options):
     return tour
 
 
-def suggest_shots(scene, k=5, **options):
+def suggest_shots(scene, k=None, **options):
     """The k best distinct views, best first; see `gait._gait.suggest_shots`. Each shot
     also carries "pose_tuple"."""
     shots = _suggest_shots(scene, k, **options)

@@ -17,7 +17,11 @@ VERTICAL_FOV: float
 #: Version of the renderer's shading; a policy manifest records the one it was trained with.
 SHADING_VERSION: int
 REWARD_VERSION: int
-#: The policy.json format this runtime reads (DESIGN.md section 7).
+OBSERVATION_LAYOUT: dict[str, Any]
+"""Sizes of the observation and action: image_channels, observation_size, pose_dim,
+t_dim, exclusion_slots, exclusion_features, action_history, action_dim, action_scale
+(default step sizes), steps (T)."""
+#: The policy.json format this runtime reads (docs/architecture.md § Policies).
 POLICY_FORMAT_VERSION: int
 
 Pose = Tuple[float, float, float, float, float]
@@ -33,8 +37,9 @@ class Scene:
     `add_exclusion` fill)."""
 
     @staticmethod
-    def load(spec: str, *, aesthetic_size: int = 240, camera_domain: Optional[Corners] = None, roles: Optional[dict[str, str]] = None) -> "Scene":
+    def load(spec: str, *, aesthetic_size: Optional[int] = None, camera_domain: Optional[Corners] = None, roles: Optional[dict[str, str]] = None) -> "Scene":
         """A .gltf/.glb/.usd/.usda/.usdc/.usdz path or `builtin:NAME[?seed=N]`.
+        `aesthetic_size`: side in pixels of the judge's views, 16..4096 (None: 240).
         `camera_domain` ((x0, y0, z0), (x1, y1, z1)), meters, world space (+Y up), is the
         box the camera may occupy; default: the scene bounds shrunk by 0.25 m.
         `roles` {selector: "structure" | "subject"} overrides the inferred roles of the
@@ -48,7 +53,7 @@ class Scene:
         label: str = "",
         up_axis: str = "Y",
         meters_per_unit: float = 1.0,
-        aesthetic_size: int = 240,
+        aesthetic_size: Optional[int] = None,
         camera_domain: Optional[Corners] = None,
     ) -> "Scene":
         """One mesh from numpy arrays: positions (N, 3) float, indices (M, 3) or (3M,)
@@ -57,7 +62,8 @@ class Scene:
     def name(self) -> str: ...
     @property
     def fingerprint(self) -> str:
-        """64 hex digits of the geometry, materials and textures."""
+        """64 hex digits of the geometry, materials and textures; the same for a scene
+        authored in any up axis and unit (positions on a 0.1 mm grid)."""
     @property
     def mesh_count(self) -> int: ...
     @property
@@ -97,7 +103,7 @@ class Scene:
         """[{"id", "pose" (world), "normalized", "radius"}]."""
 
 class Policy:
-    """A trained policy: policy.onnx + policy.json (DESIGN.md section 7)."""
+    """A trained policy: policy.onnx + policy.json (docs/architecture.md § Policies)."""
 
     @staticmethod
     def load(path: str, *, any_scene: bool = False) -> "Policy":
@@ -113,38 +119,46 @@ def suggest_tour(
     scene: Scene,
     *,
     policy: Optional[Policy] = None,
+    no_policy: bool = False,
     start: Optional[Pose] = None,
     seed: int = 0,
-    start_candidates: int = 32,
-    greedy: bool = True,
-    popsize: int = 100,
-    sigma: float = 1.0,
-    generations: int = 20,
-    plan_size: int = 120,
+    start_candidates: Optional[int] = None,
+    greedy: Optional[bool] = None,
+    popsize: Optional[int] = None,
+    sigma: Optional[float] = None,
+    generations: Optional[int] = None,
+    plan_size: Optional[int] = None,
     smooth: bool = False,
     remember: bool = False,
 ) -> dict[str, Any]:
-    """A tour against the scene's exclusions: a policy rollout, or CMA-ES without a
-    policy (greedy, one step at a time, by default; greedy=False: GAIT's whole-sequence
-    baseline). Every keyframe stays above the score floor and outside the exclusions
-    while an alternative exists. Returns the "tour" object of tour.json (README): "keyframes" (16, each with
-    "pose" {"position", "yaw", "pitch"}, "aesthetic", "reward", "parts", ...), "frames"
-    (151 dense poses), "fps", "duration_s", "total_return", "source", ... `remember`
-    adds its end pose to the scene's exclusions. Releases the GIL while it plans."""
+    """A tour against the scene's exclusions: a policy rollout (`policy`, else the
+    built-in policy trained on this scene, if there is one: builtin:room), or CMA-ES
+    (always with no_policy=True): greedy, one step at a time, by default; greedy=False:
+    GAIT's whole-sequence baseline. Options left at None take the host layer's defaults,
+    the same as the CLI's and the C ABI's: start_candidates 32, greedy, popsize 100,
+    sigma 1.0, generations 20, plan_size 120 px. Every keyframe stays above the score
+    floor and outside the exclusions while an alternative exists. Returns the "tour"
+    object of tour.json (README): "keyframes" (16, each with "pose" {"position", "yaw",
+    "pitch"}, "aesthetic", "reward", "parts", ...), "frames" (151 dense poses), "fps",
+    "duration_s", "total_return", "source" ("Policy", "CmaEsGreedy", "CmaEsSequence"), ...
+    `remember` adds its end pose to the scene's exclusions. Releases the GIL while it
+    plans."""
 
 def suggest_shots(
     scene: Scene,
-    k: int = 5,
+    k: Optional[int] = None,
     *,
     seed: int = 0,
-    samples: int = 256,
-    generations: int = 6,
-    min_separation: float = 0.5,
+    samples: Optional[int] = None,
+    generations: Optional[int] = None,
+    min_separation: Optional[float] = None,
     remember: bool = False,
 ) -> list[dict[str, Any]]:
-    """The k best distinct views, best first: [{"pose": {"position", "yaw", "pitch"},
-    "normalized", "score"}]; they keep `min_separation` (normalized) from each other and
-    from the scene's exclusions. Releases the GIL."""
+    """The k best distinct views (1..64; default 5), best first: [{"pose": {"position",
+    "yaw", "pitch"}, "normalized", "score"}]; they keep `min_separation` (normalized,
+    default 0.5) from each other and from the scene's exclusions. Defaults: samples 256,
+    generations 6. `remember` adds the best (at most 4) to the scene's exclusions.
+    Releases the GIL."""
 
 def camera_matrices(poses: npt.ArrayLike, *, z_up: bool = False, meters_per_unit: float = 1.0) -> np.ndarray:
     """Camera-to-stage matrices (N, 4, 4) float64 of poses (N, 5) in USD's layout (row
@@ -157,7 +171,7 @@ def focal_length(aperture: float = 20.955, vertical_fov: float = ...) -> float:
 class VecEnvCore:
     """The batched GAIT environment behind `gait.TourEnv` / `gait.VecTourEnv`."""
 
-    def __init__(self, scene: Scene, num_envs: int, *, observation_size: int = 84, aesthetic_size: int = 240, training_exclusions: bool = False, clearance: Optional[float] = None) -> None: ...
+    def __init__(self, scene: Scene, num_envs: int, *, observation_size: int = 84, aesthetic_size: Optional[int] = None, training_exclusions: bool = False, clearance: Optional[float] = None) -> None: ...
     @property
     def num_envs(self) -> int: ...
     @property

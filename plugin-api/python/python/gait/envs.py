@@ -1,4 +1,4 @@
-"""The GAIT camera-tour MDP (DESIGN.md section 4) with the Gymnasium API.
+"""The GAIT camera-tour MDP (docs/architecture.md § The MDP) with the Gymnasium API.
 
 An episode is a start pose and T = 15 steps. The observation is a Dict:
 
@@ -28,31 +28,34 @@ from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from ._gait import Scene, VecEnvCore
+from ._gait import OBSERVATION_LAYOUT, Scene, VecEnvCore
 
 _MAX_SEED = 2**63 - 1
 # Per exclusion slot: a normalized pose, the distance to it (at most sqrt(17) in the 5-D
 # normalized space) and its radius (any positive number a caller chooses).
-_EXCLUSION_LOW = np.tile(np.array([-1, -1, -1, -1, -1, 0, 0], np.float32), (4, 1))
-_EXCLUSION_HIGH = np.tile(np.array([1, 1, 1, 1, 1, 4.2, np.inf], np.float32), (4, 1))
+_L = OBSERVATION_LAYOUT
+_POSE, _SLOTS, _HISTORY, _ACTION = _L["pose_dim"], _L["exclusion_slots"], _L["action_history"], _L["action_dim"]
+assert _L["exclusion_features"] == _POSE + 2, "per slot: pose, distance, radius"
+_EXCLUSION_LOW = np.tile(np.array([-1] * _POSE + [0, 0], np.float32), (_SLOTS, 1))
+_EXCLUSION_HIGH = np.tile(np.array([1] * _POSE + [4.2, np.inf], np.float32), (_SLOTS, 1))
 
 
 def observation_space(size: int = 84) -> spaces.Dict:
     """The Dict observation space of one environment."""
     return spaces.Dict(
         {
-            "image": spaces.Box(0, 255, (3, size, size), np.uint8),
-            "pose": spaces.Box(-1.0, 1.0, (5,), np.float32),
-            "t": spaces.Box(0.0, 1.0, (1,), np.float32),
+            "image": spaces.Box(0, 255, (_L["image_channels"], size, size), np.uint8),
+            "pose": spaces.Box(-1.0, 1.0, (_POSE,), np.float32),
+            "t": spaces.Box(0.0, 1.0, (_L["t_dim"],), np.float32),
             "exclusions": spaces.Box(_EXCLUSION_LOW, _EXCLUSION_HIGH, dtype=np.float32),
-            "recent_actions": spaces.Box(-1.0, 1.0, (3, 5), np.float32),
+            "recent_actions": spaces.Box(-1.0, 1.0, (_HISTORY, _ACTION), np.float32),
         }
     )
 
 
 def action_space() -> spaces.Box:
     """The action space: 5 components in [-1, 1] (x, y, z, yaw, pitch steps)."""
-    return spaces.Box(-1.0, 1.0, (5,), np.float32)
+    return spaces.Box(-1.0, 1.0, (_ACTION,), np.float32)
 
 
 def _scene(scene, aesthetic_size: int) -> Scene:
@@ -115,7 +118,7 @@ class TourEnv(gym.Env):
         return _row(obs, 0), {"world_pose": self._core.poses()[0]}
 
     def step(self, action):
-        action = np.asarray(action, dtype=np.float32).reshape(1, 5)
+        action = np.asarray(action, dtype=np.float32).reshape(1, _ACTION)
         obs, rewards, done, info = self._core.step(action)
         return _row(obs, 0), float(rewards[0]), bool(done[0]), False, _info_row(info, 0)
 
@@ -163,7 +166,7 @@ class VecTourEnv(VectorEnv):
         return obs, {"world_pose": self._core.poses()}
 
     def step(self, actions):
-        actions = np.asarray(actions, dtype=np.float32).reshape(self.num_envs, 5)
+        actions = np.asarray(actions, dtype=np.float32).reshape(self.num_envs, _ACTION)
         obs, rewards, done, info = self._core.step(actions)
         infos: dict[str, Any] = {k: info[k] for k in ("aesthetic", "smoothness", "diversity", "valid", "world_pose")}
         infos["invalid"] = np.array(info["invalid"], dtype=object)

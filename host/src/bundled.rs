@@ -1,8 +1,9 @@
-//! Policies built into the `gait` binary: trained with `gait-train` on a built-in scene
-//! (policies/ in the repository) and used by `gait tour` on that scene unless the user
-//! names another policy or asks for CMA-ES.
+//! Policies compiled into the runtime: trained with `gait-train` on a built-in scene
+//! (`policies/` in the repository) and chosen by [`crate::PolicyChoice::Auto`] on that
+//! scene, unless the host names another policy or asks for the planner.
 
 use std::path::Path;
+use std::sync::Arc;
 
 use gait_runtime::policy::{parse_manifest, Policy, PolicyError};
 use gait_runtime::reward::REWARD_VERSION;
@@ -22,17 +23,27 @@ const BUNDLED: &[BundledPolicy] = &[BundledPolicy {
     manifest: include_str!("../../policies/builtin-room/policy.json"),
 }];
 
+/// A built-in policy with the label messages use (`built-in policy for builtin:room
+/// (drqv2, 75000 training steps)`).
+#[derive(Clone)]
+pub struct BuiltinPolicy {
+    /// The policy.
+    pub policy: Arc<Policy>,
+    /// What messages call it.
+    pub label: String,
+}
+
 /// The built-in policy trained on the scene with `fingerprint` on this runtime's reward
-/// ([`REWARD_VERSION`]), if there is one, with a label for messages (`built-in policy
-/// for builtin:room (drqv2)`).
-pub fn policy_for(fingerprint: &str) -> Result<Option<(Policy, String)>, PolicyError> {
+/// ([`REWARD_VERSION`]), if there is one.
+pub fn policy_for(fingerprint: &str) -> Result<Option<BuiltinPolicy>, PolicyError> {
     for b in BUNDLED {
         let onnx = Path::new(b.folder).join("policy.onnx");
         let json = Path::new(b.folder).join("policy.json");
         let manifest = parse_manifest(b.manifest, &json)?;
         if manifest.scene_fingerprint.eq_ignore_ascii_case(fingerprint) && manifest.reward_version == REWARD_VERSION {
             let label = format!("built-in policy for {} ({}, {} training steps)", b.scene, manifest.algorithm, manifest.training.steps);
-            return Ok(Some((Policy::from_bytes(b.onnx, b.manifest, &onnx, &json)?, label)));
+            let policy = Arc::new(Policy::from_bytes(b.onnx, b.manifest, &onnx, &json)?);
+            return Ok(Some(BuiltinPolicy { policy, label }));
         }
     }
     Ok(None)
@@ -45,9 +56,9 @@ mod tests {
     #[test]
     fn the_room_policy_matches_the_built_in_room_and_nothing_else() {
         let room = gait_importers::load_scene("builtin:room").unwrap();
-        let (policy, label) = policy_for(&room.fingerprint()).unwrap().expect("a policy for builtin:room");
-        assert!(label.contains("builtin:room"), "{label}");
-        assert_eq!(policy.manifest().scene_fingerprint, room.fingerprint());
+        let b = policy_for(&room.fingerprint()).unwrap().expect("a policy for builtin:room");
+        assert!(b.label.contains("builtin:room"), "{}", b.label);
+        assert_eq!(b.policy.manifest().scene_fingerprint, room.fingerprint());
         let office = gait_importers::load_scene("builtin:office").unwrap();
         assert!(policy_for(&office.fingerprint()).unwrap().is_none());
     }

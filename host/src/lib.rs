@@ -1,0 +1,39 @@
+//! # gait-host
+//!
+//! The host layer of the GAIT runtime (docs/architecture.md § Host layer): what the CLI,
+//! the C ABI and the Python module share. A front end translates its arguments into
+//! these types and calls them; every default and every validation a host sees is
+//! written here, once.
+//!
+//! - [`HostScene`]: a scene loaded from a file or built by the host, prepared for
+//!   rendering, collision and judging ([`SceneOptions`]), with its fingerprint and the
+//!   exclusions successive requests keep.
+//! - [`TourSpec`] and [`ShotSpec`]: a tour or shot request with its defaults, checked
+//!   once; [`PolicyChoice`] says who picks a tour's actions.
+//! - [`bundled`]: the policies compiled into the runtime (`policies/` in the
+//!   repository), chosen by default on the scene they were trained on.
+//!
+//! ```no_run
+//! use gait_host::prelude::*;
+//!
+//! let scene = HostScene::load("builtin:office", &SceneOptions::default())?;
+//! let tour = scene.tour(&TourSpec { seed: 7, ..TourSpec::default() })?;
+//! println!("{} keyframes, return {:.2}", tour.tour.keyframes.len(), tour.tour.total_return);
+//! # Ok::<(), gait_host::HostError>(())
+//! ```
+
+pub mod bundled;
+mod error;
+mod request;
+mod scene;
+
+pub use error::HostError;
+pub use request::{PolicyChoice, ShotSpec, TourSpec, MAX_SHOTS};
+pub use scene::{HostScene, HostTour, SceneOptions, AESTHETIC_SIZE_RANGE};
+
+/// The types a front end needs.
+pub mod prelude {
+    pub use crate::{HostError, HostScene, HostTour, PolicyChoice, SceneOptions, ShotSpec, TourSpec};
+    pub use gait_runtime::plan::{Interpolation, PlannerMode, Shot, Tour};
+    pub use gait_runtime::{Pose5, Role, SourceFrame, UpAxis};
+}

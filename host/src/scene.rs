@@ -1,0 +1,206 @@
+//! A host's scene: loaded or built, prepared once, planned on many times.
+
+use std::ops::RangeInclusive;
+use std::sync::{Arc, Mutex, MutexGuard, OnceLock};
+
+use gait_runtime::env::{EnvConfig, EnvScene};
+use gait_runtime::plan::{self, ExclusionSession, Progress, Shot, Tour, TourRequest};
+use gait_runtime::policy::Policy;
+use gait_runtime::roles::RoleOverride;
+use gait_runtime::{Aabb, Scene};
+
+use crate::bundled::{self, BuiltinPolicy};
+use crate::error::chain;
+use crate::{HostError, PolicyChoice, ShotSpec, TourSpec};
+
+/// Sides in pixels the judge's views may have.
+pub const AESTHETIC_SIZE_RANGE: RangeInclusive<u32> = 16..=4096;
+
+/// How a scene is prepared. `SceneOptions::default()` is what every front end uses when
+/// the user gives nothing.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SceneOptions {
+    /// Side in pixels of the views the judge scores (the reward's A_t), in
+    /// [`AESTHETIC_SIZE_RANGE`]. Default 240 (GAIT).
+    pub aesthetic_size: u32,
+    /// Least camera-to-surface distance in meters, > 0. Default 0.15.
+    pub clearance_m: f32,
+    /// The box the camera may occupy (meters, world frame), replacing the one derived from
+    /// the scene's bounds. Default none.
+    pub camera_domain: Option<Aabb>,
+    /// Role overrides, applied in order after the scene's own (a sidecar, the host's
+    /// `set_role` calls). Default none.
+    pub roles: Vec<RoleOverride>,
+}
+
+impl Default for SceneOptions {
+    fn default() -> Self {
+        let env = EnvConfig::default();
+        Self { aesthetic_size: env.aesthetic_size, clearance_m: env.clearance, camera_domain: None, roles: Vec::new() }
+    }
+}
+
+impl SceneOptions {
+    /// The environment settings of every request on the scene, once the options are
+    /// checked.
+    pub fn env_config(&self) -> Result<EnvConfig, HostError> {
+        if !AESTHETIC_SIZE_RANGE.contains(&self.aesthetic_size) {
+            return Err(HostError::argument("aesthetic_size", format!("must be {}..={} pixels, got {}", AESTHETIC_SIZE_RANGE.start(), AESTHETIC_SIZE_RANGE.end(), self.aesthetic_size)));
+        }
+        if !(self.clearance_m.is_finite() && self.clearance_m > 0.0) {
+            return Err(HostError::argument("clearance_m", format!("must be a positive number of meters, got {}", self.clearance_m)));
+        }
+        if let Some(d) = self.camera_domain {
+            if !(d.min.is_finite() && d.max.is_finite()) || d.min.cmpge(d.max).any() {
+                return Err(HostError::argument("camera_domain", format!("expected finite corners with min < max on every axis (meters), got {} .. {}", d.min, d.max)));
+            }
+        }
+        Ok(EnvConfig { aesthetic_size: self.aesthetic_size, clearance: self.clearance_m, ..EnvConfig::default() })
+    }
+}
+
+/// A scene prepared for requests: uploaded to the renderer, with its collision structure
+/// and judge ([`EnvScene`]), its fingerprint, and the exclusions successive requests keep.
+/// Shared between threads: tours and shots plan concurrently, each against a snapshot
+/// of the exclusions.
+pub struct HostScene {
+    source: String,
+    scene: Scene,
+    stage: Arc<EnvScene>,
+    config: EnvConfig,
+    fingerprint: String,
+    exclusions: Mutex<ExclusionSession>,
+    builtin_policy: OnceLock<Option<BuiltinPolicy>>,
+}
+
+/// A planned tour and how it was made.
+pub struct HostTour {
+    /// The tour.
+    pub tour: Tour,
+    /// The environment settings it was planned with (a policy's training settings).
+    pub config: EnvConfig,
+    /// Which policy rolled it out (`built-in policy for …`, `policy PATH`), or `None`
+    /// when the planner did.
+    pub policy: Option<String>,
+}
+
+impl HostScene {
+    /// Loads `spec` (a .gltf/.glb/.usd/.usda/.usdc/.usdz path or `builtin:NAME[?seed=N]`;
+    /// a `FILE.roles.json` beside a file applies) and prepares it.
+    pub fn load(spec: &str, options: &SceneOptions) -> Result<Self, HostError> {
+        options.env_config()?;
+        let scene = gait_importers::load_scene(spec).map_err(|e| HostError::Scene { scene: spec.to_string(), cause: format!("cannot load: {}", chain(&e)) })?;
+        Self::prepare(spec.to_string(), scene, options)
+    }
+
+    /// Prepares a scene the host built (its `metadata.source` names it in messages).
+    pub fn new(scene: Scene, options: &SceneOptions) -> Result<Self, HostError> {
+        Self::prepare(scene.metadata.source.clone(), scene, options)
+    }
+
+    fn prepare(source: String, mut scene: Scene, options: &SceneOptions) -> Result<Self, HostError> {
+        let config = options.env_config()?;
+        let fail = |cause: String| HostError::Scene { scene: source.clone(), cause };
+        if scene.meshes.is_empty() {
+            return Err(fail("the scene has no meshes".into()));
+        }
+        scene.validate().map_err(|e| fail(chain(&e)))?;
+        if options.camera_domain.is_some() {
+            scene.set_camera_domain(options.camera_domain).map_err(|e| fail(format!("camera_domain: {}", chain(&e))))?;
+        }
+        for o in &options.roles {
+            scene.set_role(&o.selector, o.role);
+        }
+        let stage = Arc::new(EnvScene::new(&scene, &config, None).map_err(|e| fail(format!("cannot prepare: {}", chain(&e))))?);
+        let fingerprint = scene.fingerprint();
+        let exclusions = Mutex::new(ExclusionSession::new(stage.clone(), config.clone()));
+        Ok(Self { source, scene, stage, config, fingerprint, exclusions, builtin_policy: OnceLock::new() })
+    }
+
+    /// What the scene was loaded from (a path, `builtin:NAME`, or the host's name for it).
+    pub fn source(&self) -> &str {
+        &self.source
+    }
+
+    /// The scene model.
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// The prepared stage: renderer, collision, judge, camera domain.
+    pub fn stage(&self) -> &Arc<EnvScene> {
+        &self.stage
+    }
+
+    /// The environment settings of requests on this scene.
+    pub fn config(&self) -> &EnvConfig {
+        &self.config
+    }
+
+    /// [`Scene::fingerprint`]: what a policy manifest is checked against.
+    pub fn fingerprint(&self) -> &str {
+        &self.fingerprint
+    }
+
+    /// The scene's exclusions, locked: add, remove, list. Do not hold the guard across a
+    /// request on the same scene (it would wait for the guard).
+    pub fn exclusions(&self) -> MutexGuard<'_, ExclusionSession> {
+        self.exclusions.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// The policy `choice` resolves to on this scene, with its label, or `None` for the
+    /// planner.
+    pub fn resolve_policy(&self, choice: &PolicyChoice) -> Result<Option<(Arc<Policy>, String)>, HostError> {
+        match choice {
+            PolicyChoice::Planner => Ok(None),
+            PolicyChoice::Policy(p) => Ok(Some((p.clone(), format!("policy {}", p.model_path().display())))),
+            PolicyChoice::Auto => {
+                if self.builtin_policy.get().is_none() {
+                    let found = bundled::policy_for(&self.fingerprint).map_err(|source| HostError::Policy { what: "the built-in policy".into(), scene: self.source.clone(), source })?;
+                    let _ = self.builtin_policy.set(found);
+                }
+                Ok(self.builtin_policy.get().and_then(Option::as_ref).map(|b| (b.policy.clone(), b.label.clone())))
+            }
+        }
+    }
+
+    /// Plans a tour: [`HostScene::tour_with_progress`] without progress reports.
+    pub fn tour(&self, spec: &TourSpec) -> Result<HostTour, HostError> {
+        self.tour_with_progress(spec, &mut |_| {})
+    }
+
+    /// Plans a tour against a snapshot of the scene's exclusions (the lock is not held
+    /// while planning), with the policy `spec.policy` resolves to or the planner, then
+    /// remembers its end pose when `spec.remember`. `progress` is called after each
+    /// CMA-ES generation or policy step.
+    pub fn tour_with_progress(&self, spec: &TourSpec, progress: &mut dyn FnMut(Progress)) -> Result<HostTour, HostError> {
+        let request = spec.to_request()?;
+        let policy = self.resolve_policy(&spec.policy)?;
+        // A policy runs with the episode settings it was trained with.
+        let config = match &policy {
+            Some((p, label)) => p.tour_config(&self.config, &self.fingerprint).map_err(|source| HostError::Policy { what: label.clone(), scene: self.source.clone(), source })?,
+            None => self.config.clone(),
+        };
+        let plan_error = |source| HostError::Plan { scene: self.source.clone(), source };
+        let exclusions = self.exclusions().snapshot(&[], spec.remember).map_err(plan_error)?;
+        let actor = policy.as_ref().map(|(p, _)| p.as_ref() as &dyn plan::Actor);
+        let tour = plan::suggest_tour_with_progress(&self.stage, &config, &TourRequest { exclusions, ..request }, actor, progress).map_err(plan_error)?;
+        if spec.remember {
+            self.exclusions().remember(tour.end_pose()).map_err(plan_error)?;
+        }
+        Ok(HostTour { tour, config, policy: policy.map(|(_, label)| label) })
+    }
+
+    /// The `spec.k` best distinct views, best first, against a snapshot of the scene's
+    /// exclusions; with `spec.remember` the best (at most 4) become exclusions.
+    pub fn shots(&self, spec: &ShotSpec) -> Result<Vec<Shot>, HostError> {
+        let options = spec.to_options(self.config.aesthetic_size)?;
+        let plan_error = |source| HostError::Plan { scene: self.source.clone(), source };
+        let exclusions = self.exclusions().snapshot(&[], spec.remember).map_err(plan_error)?;
+        let shots = plan::suggest_shots(&self.stage, spec.k, &exclusions, spec.min_separation, &options).map_err(plan_error)?;
+        if spec.remember {
+            self.exclusions().remember_shots(&shots).map_err(plan_error)?;
+        }
+        Ok(shots)
+    }
+}
