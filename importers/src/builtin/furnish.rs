@@ -1,10 +1,13 @@
 //! Furnishing a room: pieces placed against walls, in corners, around tables and on
 //! walls, keeping doorways clear, tall pieces out of windows and everything inside the
-//! room. Each room kind has its own arrangement.
+//! room. Each room kind has its own arrangement (one function per kind, which is why the
+//! file runs past 600 lines: splitting the kinds apart would scatter the shared
+//! placement rules).
 
 use glam::{Vec2, Vec3};
 
-use super::builder::{plain, textured, SceneBuilder};
+use super::builder::SceneBuilder;
+use super::materials::{plain, textured};
 use super::furniture::{self as f, Piece};
 use super::layout::{OpeningKind, Plan, Rect, RoomKind, Side};
 use super::rng::SplitMix64;

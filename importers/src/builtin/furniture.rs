@@ -5,7 +5,7 @@
 use glam::{Vec2, Vec3};
 use gait_runtime::Material;
 
-use super::builder::{glowing, plain, textured, Textures};
+use super::materials::{glowing, plain, textured, Textures};
 use super::rng::SplitMix64;
 use super::shapes::{block, cuboid, cylinder, ellipsoid, frustum, spoke, MeshData};
 use super::texture::repeat;

@@ -9,7 +9,8 @@
 use glam::{Vec2, Vec3};
 use gait_runtime::Aabb;
 
-use super::builder::{glowing, plain, textured, two_sided, SceneBuilder};
+use super::builder::SceneBuilder;
+use super::materials::{glowing, plain, textured, two_sided};
 use super::rng::SplitMix64;
 use super::shapes::{cuboid, MeshData};
 use super::texture::repeat;

@@ -14,6 +14,7 @@
 mod builder;
 mod furnish;
 mod furniture;
+mod materials;
 pub mod layout;
 mod rng;
 mod shapes;

@@ -1,5 +1,8 @@
 //! The built-in computational-aesthetics score (docs/architecture.md § Judge).
 //!
+//! Longer than 600 lines on purpose: one function per term, each with its reason, and
+//! their tests, kept beside the weights that combine them so the judge reads as one page.
+//!
 //! Each term is its own function returning a score in [0, 1] (1 = good). They come in two
 //! kinds, combined as
 //!

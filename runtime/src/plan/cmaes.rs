@@ -7,8 +7,12 @@
 //!
 //! The eigendecomposition C = B D² Bᵀ that sampling needs is refreshed lazily, when more
 //! than λ / (c₁ + c_μ) / n / 10 evaluations have passed since the last one (the tutorial's
-//! rule, which keeps its cost at O(n²) per evaluation), by a cyclic Jacobi solver: n is
-//! small here (GAIT plans 75 dimensions) and the workspace has no linear-algebra crate.
+//! rule, which keeps its cost at O(n²) per evaluation), by nalgebra's symmetric
+//! eigensolver.
+//!
+//! Longer than 600 lines because a third of it is the tests against the tutorial's
+//! reference problems (sphere, ellipsoid, Rosenbrock, n = 1 … 75); the optimizer is one
+//! concept and stays one module.
 //!
 //! **Box bounds** (optional, per coordinate `[lo, hi]`, either side may be infinite) are
 //! handled by the tutorial's simple repair-and-penalize approach: [`CmaEs::ask`] returns
@@ -534,9 +538,9 @@ impl CmaEs {
         }
     }
 
-    /// Recomputes B and D from C. C changes little between refreshes, so Jacobi runs on
-    /// Bᵀ C B (nearly diagonal in the previous basis) and the new basis is B V: a couple
-    /// of sweeps instead of the ten or so a cold start needs at n = 75.
+    /// Recomputes B and D from C, decomposing Bᵀ C B (C in the previous basis, nearly
+    /// diagonal) so the new basis B V stays close to the old one and its axes keep their
+    /// order between refreshes.
     fn refresh_eigen(&mut self) {
         let n = self.params.dim;
         self.eigen_evaluations = self.evaluations;
@@ -706,81 +710,17 @@ fn norm(v: &[f64]) -> f64 {
     v.iter().map(|x| x * x).sum::<f64>().sqrt()
 }
 
-/// Eigenvalues and eigenvectors of the symmetric n×n row-major matrix `a` by the cyclic
-/// Jacobi method: sweeps of plane rotations that zero each off-diagonal entry in turn,
-/// until the off-diagonal mass is negligible against the diagonal. Returns the
-/// eigenvalues (unsorted) and the eigenvectors as the columns of an n×n row-major matrix.
+/// Eigenvalues and eigenvectors of the symmetric n×n row-major matrix `a` (nalgebra's
+/// `SymmetricEigen`: Householder tridiagonalization, then implicit symmetric QR). Returns
+/// the eigenvalues (unsorted) and the eigenvectors as the columns of an n×n row-major
+/// matrix.
 fn symmetric_eigen(a: &[f64], n: usize) -> (Vec<f64>, Vec<f64>) {
-    let mut m = a.to_vec();
-    // Eigenvectors as rows while rotating (contiguous updates), transposed at the end.
-    let mut vt = vec![0.0; n * n];
-    for i in 0..n {
-        vt[i * n + i] = 1.0;
-    }
-    let mut row_p = vec![0.0; n];
-    let mut row_q = vec![0.0; n];
-    for _sweep in 0..100 {
-        let mut off = 0.0;
-        let mut diag = 0.0;
-        for i in 0..n {
-            diag += m[i * n + i] * m[i * n + i];
-            off += m[i * n + i + 1..(i + 1) * n].iter().map(|x| x * x).sum::<f64>();
-        }
-        if off <= 1e-26 * diag || off == 0.0 {
-            break;
-        }
-        for p in 0..n {
-            for q in (p + 1)..n {
-                let apq = m[p * n + q];
-                let app = m[p * n + p];
-                let aqq = m[q * n + q];
-                // Below the precision of both diagonal entries: already diagonal.
-                if (app.abs() + 1e-3 * apq.abs() == app.abs()) && (aqq.abs() + 1e-3 * apq.abs() == aqq.abs()) {
-                    m[p * n + q] = 0.0;
-                    m[q * n + p] = 0.0;
-                    continue;
-                }
-                // Rotation angle θ with cot 2θ = (a_qq − a_pp) / (2 a_pq); t = tan θ, the
-                // smaller root, for stability.
-                let theta = (aqq - app) / (2.0 * apq);
-                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
-                let c = 1.0 / (t * t + 1.0).sqrt();
-                let s = t * c;
-                // M ← Jᵀ M J touches rows and columns p and q; M stays symmetric, so rotate
-                // rows p and q and mirror them into the columns.
-                row_p.copy_from_slice(&m[p * n..(p + 1) * n]);
-                row_q.copy_from_slice(&m[q * n..(q + 1) * n]);
-                for k in 0..n {
-                    let (mpk, mqk) = (row_p[k], row_q[k]);
-                    row_p[k] = c * mpk - s * mqk;
-                    row_q[k] = s * mpk + c * mqk;
-                }
-                row_p[p] = app - t * apq;
-                row_q[q] = aqq + t * apq;
-                row_p[q] = 0.0;
-                row_q[p] = 0.0;
-                m[p * n..(p + 1) * n].copy_from_slice(&row_p);
-                m[q * n..(q + 1) * n].copy_from_slice(&row_q);
-                for k in 0..n {
-                    m[k * n + p] = row_p[k];
-                    m[k * n + q] = row_q[k];
-                }
-                let (head, tail) = vt.split_at_mut(q * n);
-                let vp = &mut head[p * n..(p + 1) * n];
-                let vq = &mut tail[..n];
-                for (x, y) in vp.iter_mut().zip(vq.iter_mut()) {
-                    let (xp, xq) = (*x, *y);
-                    *x = c * xp - s * xq;
-                    *y = s * xp + c * xq;
-                }
-            }
-        }
-    }
-    let values = (0..n).map(|i| m[i * n + i]).collect();
+    let eigen = nalgebra::SymmetricEigen::new(nalgebra::DMatrix::from_row_slice(n, n, a));
+    let values = eigen.eigenvalues.iter().copied().collect();
     let mut v = vec![0.0; n * n];
     for i in 0..n {
         for k in 0..n {
-            v[i * n + k] = vt[k * n + i];
+            v[i * n + k] = eigen.eigenvectors[(i, k)];
         }
     }
     (values, v)
@@ -862,7 +802,7 @@ mod tests {
     }
 
     #[test]
-    fn jacobi_diagonalizes_a_symmetric_matrix() {
+    fn symmetric_eigen_diagonalizes_a_symmetric_matrix() {
         let n = 12;
         let mut source = NormalSource::new(9);
         let g: Vec<f64> = (0..n * n).map(|_| source.next()).collect();

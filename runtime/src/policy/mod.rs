@@ -20,7 +20,11 @@
 //! [`Policy`] is `Send + Sync`: [`Policy::act`] takes `&self` and may run from several
 //! threads at once.
 
+mod error;
 mod manifest;
+mod signature;
+
+pub use error::{Mismatch, PolicyError};
 
 pub use manifest::{
     known_vector_inputs, ChannelOrder, ImageSpec, ObservationSpec, PolicyManifest, RendererSpec, TrainingInfo, VectorSpec, ACTION_OUTPUT, ANY_SCENE, EXCLUSIONS_INPUT, IMAGE_INPUT,
@@ -28,13 +32,14 @@ pub use manifest::{
 };
 
 use std::fmt;
+
+use signature::{show_shape, value_info, Batch, Dim, Input, ONNX_FLOAT};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use tract_onnx::pb;
 use tract_onnx::prelude::*;
 
-use crate::env::{EnvConfig, Observation, ACTION_HISTORY, EXCLUSION_FEATURES, EXCLUSION_SLOTS};
+use crate::env::{EnvConfig, Observation};
 use crate::render::{DEFAULT_VERTICAL_FOV, SHADING_VERSION};
 use crate::reward::REWARD_VERSION;
 
@@ -49,271 +54,6 @@ pub const FOV_TOLERANCE: f32 = 1e-5;
 
 /// Largest relative difference between two action step sizes that still match.
 pub const STEP_SIZE_TOLERANCE: f32 = 1e-6;
-
-/// Why a policy could not be loaded, accepted or run.
-#[derive(Debug, thiserror::Error)]
-pub enum PolicyError {
-    /// A file could not be read.
-    #[error("{}: {source}", path.display())]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// What the system said.
-        source: std::io::Error,
-    },
-    /// The manifest is not valid JSON, misses or mistypes a field (the serde message), or
-    /// holds values this runtime cannot use.
-    #[error("{}: invalid policy manifest: {message}", path.display())]
-    Manifest {
-        /// The manifest file.
-        path: PathBuf,
-        /// What is wrong.
-        message: String,
-    },
-    /// The manifest is of a format version this runtime does not read.
-    #[error("{}: policy manifest format version {found} is not supported (this runtime reads version {supported})", path.display())]
-    UnknownFormatVersion {
-        /// The manifest file.
-        path: PathBuf,
-        /// The version in the file.
-        found: u64,
-        /// The version this runtime reads.
-        supported: u32,
-    },
-    /// The network file is not an ONNX model.
-    #[error("{}: not an ONNX model: {message}", path.display())]
-    NotOnnx {
-        /// The network file.
-        path: PathBuf,
-        /// What the decoder said.
-        message: String,
-    },
-    /// The network's inputs or outputs differ from what the manifest and the runtime
-    /// expect (names, order, shapes, element types).
-    #[error("{}: does not match the manifest {}: {message}", model.display(), manifest.display())]
-    Interface {
-        /// The network file.
-        model: PathBuf,
-        /// The manifest file.
-        manifest: PathBuf,
-        /// What differs.
-        message: String,
-    },
-    /// tract could not load or optimize the network.
-    #[error("{}: cannot load the ONNX policy: {message}", path.display())]
-    Model {
-        /// The network file.
-        path: PathBuf,
-        /// What tract said.
-        message: String,
-    },
-    /// The policy was trained for other settings than those it would run with.
-    #[error("{}: the policy does not fit this environment: {}", path.display(), join(mismatches))]
-    Incompatible {
-        /// The manifest file.
-        path: PathBuf,
-        /// Every difference.
-        mismatches: Vec<Mismatch>,
-    },
-    /// An observation does not have the shape the policy expects.
-    #[error("observation {index}: {message}")]
-    BadObservation {
-        /// Position in the batch.
-        index: usize,
-        /// What is wrong.
-        message: String,
-    },
-    /// The forward pass failed.
-    #[error("{}: running the policy failed: {message}", path.display())]
-    Run {
-        /// The network file.
-        path: PathBuf,
-        /// What tract said.
-        message: String,
-    },
-    /// The network produced NaN or infinity.
-    #[error("{}: observation {index}: the policy output {action:?} is not finite", path.display())]
-    NonFiniteAction {
-        /// The network file.
-        path: PathBuf,
-        /// Position in the batch.
-        index: usize,
-        /// The raw output.
-        action: [f32; 5],
-    },
-}
-
-fn join(m: &[Mismatch]) -> String {
-    let mut s = m.iter().map(Mismatch::to_string).collect::<Vec<_>>().join("; ");
-    if m.iter().any(|m| matches!(m, Mismatch::SceneFingerprint { .. })) {
-        s.push_str(" (a multi-scene policy may be run on a new scene with allow_any_scene)");
-    }
-    s
-}
-
-/// One way a policy and an environment differ ([`Policy::check_compatible`]). Each shows
-/// the policy's value first.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Mismatch {
-    /// Different scene.
-    SceneFingerprint {
-        /// The manifest's fingerprint.
-        policy: String,
-        /// The scene's fingerprint.
-        scene: String,
-    },
-    /// Different observation image side in pixels.
-    ObservationSize {
-        /// The policy's.
-        policy: u32,
-        /// The environment's.
-        env: u32,
-    },
-    /// Different episode length T in steps.
-    Steps {
-        /// The policy's.
-        policy: usize,
-        /// The environment's.
-        env: usize,
-    },
-    /// Different action step sizes (normalized units per unit action).
-    ActionStepSizes {
-        /// The policy's.
-        policy: [f32; 5],
-        /// The environment's.
-        env: [f32; 5],
-    },
-    /// Different shading model.
-    ShadingVersion {
-        /// The policy's.
-        policy: u32,
-        /// This runtime's renderer's [`SHADING_VERSION`].
-        renderer: u32,
-    },
-    /// Trained on another definition of the reward ([`REWARD_VERSION`]).
-    RewardVersion {
-        /// The policy's.
-        policy: u32,
-        /// This runtime's.
-        runtime: u32,
-    },
-    /// Different vertical field of view in radians.
-    VerticalFov {
-        /// The policy's.
-        policy: f32,
-        /// The renderer's.
-        renderer: f32,
-    },
-}
-
-fn short(fingerprint: &str) -> String {
-    const SHOWN: usize = 16;
-    match fingerprint.char_indices().nth(SHOWN) {
-        Some((i, _)) => format!("{}…", &fingerprint[..i]),
-        None => fingerprint.to_string(),
-    }
-}
-
-impl fmt::Display for Mismatch {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Mismatch::SceneFingerprint { policy, scene } => write!(f, "trained on scene fingerprint {}, this scene is {}", short(policy), short(scene)),
-            Mismatch::ObservationSize { policy, env } => write!(f, "observation size {policy} vs {env} px (policy vs environment)"),
-            Mismatch::Steps { policy, env } => write!(f, "T {policy} vs {env} steps (policy vs environment)"),
-            Mismatch::ActionStepSizes { policy, env } => write!(f, "action step sizes {policy:?} vs {env:?} (policy vs environment)"),
-            Mismatch::ShadingVersion { policy, renderer } => write!(f, "shading version {policy} vs {renderer} (policy vs renderer)"),
-            Mismatch::RewardVersion { policy, runtime } => write!(f, "trained on reward version {policy}, this runtime's reward is version {runtime} (retrain the policy on this runtime's environment)"),
-            Mismatch::VerticalFov { policy, renderer } => write!(f, "fov {policy} vs {renderer} rad (policy vs renderer)"),
-        }
-    }
-}
-
-/// What the network feeds from an observation.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Input {
-    Image,
-    Pose,
-    T,
-    Exclusions,
-    RecentActions,
-}
-
-impl Input {
-    fn from_name(name: &str) -> Option<Self> {
-        Some(match name {
-            IMAGE_INPUT => Input::Image,
-            POSE_INPUT => Input::Pose,
-            T_INPUT => Input::T,
-            EXCLUSIONS_INPUT => Input::Exclusions,
-            RECENT_ACTIONS_INPUT => Input::RecentActions,
-            _ => return None,
-        })
-    }
-
-    /// Shape per observation (batch excluded).
-    fn shape(self, side: usize) -> Vec<usize> {
-        match self {
-            Input::Image => vec![3, side, side],
-            Input::Pose => vec![5],
-            Input::T => vec![1],
-            Input::Exclusions => vec![EXCLUSION_SLOTS, EXCLUSION_FEATURES],
-            Input::RecentActions => vec![ACTION_HISTORY, 5],
-        }
-    }
-}
-
-/// How the graph's batch dimension is declared.
-#[derive(Clone, Debug, PartialEq, Eq)]
-enum Batch {
-    /// Symbolic (named by the model, or unnamed): any batch size in one forward.
-    Symbolic(String),
-    /// Fixed size n: batches run in chunks of n.
-    Fixed(usize),
-}
-
-/// A dimension of an ONNX value as declared in the graph.
-#[derive(Clone, Debug, PartialEq, Eq)]
-enum Dim {
-    Fixed(i64),
-    Param(String),
-    Unknown,
-}
-
-impl fmt::Display for Dim {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Dim::Fixed(v) => write!(f, "{v}"),
-            Dim::Param(p) => write!(f, "{p}"),
-            Dim::Unknown => write!(f, "?"),
-        }
-    }
-}
-
-/// Name, element type and declared shape (None: no shape given) of a graph input/output.
-fn value_info(v: &pb::ValueInfoProto) -> (String, Option<i32>, Option<Vec<Dim>>) {
-    let tensor = match v.r#type.as_ref().and_then(|t| t.value.as_ref()) {
-        Some(pb::type_proto::Value::TensorType(t)) => Some(t),
-        _ => None,
-    };
-    let shape = tensor.and_then(|t| t.shape.as_ref()).map(|s| {
-        s.dim
-            .iter()
-            .map(|d| match &d.value {
-                Some(pb::tensor_shape_proto::dimension::Value::DimValue(v)) => Dim::Fixed(*v),
-                Some(pb::tensor_shape_proto::dimension::Value::DimParam(p)) if !p.is_empty() => Dim::Param(p.clone()),
-                _ => Dim::Unknown,
-            })
-            .collect()
-    });
-    (v.name.clone(), tensor.map(|t| t.elem_type), shape)
-}
-
-fn show_shape(shape: &[Dim]) -> String {
-    format!("[{}]", shape.iter().map(Dim::to_string).collect::<Vec<_>>().join(", "))
-}
-
-/// ONNX's element type code for f32.
-const ONNX_FLOAT: i32 = 1;
 
 /// A trained policy ready to run.
 pub struct Policy {

@@ -11,18 +11,9 @@ use glam::{Vec3, Vec4};
 use wgpu::util::DeviceExt;
 
 use super::gpu::Gpu;
+use super::pipeline::Vertex;
 use super::texture_array;
 use crate::scene::{Aabb, Scene};
-
-/// One vertex: 28 bytes (position f32×3, normal snorm8×4, uv f32×2, mesh index u32).
-#[repr(C)]
-#[derive(Clone, Copy, Pod, Zeroable)]
-pub(crate) struct Vertex {
-    pub position: [f32; 3],
-    pub normal: [i8; 4],
-    pub uv: [f32; 2],
-    pub mesh: u32,
-}
 
 /// Per-mesh shading record, laid out as the shader's `MeshInfo`.
 #[repr(C)]
@@ -223,11 +214,3 @@ impl GpuScene {
         Self { vertices, mesh_table, texture_view, sampler, geometry: scene.geometry.clone() }
     }
 }
-
-/// Vertex buffer layout matching [`Vertex`].
-pub(crate) const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 4] = [
-    wgpu::VertexAttribute { format: wgpu::VertexFormat::Float32x3, offset: 0, shader_location: 0 },
-    wgpu::VertexAttribute { format: wgpu::VertexFormat::Snorm8x4, offset: 12, shader_location: 1 },
-    wgpu::VertexAttribute { format: wgpu::VertexFormat::Float32x2, offset: 16, shader_location: 2 },
-    wgpu::VertexAttribute { format: wgpu::VertexFormat::Uint32, offset: 24, shader_location: 3 },
-];

@@ -4,9 +4,28 @@
 use std::collections::HashMap;
 use std::sync::{Mutex, MutexGuard};
 
-use super::gpu_scene;
+use bytemuck::{Pod, Zeroable};
+
 use super::shader;
 use super::{Outputs, COLOR_FORMAT, DEPTH_OUT_FORMAT, ID_FORMAT, Z_FORMAT};
+
+/// One vertex as the pipeline reads it: 28 bytes (position f32×3, normal snorm8×4, uv f32×2, mesh index u32).
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+pub(crate) struct Vertex {
+    pub position: [f32; 3],
+    pub normal: [i8; 4],
+    pub uv: [f32; 2],
+    pub mesh: u32,
+}
+
+/// Vertex buffer layout matching [`Vertex`].
+pub(crate) const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 4] = [
+    wgpu::VertexAttribute { format: wgpu::VertexFormat::Float32x3, offset: 0, shader_location: 0 },
+    wgpu::VertexAttribute { format: wgpu::VertexFormat::Snorm8x4, offset: 12, shader_location: 1 },
+    wgpu::VertexAttribute { format: wgpu::VertexFormat::Float32x2, offset: 16, shader_location: 2 },
+    wgpu::VertexAttribute { format: wgpu::VertexFormat::Uint32, offset: 24, shader_location: 3 },
+];
 
 /// Pipelines keyed by what they render, and the layouts they share.
 pub(crate) struct Pipelines {
@@ -62,7 +81,7 @@ impl Pipelines {
                         targets.push(Some(wgpu::ColorTargetState { format, blend: None, write_mask: wgpu::ColorWrites::ALL }));
                     }
                 }
-                let buffers = [Some(wgpu::VertexBufferLayout { array_stride: std::mem::size_of::<gpu_scene::Vertex>() as u64, step_mode: wgpu::VertexStepMode::Vertex, attributes: &gpu_scene::VERTEX_ATTRIBUTES })];
+                let buffers = [Some(wgpu::VertexBufferLayout { array_stride: std::mem::size_of::<Vertex>() as u64, step_mode: wgpu::VertexStepMode::Vertex, attributes: &VERTEX_ATTRIBUTES })];
                 device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                     label: Some("gait render"),
                     layout: Some(&self.pipeline_layout),

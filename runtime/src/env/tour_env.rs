@@ -1,14 +1,5 @@
-//! The GAIT environment (docs/architecture.md § The MDP): a camera moves through a scene
-//! for T steps, rewarded by r_t = A_t · S_t · D_t for valid poses and B = −10 otherwise.
-//!
-//! [`VecTourEnv`] steps B episodes per call with one batched render for the observations
-//! (84×84 RGB) and one for the aesthetic views (240×240 RGB + depth + ids) of the valid
-//! steps; [`TourEnv`] is the single-episode face of it. Everything a policy sees is in
-//! normalized units ([`Pose5::normalized`]).
-//!
-//! An invalid step (the camera would leave the domain, enter or graze geometry, or pass
-//! through a surface) is refused: the camera stays where it was, the reward is B and the
-//! episode goes on, so one bad action does not end a tour.
+//! The GAIT episodes: [`VecTourEnv`] steps B cameras with one batched render per step;
+//! [`TourEnv`] is its single-episode face.
 
 use std::collections::VecDeque;
 use std::sync::Arc;
@@ -17,90 +8,14 @@ use std::time::Instant;
 use rand::{Rng, RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::aesthetics::{AestheticModel, AestheticsError, CompositionModel, CompositionWeights, View};
+use crate::aesthetics::AestheticModel;
 use crate::camera::{NormalizedPose, Pose5, MAX_PITCH};
-use crate::collide::{CollideError, CollisionWorld, Invalid};
-use crate::render::{Outputs, RenderError, RenderSettings, Renderer, Views};
+use crate::collide::Invalid;
+use crate::render::{Outputs, RenderSettings, Views};
 use crate::reward::{self, Exclusion, RewardParts};
-use crate::scene::{Aabb, Scene};
-
-/// Exclusion slots in an observation.
-pub const EXCLUSION_SLOTS: usize = 4;
-/// Previous actions in an observation (and in the smoothness term).
-pub const ACTION_HISTORY: usize = reward::SMOOTHNESS_HISTORY;
-/// Values per exclusion slot: normalized pose (5), current distance, radius.
-pub const EXCLUSION_FEATURES: usize = 7;
-
-/// Episode and observation settings. Defaults are GAIT's.
-#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct EnvConfig {
-    /// Steps per episode T (frames = T + 1). Default 15.
-    pub steps: usize,
-    /// Step size per action component in normalized units: an action of 1 moves
-    /// `scale` along that axis. Default 0.25 on every axis.
-    pub action_scale: [f32; 5],
-    /// Side in pixels of the observation image. Default 84.
-    pub observation_size: u32,
-    /// Side in pixels of the view the aesthetic model scores. Default 240.
-    pub aesthetic_size: u32,
-    /// Minimum camera-to-surface distance in meters. Default 0.15.
-    pub clearance: f32,
-    /// GAIT's training scheme: when a reset gives no exclusions, use the end poses of the
-    /// previous 4 episodes with radii drawn from `exclusion_radius`. Default false.
-    pub training_exclusions: bool,
-    /// Radius range (normalized units) of training exclusions. Default [0.3, 1.3].
-    pub exclusion_radius: [f32; 2],
-    /// Threshold of the reward's motion term ([`reward::motion`]) in action units: S_t is
-    /// multiplied by min(1, ‖a_t‖ / `min_motion`), so a camera that stands still earns
-    /// nothing. Default [`reward::DEFAULT_MIN_MOTION`] (0.2); 0 turns the term off.
-    #[serde(default = "default_min_motion")]
-    pub min_motion: f32,
-}
-
-fn default_min_motion() -> f32 {
-    reward::DEFAULT_MIN_MOTION
-}
-
-impl Default for EnvConfig {
-    fn default() -> Self {
-        Self { steps: 15, action_scale: [0.25; 5], observation_size: 84, aesthetic_size: 240, clearance: crate::collide::DEFAULT_CLEARANCE_M, training_exclusions: false, exclusion_radius: [0.3, 1.3], min_motion: reward::DEFAULT_MIN_MOTION }
-    }
-}
-
-/// Why the environment refused a call.
-#[derive(Debug, thiserror::Error)]
-pub enum EnvError {
-    /// Rendering failed.
-    #[error(transparent)]
-    Render(#[from] RenderError),
-    /// The aesthetic model failed.
-    #[error(transparent)]
-    Aesthetics(#[from] AestheticsError),
-    /// The collision structure could not be built.
-    #[error(transparent)]
-    Collide(#[from] CollideError),
-    /// No valid start pose was found by sampling.
-    #[error("scene {0:?}: found no free space for a start pose in the camera domain")]
-    NoFreeSpace(String),
-    /// A given start pose is not a valid camera pose.
-    #[error("start pose {pose:?} is not valid: {reason:?}")]
-    InvalidStart { pose: [f32; 5], reason: Invalid },
-    /// More exclusions than slots, or a bad radius.
-    #[error("exclusions: {0}")]
-    BadExclusions(String),
-    /// Wrong number of actions for the batch.
-    #[error("expected {expected} actions (one per environment), got {got}")]
-    ActionCount { expected: usize, got: usize },
-    /// An action holds NaN or infinity.
-    #[error("environment {env}: action {action:?} is not finite")]
-    NonFiniteAction { env: usize, action: [f32; 5] },
-    /// `step` before `reset`, or after the episode ended.
-    #[error("environment {env}: the episode has ended or was never reset; call reset first")]
-    NeedsReset { env: usize },
-    /// Bad configuration.
-    #[error("config: {0}")]
-    Config(String),
-}
+use crate::scene::Scene;
+use super::config::{EnvConfig, EnvError, ACTION_HISTORY, EXCLUSION_FEATURES, EXCLUSION_SLOTS};
+use super::stage::EnvScene;
 
 /// What a policy sees at step t.
 #[derive(Clone, Debug, PartialEq)]
@@ -164,78 +79,6 @@ pub struct ResetOptions {
     pub exclusions: Option<Vec<Exclusion>>,
     /// Reseeds the environment's generator; `None` continues its sequence.
     pub seed: Option<u64>,
-}
-
-/// Scene-wide state shared by every environment of a batch.
-pub struct EnvScene {
-    renderer: Renderer,
-    collision: CollisionWorld,
-    aesthetics: Box<dyn AestheticModel>,
-    domain: Aabb,
-    name: String,
-    /// Threads that score a batch of views: the cores (asking the OS reads cgroup files,
-    /// too slow to repeat every step).
-    score_threads: usize,
-}
-
-impl EnvScene {
-    /// Uploads `scene`, builds its collision structure and sets up the aesthetic model
-    /// (`None`: the built-in composition model with default weights).
-    pub fn new(scene: &Scene, config: &EnvConfig, aesthetics: Option<Box<dyn AestheticModel>>) -> Result<Self, EnvError> {
-        let renderer = Renderer::new(scene)?;
-        let mut collision = CollisionWorld::new(scene)?;
-        collision.clearance = config.clearance;
-        let aesthetics = aesthetics.unwrap_or_else(|| Box::new(CompositionModel::for_scene(scene, CompositionWeights::default())));
-        let score_threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-        Ok(Self { renderer, collision, aesthetics, domain: scene.camera_domain(), name: scene.metadata.name.clone(), score_threads })
-    }
-
-    /// The renderer.
-    pub fn renderer(&self) -> &Renderer {
-        &self.renderer
-    }
-
-    /// The collision structure.
-    pub fn collision(&self) -> &CollisionWorld {
-        &self.collision
-    }
-
-    /// The camera domain (world units).
-    pub fn domain(&self) -> Aabb {
-        self.domain
-    }
-
-    /// Aesthetic scores of `poses` rendered at `size`.
-    pub fn score_poses(&self, poses: &[Pose5], size: u32) -> Result<Vec<f32>, EnvError> {
-        let views = self.renderer.render(poses, &self.aesthetic_settings(size))?;
-        self.score_views(&views, poses)
-    }
-
-    /// Render settings for aesthetic views at `size`: the outputs the model reads.
-    fn aesthetic_settings(&self, size: u32) -> RenderSettings {
-        let needs = self.aesthetics.needs();
-        RenderSettings::square(size, Outputs { color: true, depth: needs.depth, ids: needs.ids })
-    }
-
-    fn score_views(&self, views: &Views, poses: &[Pose5]) -> Result<Vec<f32>, EnvError> {
-        let list: Vec<View<'_>> = (0..views.count)
-            .map(|i| View::of(views, i, poses[i].pitch))
-            .collect();
-        // Scoring is CPU work independent per view: spread it over the cores.
-        let threads = self.score_threads.min(list.len().max(1));
-        let chunk = list.len().div_ceil(threads.max(1)).max(1);
-        let model = &*self.aesthetics;
-        let parts: Vec<Result<Vec<f32>, AestheticsError>> = std::thread::scope(|s| {
-            let handles: Vec<_> = list.chunks(chunk).map(|c| s.spawn(move || model.score(c))).collect();
-            // A panic in a scoring thread is a bug: re-raise it rather than lose scores.
-            handles.into_iter().map(|h| h.join().unwrap_or_else(|p| std::panic::resume_unwind(p))).collect()
-        });
-        let mut scores = Vec::with_capacity(list.len());
-        for p in parts {
-            scores.extend(p?);
-        }
-        Ok(scores)
-    }
 }
 
 #[derive(Clone, Debug, PartialEq)]
