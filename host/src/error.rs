@@ -48,8 +48,9 @@ impl HostError {
     }
 }
 
-/// `e` and its sources, joined with ": ".
-pub(crate) fn chain(e: &dyn std::error::Error) -> String {
+/// `e` and its sources, joined with ": " (a source whose text the message already holds is
+/// left out): the one-line message every front end shows.
+pub fn error_chain(e: &dyn std::error::Error) -> String {
     let mut out = e.to_string();
     let mut next = e.source();
     while let Some(s) = next {

@@ -27,7 +27,7 @@ mod error;
 mod request;
 mod scene;
 
-pub use error::HostError;
+pub use error::{error_chain, HostError};
 pub use request::{PolicyChoice, ShotSpec, TourSpec, MAX_SHOTS};
 pub use scene::{HostScene, HostTour, SceneOptions, AESTHETIC_SIZE_RANGE};
 

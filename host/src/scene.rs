@@ -10,7 +10,7 @@ use gait_runtime::roles::RoleOverride;
 use gait_runtime::{Aabb, Scene};
 
 use crate::bundled::{self, BuiltinPolicy};
-use crate::error::chain;
+use crate::error::error_chain;
 use crate::{HostError, PolicyChoice, ShotSpec, TourSpec};
 
 /// Sides in pixels the judge's views may have.
@@ -88,30 +88,31 @@ impl HostScene {
     /// Loads `spec` (a .gltf/.glb/.usd/.usda/.usdc/.usdz path or `builtin:NAME[?seed=N]`;
     /// a `FILE.roles.json` beside a file applies) and prepares it.
     pub fn load(spec: &str, options: &SceneOptions) -> Result<Self, HostError> {
-        options.env_config()?;
-        let scene = gait_importers::load_scene(spec).map_err(|e| HostError::Scene { scene: spec.to_string(), cause: format!("cannot load: {}", chain(&e)) })?;
-        Self::prepare(spec.to_string(), scene, options)
+        // Checked before the file is read, so a bad option costs no load.
+        let config = options.env_config()?;
+        let scene = gait_importers::load_scene(spec).map_err(|e| HostError::Scene { scene: spec.to_string(), cause: format!("cannot load: {}", error_chain(&e)) })?;
+        Self::prepare(spec.to_string(), scene, options, config)
     }
 
     /// Prepares a scene the host built (its `metadata.source` names it in messages).
     pub fn new(scene: Scene, options: &SceneOptions) -> Result<Self, HostError> {
-        Self::prepare(scene.metadata.source.clone(), scene, options)
+        let config = options.env_config()?;
+        Self::prepare(scene.metadata.source.clone(), scene, options, config)
     }
 
-    fn prepare(source: String, mut scene: Scene, options: &SceneOptions) -> Result<Self, HostError> {
-        let config = options.env_config()?;
+    fn prepare(source: String, mut scene: Scene, options: &SceneOptions, config: EnvConfig) -> Result<Self, HostError> {
         let fail = |cause: String| HostError::Scene { scene: source.clone(), cause };
         if scene.meshes.is_empty() {
             return Err(fail("the scene has no meshes".into()));
         }
-        scene.validate().map_err(|e| fail(chain(&e)))?;
+        scene.validate().map_err(|e| fail(error_chain(&e)))?;
         if options.camera_domain.is_some() {
-            scene.set_camera_domain(options.camera_domain).map_err(|e| fail(format!("camera_domain: {}", chain(&e))))?;
+            scene.set_camera_domain(options.camera_domain).map_err(|e| fail(format!("camera_domain: {}", error_chain(&e))))?;
         }
         for o in &options.roles {
             scene.set_role(&o.selector, o.role);
         }
-        let stage = Arc::new(EnvScene::new(&scene, &config, None).map_err(|e| fail(format!("cannot prepare: {}", chain(&e))))?);
+        let stage = Arc::new(EnvScene::new(&scene, &config, None).map_err(|e| fail(format!("cannot prepare: {}", error_chain(&e))))?);
         let fingerprint = scene.fingerprint();
         let exclusions = Mutex::new(ExclusionSession::new(stage.clone(), config.clone()));
         Ok(Self { source, scene, stage, config, fingerprint, exclusions, builtin_policy: OnceLock::new() })

@@ -18,24 +18,9 @@ use gait_runtime::Pose5;
 
 pyo3::create_exception!(gait, GaitError, PyRuntimeError, "A failure of the GAIT runtime; the message names the file or argument and the cause.");
 
-/// An error with its whole cause chain in one line, each cause once.
-pub(crate) fn error_chain(e: &dyn std::error::Error) -> String {
-    let mut message = e.to_string();
-    let mut source = e.source();
-    while let Some(s) = source {
-        let text = s.to_string();
-        if !message.contains(&text) {
-            message.push_str(": ");
-            message.push_str(&text);
-        }
-        source = s.source();
-    }
-    message
-}
-
 /// Any error as a `GaitError`.
 pub(crate) fn gait_err(e: impl std::error::Error) -> PyErr {
-    GaitError::new_err(error_chain(&e))
+    GaitError::new_err(gait_host::error_chain(&e))
 }
 
 /// A `GaitError` from a message.
