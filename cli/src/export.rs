@@ -1,5 +1,10 @@
 //! `gait tour --out DIR` and `gait shots --out DIR`: every export of a result in one
 //! folder (the file list is in the README).
+//!
+//! The folder must be new, empty, or hold an earlier export of ours (its
+//! `gait-export.json`), unless `--force`; files are replaced by rename (a symlink at a
+//! destination is replaced, not followed), and numbered images an earlier, longer export
+//! left are removed (docs/architecture.md § Hardening).
 
 use std::path::{Path, PathBuf};
 
@@ -7,7 +12,7 @@ use anyhow::Context;
 use gait_importers::gltf::camera_glb;
 use gait_importers::usd::camera_layer::{tour_camera_layer, CameraLayerOptions};
 use gait_runtime::env::{EnvConfig, EnvScene};
-use gait_runtime::export::{self, contact_sheet, top_down_map, write_atomic, write_png, MapOptions, Mp4Outcome, SheetCell};
+use gait_runtime::export::{self, contact_sheet, top_down_map, write_atomic, write_png, ExportFolder, MapOptions, Mp4Outcome, SheetCell};
 use gait_runtime::plan::{Shot, Tour};
 use gait_runtime::render::{Outputs, RenderSettings, Views};
 use gait_runtime::{Pose5, Scene};
@@ -18,11 +23,15 @@ use crate::progress;
 pub struct TourExportOptions {
     /// Side in pixels of the dense frames; 0 skips the frames and the MP4.
     pub frame_size: u32,
+    /// Write into a non-empty folder that holds no earlier export of ours.
+    pub force: bool,
 }
 
-/// Writes each view to `dir/PREFIX_NN.png`.
+/// Writes each view to `dir/PREFIX_NN.png`, after removing the `PREFIX_NN.png` an
+/// earlier export left there.
 fn write_views(views: &Views, dir: &Path, prefix: &str) -> anyhow::Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    export::prepare_subdir(dir)?;
+    export::clear_numbered(dir, prefix, "png")?;
     for i in 0..views.count {
         let rgb = views.rgb_of(i).unwrap_or(&[]).to_vec();
         let image = image::RgbImage::from_raw(views.width, views.height, rgb).context("the renderer returned a short buffer")?;
@@ -51,7 +60,7 @@ fn camera_layer_options(scene_spec: &str) -> anyhow::Result<CameraLayerOptions> 
 
 /// Writes the tour folder and returns the files written, for the summary.
 pub fn write_tour(dir: &Path, scene_spec: &str, scene: &Scene, env_scene: &EnvScene, config: &EnvConfig, tour: &Tour, options: &TourExportOptions) -> anyhow::Result<Vec<PathBuf>> {
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create the output folder {}", dir.display()))?;
+    let folder = export::prepare_export_dir(dir, "tour", options.force)?;
     let mut written = Vec::new();
     let domain = env_scene.domain();
 
@@ -91,30 +100,51 @@ pub fn write_tour(dir: &Path, scene_spec: &str, scene: &Scene, env_scene: &EnvSc
     write_png(&path, &top_down_map(scene, &domain, tour, &MapOptions::default()))?;
     written.push(path);
 
+    let fdir = dir.join("frames");
+    let mp4 = dir.join("tour.mp4");
+    if folder == ExportFolder::Previous {
+        // What an earlier export wrote and this one may not write again (no frames, or
+        // no ffmpeg) must not stay behind, describing another tour.
+        export::clear_numbered(&fdir, "frame", "png")?;
+        remove_if_present(&mp4)?;
+    }
     if options.frame_size > 0 {
-        let fdir = dir.join("frames");
+        export::prepare_subdir(&fdir)?;
         let bar = progress::bar("frames", tour.frames.len() as u64);
         let files = export::render_frames(env_scene.renderer(), &tour.frames, options.frame_size, &fdir, &mut |done, _| bar.set_position(done as u64))?;
         bar.finish_and_clear();
         written.push(fdir.clone());
-        let path = dir.join("tour.mp4");
-        match export::encode_mp4(&fdir, files.len(), tour.fps, &path)? {
-            Mp4Outcome::Written { .. } => written.push(path),
+        match export::encode_mp4(&fdir, files.len(), tour.fps, &mp4)? {
+            Mp4Outcome::Written { .. } => written.push(mp4),
             Mp4Outcome::NoFfmpeg => eprintln!("note: ffmpeg is not on PATH; no tour.mp4 (the frames are in {})", fdir.display()),
         }
     }
+    export::finish_export_dir(dir, "tour", &written)?;
     Ok(written)
 }
 
-/// Writes `shots.json`, `shots/shot_NN.png` and a contact sheet of the shots.
-pub fn write_shots(dir: &Path, scene_spec: &str, env_scene: &EnvScene, size: u32, report: &serde_json::Value, shots: &[Shot]) -> anyhow::Result<Vec<PathBuf>> {
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create the output folder {}", dir.display()))?;
+/// Removes the file (or symlink) `path` if there is one.
+fn remove_if_present(path: &Path) -> anyhow::Result<()> {
+    match std::fs::symlink_metadata(path) {
+        Ok(m) if !m.is_dir() => std::fs::remove_file(path).with_context(|| format!("cannot remove the earlier export's {}", path.display())),
+        _ => Ok(()),
+    }
+}
+
+/// Writes `shots.json`, `shots/shot_NN.png` and a contact sheet of the shots into `dir`
+/// (new, empty, an earlier export of ours, or anything when `force`).
+pub fn write_shots(dir: &Path, scene_spec: &str, env_scene: &EnvScene, size: u32, report: &serde_json::Value, shots: &[Shot], force: bool) -> anyhow::Result<Vec<PathBuf>> {
+    let folder = export::prepare_export_dir(dir, "shots", force)?;
     let mut written = Vec::new();
     let path = dir.join("shots.json");
     write_atomic(&path, serde_json::to_string_pretty(report)?.as_bytes())?;
     written.push(path);
     let poses: Vec<Pose5> = shots.iter().map(|s| s.pose).collect();
     if poses.is_empty() {
+        if folder == ExportFolder::Previous {
+            export::clear_numbered(&dir.join("shots"), "shot", "png")?;
+        }
+        export::finish_export_dir(dir, "shots", &written)?;
         return Ok(written);
     }
     let views = render(env_scene, &poses, size)?;
@@ -125,5 +155,6 @@ pub fn write_shots(dir: &Path, scene_spec: &str, env_scene: &EnvScene, size: u32
     let path = dir.join("contact_sheet.png");
     write_png(&path, &contact_sheet(&format!("{scene_spec}  {} shots", shots.len()), &sheet_cells(&views, &captions), 4.min(shots.len() as u32)))?;
     written.push(path);
+    export::finish_export_dir(dir, "shots", &written)?;
     Ok(written)
 }

@@ -14,6 +14,8 @@ pub struct InfoArgs {
     /// Scene: a .gltf/.glb/.usd[a|c|z] path or `builtin:NAME[?seed=N]` (room, apartment, office).
     #[arg(long)]
     scene: String,
+    #[command(flatten)]
+    load: crate::scene::LoadArgs,
     /// Role overrides: {"structure": [names], "subject": [names]} (mesh name, label or id:N).
     #[arg(long)]
     roles: Option<PathBuf>,
@@ -68,7 +70,7 @@ fn report(scene: &Scene, load_seconds: f64) -> serde_json::Value {
 pub fn run(args: InfoArgs) -> anyhow::Result<()> {
     let t0 = Instant::now();
     // Importer errors name the file and the cause already.
-    let scene = crate::scene::load(&args.scene, args.roles.as_deref())?;
+    let scene = crate::scene::load(&args.scene, &args.load, args.roles.as_deref())?;
     let load_seconds = t0.elapsed().as_secs_f64();
     let r = report(&scene, load_seconds);
     if args.json {

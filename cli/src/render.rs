@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context};
 use clap::Args;
-use gait_runtime::render::{depth_to_gray, ids_to_false_color, Camera, Outputs, RenderSettings, Renderer};
+use gait_runtime::render::{depth_to_gray, ids_to_false_color, Outputs, RenderSettings, Renderer};
 use gait_runtime::Pose5;
 use glam::Vec3;
 
@@ -14,8 +14,10 @@ pub struct RenderArgs {
     /// Scene: a .gltf/.glb/.usd[a|c|z] path or `builtin:NAME[?seed=N]`.
     #[arg(long)]
     scene: String,
+    #[command(flatten)]
+    load: crate::scene::LoadArgs,
     /// Camera pose `x,y,z,yaw,pitch`: position in meters, yaw and pitch in DEGREES
-    /// (yaw 0 looks along -Z, +90 looks along -X; pitch > 0 looks up, clamped to ±89).
+    /// (yaw 0 looks along -Z, +90 looks along -X; pitch > 0 looks up, within ±89).
     /// Default: the scene's first start pose, else the center of its camera domain.
     #[arg(long, allow_hyphen_values = true)]
     pose: Option<String>,
@@ -48,7 +50,7 @@ pub fn parse_pose_degrees(text: &str) -> anyhow::Result<Pose5> {
 }
 
 /// [`parse_pose_degrees`] for the option named `flag` (named in the error messages).
-pub fn parse_pose_option(flag: &str, text: &str) -> anyhow::Result<Pose5> {
+pub fn parse_pose_option(flag: &'static str, text: &str) -> anyhow::Result<Pose5> {
     let parts: Vec<&str> = text.split(',').map(str::trim).collect();
     if parts.len() != 5 {
         bail!("{flag} {text:?}: expected 5 comma-separated numbers x,y,z,yaw,pitch (meters, degrees)");
@@ -60,27 +62,27 @@ pub fn parse_pose_option(flag: &str, text: &str) -> anyhow::Result<Pose5> {
             bail!("{flag} {text:?}: {p:?} is not finite");
         }
     }
-    Ok(Pose5::new(Vec3::new(v[0], v[1], v[2]), v[3].to_radians(), v[4].to_radians()))
+    // The host layer's pose rule (finite, |pitch| ≤ 89°: refused, not clamped).
+    Ok(gait_host::HostScene::pose_arg(flag, [v[0], v[1], v[2], v[3].to_radians(), v[4].to_radians()]).map_err(anyhow::Error::from)?)
 }
 
+/// Writes a PNG through a fresh temporary file and a rename, so a symlink at `path` is
+/// replaced, not written through (docs/architecture.md § Hardening).
 fn save_rgb(path: &Path, rgb: &[u8], w: u32, h: u32) -> anyhow::Result<()> {
-    image::save_buffer(path, rgb, w, h, image::ExtendedColorType::Rgb8).with_context(|| format!("cannot write {}", path.display()))
+    let image = image::RgbImage::from_raw(w, h, rgb.to_vec()).context("the renderer returned a short buffer")?;
+    Ok(gait_runtime::export::write_png(path, &image)?)
 }
 
 pub fn run(args: RenderArgs) -> anyhow::Result<()> {
-    let scene = gait_importers::load_scene(&args.scene).with_context(|| format!("cannot load scene {}", args.scene))?;
+    let scene = crate::scene::load(&args.scene, &args.load, None)?;
     let pose = match &args.pose {
         Some(p) => parse_pose_degrees(p)?,
         None => scene.start_poses.first().copied().unwrap_or_else(|| Pose5::new(scene.camera_domain().center(), 0.0, 0.0)),
     };
     let renderer = Renderer::new(&scene).with_context(|| format!("cannot upload scene {}", args.scene))?;
     let outputs = Outputs { color: true, depth: args.depth.is_some(), ids: args.ids.is_some() };
-    let settings = RenderSettings {
-        width: args.width.unwrap_or(args.size),
-        height: args.height.unwrap_or(args.size),
-        outputs,
-        camera: Camera { vertical_fov: args.fov.to_radians() },
-    };
+    // The host layer's view rule (sides, field of view), as for every front end.
+    let settings = RenderSettings { outputs, ..gait_host::HostScene::view_settings(args.width.unwrap_or(args.size), args.height.unwrap_or(args.size), args.fov.to_radians())? };
     let views = renderer.render(&[pose], &settings)?;
     let (w, h) = (views.width, views.height);
     save_rgb(&args.out, &views.rgb, w, h)?;
@@ -108,5 +110,8 @@ mod tests {
         assert!(parse_pose_degrees("1,2,3").is_err());
         assert!(parse_pose_degrees("1,2,3,x,0").is_err());
         assert!(parse_pose_degrees("1,2,3,inf,0").is_err());
+        // Beyond ±89° pitch is refused, not clamped (the host layer's rule).
+        assert!(parse_pose_degrees("1,2,3,0,95").is_err());
+        assert!(parse_pose_degrees("1,2,3,0,89").is_ok());
     }
 }

@@ -14,6 +14,8 @@ pub struct RolloutArgs {
     /// Scene: a glTF or USD path, or `builtin:NAME[?seed=N]`.
     #[arg(long, default_value = "builtin:room")]
     scene: String,
+    #[command(flatten)]
+    load: crate::scene::LoadArgs,
     /// Who picks the actions.
     #[arg(long, value_enum, default_value_t = Policy::Random)]
     policy: Policy,
@@ -54,7 +56,7 @@ pub fn pan_start(scene: &EnvScene, yaw: f32) -> Option<Pose5> {
 
 pub fn run(args: RolloutArgs) -> anyhow::Result<()> {
     anyhow::ensure!(args.episodes > 0, "--episodes must be at least 1");
-    let scene = gait_importers::load_scene(&args.scene).with_context(|| format!("cannot load scene {}", args.scene))?;
+    let scene = crate::scene::load(&args.scene, &args.load, None)?;
     let config = EnvConfig::default();
     let shared = std::sync::Arc::new(EnvScene::new(&scene, &config, None).with_context(|| format!("cannot set up the environment on {}", args.scene))?);
     let mut env = VecTourEnv::with_scene(shared.clone(), args.episodes, config)?;

@@ -1,15 +1,58 @@
-//! Loading the scene a command names, with the host's role overrides (`--roles FILE`).
+//! Loading the scene a command names: its load limits and asset access (`--max-*`,
+//! `--allow-outside-assets`) and the host's role overrides (`--roles FILE`).
 
 use std::path::Path;
 
 use anyhow::Context;
+use clap::Args;
+use gait_importers::{AssetAccess, LoadLimits, LoadOptions};
 use gait_runtime::roles::{RoleFile, RoleOverride};
 use gait_runtime::Scene;
 
-/// Loads `spec` (a path or `builtin:NAME`) and applies the role file `roles`, if given,
-/// after the scene's own sidecar.
-pub fn load(spec: &str, roles: Option<&Path>) -> anyhow::Result<Scene> {
-    let mut scene = gait_importers::load_scene(spec).with_context(|| format!("cannot load scene {spec}"))?;
+/// How a scene file is read (docs/architecture.md § Hardening); every default is
+/// [`LoadLimits::default`] and assets only under the scene's folder.
+#[derive(Args, Clone, Debug)]
+pub struct LoadArgs {
+    /// Let the scene read files outside its own folder (absolute paths, `file://`, `..`).
+    #[arg(long)]
+    allow_outside_assets: bool,
+    /// Most bytes of the scene file or of any file it references.
+    #[arg(long, default_value_t = LoadLimits::default().max_file_bytes)]
+    max_file_bytes: u64,
+    /// Most triangles in the scene, after instancing.
+    #[arg(long, default_value_t = LoadLimits::default().max_triangles)]
+    max_triangles: u64,
+    /// Most meshes in the scene, instances included.
+    #[arg(long, default_value_t = LoadLimits::default().max_instances)]
+    max_instances: u64,
+    /// Most bytes of decoded textures (RGBA8) in the scene.
+    #[arg(long, default_value_t = LoadLimits::default().max_texture_bytes)]
+    max_texture_bytes: u64,
+    /// Deepest nesting followed (hierarchies, instancers, references, text).
+    #[arg(long, default_value_t = LoadLimits::default().max_nesting_depth)]
+    max_nesting_depth: u32,
+}
+
+impl LoadArgs {
+    /// The importers' options these flags give.
+    pub fn options(&self) -> LoadOptions {
+        LoadOptions {
+            limits: LoadLimits {
+                max_file_bytes: self.max_file_bytes,
+                max_triangles: self.max_triangles,
+                max_instances: self.max_instances,
+                max_texture_bytes: self.max_texture_bytes,
+                max_nesting_depth: self.max_nesting_depth,
+            },
+            assets: if self.allow_outside_assets { AssetAccess::Anywhere } else { AssetAccess::InsideRoot },
+        }
+    }
+}
+
+/// Loads `spec` (a path or `builtin:NAME`) under `load` and applies the role file
+/// `roles`, if given, after the scene's own sidecar.
+pub fn load(spec: &str, load: &LoadArgs, roles: Option<&Path>) -> anyhow::Result<Scene> {
+    let mut scene = gait_importers::load_scene_with(spec, &load.options()).with_context(|| format!("cannot load scene {spec}"))?;
     if let Some(path) = roles {
         let file = RoleFile::load(path).context("--roles")?;
         scene.apply_role_file(&file);

@@ -20,6 +20,8 @@ pub struct ScoreArgs {
     /// Scene: a .gltf/.glb/.usd[a|c|z] path or `builtin:NAME[?seed=N]`.
     #[arg(long)]
     scene: String,
+    #[command(flatten)]
+    load: crate::scene::LoadArgs,
     /// Camera pose `x,y,z,yaw,pitch`: meters and DEGREES, as `gait render`. Repeatable.
     #[arg(long, allow_hyphen_values = true, required_unless_present = "poses")]
     pose: Vec<String>,
@@ -66,7 +68,7 @@ pub fn run(args: ScoreArgs) -> anyhow::Result<()> {
         Some(path) => read_poses(path)?,
         None => args.pose.iter().map(|p| parse_pose_option("--pose", p)).collect::<anyhow::Result<_>>()?,
     };
-    let scene = crate::scene::load(&args.scene, args.roles.as_deref())?;
+    let scene = crate::scene::load(&args.scene, &args.load, args.roles.as_deref())?;
     let model = CompositionModel::for_scene(&scene, CompositionWeights::default());
     let renderer = Renderer::new(&scene).with_context(|| format!("cannot upload scene {}", args.scene))?;
     let settings = RenderSettings::square(args.size, Outputs { color: true, depth: true, ids: true });

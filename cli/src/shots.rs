@@ -15,6 +15,8 @@ pub struct ShotsArgs {
     /// Scene: a .gltf/.glb/.usd[a|c|z] path or `builtin:NAME[?seed=N]` (room, apartment, office).
     #[arg(long)]
     scene: String,
+    #[command(flatten)]
+    load: crate::scene::LoadArgs,
     /// Role overrides: {"structure": [names], "subject": [names]} (mesh name, label or id:N).
     #[arg(long)]
     roles: Option<PathBuf>,
@@ -40,13 +42,18 @@ pub struct ShotsArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
-    /// Write shots.json, shots/shot_NN.png and contact_sheet.png to this folder.
+    /// Write shots.json, shots/shot_NN.png and contact_sheet.png to this folder (new,
+    /// empty, or an earlier export: see --force).
     #[arg(long)]
     out: Option<std::path::PathBuf>,
+    /// Write --out into a non-empty folder that holds no earlier export (no
+    /// gait-export.json); files of the same names there are replaced.
+    #[arg(long, requires = "out")]
+    force: bool,
 }
 
 pub fn run(args: ShotsArgs) -> anyhow::Result<()> {
-    let options = SceneOptions { aesthetic_size: args.aesthetic_size, roles: crate::scene::role_overrides(args.roles.as_deref())?, ..SceneOptions::default() };
+    let options = SceneOptions { aesthetic_size: args.aesthetic_size, roles: crate::scene::role_overrides(args.roles.as_deref())?, load: args.load.options(), ..SceneOptions::default() };
     let host = HostScene::load(&args.scene, &options)?;
     let spec = ShotSpec { k: args.k, min_separation: args.min_separation, samples: args.samples, generations: args.generations, seed: args.seed, remember: false };
     let spinner = progress::spinner("suggesting shots");
@@ -61,7 +68,7 @@ pub fn run(args: ShotsArgs) -> anyhow::Result<()> {
         "shots": shots,
     });
     let written = match &args.out {
-        Some(dir) => export::write_shots(dir, &args.scene, env_scene, args.aesthetic_size, &report, &shots)?,
+        Some(dir) => export::write_shots(dir, &args.scene, env_scene, args.aesthetic_size, &report, &shots, args.force)?,
         None => Vec::new(),
     };
     if args.json {

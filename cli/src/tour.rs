@@ -34,6 +34,8 @@ pub struct TourArgs {
     /// Scene: a .gltf/.glb/.usd[a|c|z] path or `builtin:NAME[?seed=N]` (room, apartment, office).
     #[arg(long)]
     scene: String,
+    #[command(flatten)]
+    load: crate::scene::LoadArgs,
     /// Role overrides: {"structure": [names], "subject": [names]} (mesh name, label or id:N).
     #[arg(long)]
     roles: Option<PathBuf>,
@@ -87,6 +89,10 @@ pub struct TourArgs {
     /// Side in pixels of the dense frames written with --out (0: no frames, no MP4).
     #[arg(long, default_value_t = 256)]
     frame_size: u32,
+    /// Write --out into a non-empty folder that holds no earlier export (no
+    /// gait-export.json); files of the same names there are replaced.
+    #[arg(long, requires = "out")]
+    force: bool,
     /// A trained policy: a folder with policy.onnx + policy.json, or the .onnx file (its
     /// manifest beside it). Default: the built-in policy trained on this scene if there
     /// is one (builtin:room), else CMA-ES plans.
@@ -102,7 +108,7 @@ pub struct TourArgs {
 }
 
 pub fn run(args: TourArgs) -> anyhow::Result<()> {
-    let options = SceneOptions { aesthetic_size: args.aesthetic_size, roles: crate::scene::role_overrides(args.roles.as_deref())?, ..SceneOptions::default() };
+    let options = SceneOptions { aesthetic_size: args.aesthetic_size, roles: crate::scene::role_overrides(args.roles.as_deref())?, load: args.load.options(), ..SceneOptions::default() };
     let host = HostScene::load(&args.scene, &options)?;
     let policy = match (&args.policy, args.no_policy) {
         (Some(path), _) => {
@@ -136,7 +142,7 @@ pub fn run(args: TourArgs) -> anyhow::Result<()> {
     let HostTour { tour, config, policy: policy_label } = planned?;
     let (scene, env_scene) = (host.scene(), host.stage());
     let written = match &args.out {
-        Some(dir) => export::write_tour(dir, &args.scene, scene, env_scene, &config, &tour, &TourExportOptions { frame_size: args.frame_size })?,
+        Some(dir) => export::write_tour(dir, &args.scene, scene, env_scene, &config, &tour, &TourExportOptions { frame_size: args.frame_size, force: args.force })?,
         None => Vec::new(),
     };
     if args.json {

@@ -46,6 +46,13 @@ impl HostError {
     pub(crate) fn argument(name: &'static str, reason: impl Into<String>) -> Self {
         Self::Argument { name, reason: reason.into() }
     }
+
+    /// A numeric argument outside its documented range: `value` as given, `allowed` the
+    /// range (`1..=64`, `(0, 86400] seconds`). One wording for every limit, so every
+    /// front end reports them alike (docs/architecture.md § Hardening).
+    pub(crate) fn out_of_range(name: &'static str, value: impl std::fmt::Display, allowed: impl std::fmt::Display) -> Self {
+        Self::Argument { name, reason: format!("{value} is out of range (allowed: {allowed})") }
+    }
 }
 
 /// `e` and its sources, joined with ": " (a source whose text the message already holds is

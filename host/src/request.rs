@@ -1,13 +1,66 @@
-//! Tour and shot requests: every default and every check a host sees, once.
+//! Tour, shot, view and exclusion requests: every default, every limit and every check a
+//! host sees, once (docs/architecture.md § Hardening).
+//!
+//! Every numeric field has a documented range, one associated constant per limit
+//! ([`TourSpec::MAX_GENERATIONS`], [`ShotSpec::MAX_SAMPLES`], [`HostScene::MAX_VIEW_SIDE`],
+//! …). A value outside it is a [`HostError::Argument`] naming the field, whichever front
+//! end passed it, before any work starts: a request cannot panic (`1e30` seconds) or run
+//! unbounded (`u32::MAX` samples).
 
+use std::fmt::{Debug, Display};
+use std::ops::RangeInclusive;
 use std::sync::Arc;
 use std::time::Duration;
 
-use gait_runtime::plan::{Interpolation, PlannerMode, PlannerOptions, ShotOptions, TourConstraints, TourRequest};
+use gait_runtime::camera::MAX_PITCH;
+use gait_runtime::plan::{self, ExclusionId, Interpolation, PlannerMode, PlannerOptions, ShotOptions, TourConstraints, TourRequest};
 use gait_runtime::policy::Policy;
+use gait_runtime::render::{Camera, Outputs, RenderSettings};
 use gait_runtime::Pose5;
 
-use crate::HostError;
+use crate::{HostError, HostScene, AESTHETIC_SIZE_RANGE};
+
+/// Largest normalized distance two poses can have, rounded up: √(3·2² + 1² + (2·89/90)²)
+/// ≈ 4.11 (position in [−1, 1]³, yaw/π wrapping to at most 1, pitch/(π/2) within ±89/90).
+/// A separation or exclusion radius beyond it means nothing more.
+const MAX_NORMALIZED_DISTANCE: f32 = 4.2;
+
+/// `value` if it lies in `range`, else the out-of-range error naming `name` (`unit` after
+/// the range in the message). Values print as `{:?}`, so 1e30 stays short.
+fn in_range<T: PartialOrd + Display + Debug + Copy>(name: &'static str, value: T, range: RangeInclusive<T>, unit: &str) -> Result<T, HostError> {
+    if range.contains(&value) {
+        return Ok(value);
+    }
+    Err(HostError::out_of_range(name, format!("{value:?}"), format!("{}..={}{unit}", range.start(), range.end())))
+}
+
+/// `value` if it is finite and in (0, `max`], else the out-of-range error (NaN and ±∞
+/// included) naming `name`.
+fn positive_at_most<T: PartialOrd + Display + Debug + Copy + Default>(name: &'static str, value: T, max: T, unit: &str) -> Result<T, HostError> {
+    // `value > 0 && value <= max` is false for NaN, so NaN is refused too.
+    if value > T::default() && value <= max {
+        return Ok(value);
+    }
+    Err(HostError::out_of_range(name, format!("{value:?}"), format!("(0, {max}]{unit}")))
+}
+
+/// How far past [`MAX_PITCH`] a pitch may be and still count as the limit (radians).
+const PITCH_ROUNDING: f32 = 1e-5;
+
+/// A camera pose `[x, y, z, yaw, pitch]` (meters, radians) as every front end takes it:
+/// finite, with |pitch| ≤ 89° ([`MAX_PITCH`]); a larger pitch is refused, not clamped.
+pub(crate) fn checked_pose(name: &'static str, pose: [f32; 5]) -> Result<Pose5, HostError> {
+    if !pose.iter().all(|v| v.is_finite()) {
+        return Err(HostError::argument(name, format!("pose {pose:?} is not finite")));
+    }
+    // A hair over the limit is the rounding of "89 degrees" converted to radians.
+    if pose[4].abs() > MAX_PITCH + PITCH_ROUNDING {
+        return Err(HostError::out_of_range(name, format!("pitch {} rad", pose[4]), format!("[-{MAX_PITCH}, {MAX_PITCH}] rad (±89°)")));
+    }
+    let mut pose = pose;
+    pose[4] = pose[4].clamp(-MAX_PITCH, MAX_PITCH);
+    Ok(Pose5::from_array(pose))
+}
 
 /// Who picks a tour's actions.
 #[derive(Clone, Default)]
@@ -40,7 +93,8 @@ pub struct TourSpec {
     /// Start pose (meters, radians); must be a valid camera pose. `None`: the best of
     /// `start_candidates` sampled valid poses.
     pub start: Option<Pose5>,
-    /// Sampled start candidates when `start` is `None`, at least 1. Default 32.
+    /// Sampled start candidates when `start` is `None`, 1..=[`TourSpec::MAX_START_CANDIDATES`].
+    /// Default 32.
     pub start_candidates: usize,
     /// Seed of the start sampling and the planner: the same seed gives the same tour.
     pub seed: u64,
@@ -48,23 +102,25 @@ pub struct TourSpec {
     pub policy: PolicyChoice,
     /// CMA-ES search. Default [`PlannerMode::Greedy`].
     pub planner: PlannerMode,
-    /// CMA-ES population per generation. Default 100 (GAIT).
+    /// CMA-ES population per generation, [`TourSpec::MIN_POPSIZE`]..=[`TourSpec::MAX_POPSIZE`].
+    /// Default 100 (GAIT).
     pub popsize: usize,
-    /// CMA-ES initial step size in action units. Default 1.0 (GAIT).
+    /// CMA-ES initial step size in action units, (0, [`TourSpec::MAX_SIGMA`]]. Default 1.0 (GAIT).
     pub sigma: f64,
-    /// CMA-ES generations (per step when greedy), at least 1. Default 20.
+    /// CMA-ES generations (per step when greedy), 1..=[`TourSpec::MAX_GENERATIONS`]. Default 20.
     pub generations: u64,
-    /// Wall-clock limit of the search in seconds (makes the result machine-dependent).
-    /// Default none.
+    /// Wall-clock limit of the search in seconds, (0, [`TourSpec::MAX_TIME_BUDGET_S`]]
+    /// (makes the result machine-dependent). Default none.
     pub time_budget_s: Option<f64>,
-    /// Side in pixels of the judge's views during the search; 0: the scene's
-    /// `aesthetic_size`. Default 120.
+    /// Side in pixels of the judge's views during the search, in [`AESTHETIC_SIZE_RANGE`];
+    /// 0: the scene's `aesthetic_size`. Default 120.
     pub plan_size: u32,
     /// Poses between keyframes. Default [`Interpolation::Linear`] (GAIT).
     pub interpolation: Interpolation,
-    /// Dense poses between consecutive keyframes, at least 1. Default 9 (151 frames).
+    /// Dense poses between consecutive keyframes, 1..=[`TourSpec::MAX_FRAMES_BETWEEN`].
+    /// Default 9 (151 frames).
     pub frames_between: usize,
-    /// Tour length in seconds. Default 5.
+    /// Tour length in seconds, (0, [`TourSpec::MAX_DURATION_S`]]. Default 5.
     pub duration_s: f32,
     /// What every keyframe must satisfy while an alternative exists (score floor,
     /// exclusions). Default [`TourConstraints::default`].
@@ -98,27 +154,39 @@ impl Default for TourSpec {
 }
 
 impl TourSpec {
-    /// The runtime's request, once every field is checked.
+    /// Most sampled start candidates (the runtime's own limit).
+    pub const MAX_START_CANDIDATES: usize = plan::tour::MAX_START_CANDIDATES;
+    /// Least CMA-ES population (CMA-ES needs two samples to rank).
+    pub const MIN_POPSIZE: usize = 2;
+    /// Most CMA-ES population (the runtime's own limit).
+    pub const MAX_POPSIZE: usize = plan::planner::MAX_POPSIZE;
+    /// Largest CMA-ES initial step size in action units (actions lie in [−1, 1]).
+    pub const MAX_SIGMA: f64 = 10.0;
+    /// Most CMA-ES generations (per step when greedy; GAIT uses 20).
+    pub const MAX_GENERATIONS: u64 = 1_000;
+    /// Longest wall-clock budget, in seconds (a day).
+    pub const MAX_TIME_BUDGET_S: f64 = 86_400.0;
+    /// Most dense poses between two keyframes (the runtime's own limit).
+    pub const MAX_FRAMES_BETWEEN: usize = plan::tour::MAX_FRAMES_BETWEEN;
+    /// Longest tour, in seconds (an hour).
+    pub const MAX_DURATION_S: f32 = 3_600.0;
+
+    /// The runtime's request, once every field is checked against its documented range.
     pub fn to_request(&self) -> Result<TourRequest, HostError> {
         if let Some(p) = self.start {
-            if !p.to_array().iter().all(|v| v.is_finite()) {
-                return Err(HostError::argument("start", format!("pose {:?} is not finite", p.to_array())));
-            }
+            checked_pose("start", p.to_array())?;
         }
-        if self.start_candidates == 0 {
-            return Err(HostError::argument("start_candidates", "must be at least 1"));
+        in_range("start_candidates", self.start_candidates, 1..=Self::MAX_START_CANDIDATES, "")?;
+        in_range("popsize", self.popsize, Self::MIN_POPSIZE..=Self::MAX_POPSIZE, "")?;
+        positive_at_most("sigma", self.sigma, Self::MAX_SIGMA, " action units")?;
+        in_range("generations", self.generations, 1..=Self::MAX_GENERATIONS, "")?;
+        if self.plan_size != 0 {
+            in_range("plan_size", self.plan_size, AESTHETIC_SIZE_RANGE, " pixels")?;
         }
-        if self.frames_between == 0 {
-            return Err(HostError::argument("frames_between", "must be at least 1"));
-        }
-        if !(self.duration_s.is_finite() && self.duration_s > 0.0) {
-            return Err(HostError::argument("duration_s", format!("must be a positive number of seconds, got {}", self.duration_s)));
-        }
-        let time_budget = match self.time_budget_s {
-            Some(s) if s.is_finite() && s > 0.0 => Some(Duration::from_secs_f64(s)),
-            Some(s) => return Err(HostError::argument("time_budget_s", format!("must be a positive number of seconds, got {s}"))),
-            None => None,
-        };
+        in_range("frames_between", self.frames_between, 1..=Self::MAX_FRAMES_BETWEEN, "")?;
+        positive_at_most("duration_s", self.duration_s, Self::MAX_DURATION_S, " s")?;
+        // In range, so Duration cannot overflow (1e30 s used to panic inside it).
+        let time_budget = self.time_budget_s.map(|s| positive_at_most("time_budget_s", s, Self::MAX_TIME_BUDGET_S, " s").map(Duration::from_secs_f64)).transpose()?;
         let planner = PlannerOptions {
             mode: self.planner,
             popsize: self.popsize,
@@ -146,7 +214,7 @@ impl TourSpec {
     }
 }
 
-/// Most shots one request may ask for.
+/// Most shots one request may ask for ([`ShotSpec::MAX_K`]).
 pub const MAX_SHOTS: usize = 64;
 
 /// A request for the k best distinct views. `ShotSpec::default()` is what every front
@@ -156,11 +224,13 @@ pub struct ShotSpec {
     /// Shots wanted, 1..=[`MAX_SHOTS`]. Default 5.
     pub k: usize,
     /// Least normalized pose distance between two shots and from each exclusion
-    /// (position in domain units [−1, 1], yaw/π, pitch/(π/2)). Default 0.5.
+    /// (position in domain units [−1, 1], yaw/π, pitch/(π/2)), (0,
+    /// [`ShotSpec::MAX_MIN_SEPARATION`]]. Default 0.5.
     pub min_separation: f32,
-    /// Valid poses sampled and scored, at least 1. Default 256.
+    /// Valid poses sampled and scored, 1..=[`ShotSpec::MAX_SAMPLES`]. Default 256.
     pub samples: usize,
-    /// CMA-ES generations refining each of the best 2k samples (0: none). Default 6.
+    /// CMA-ES generations refining each of the best 2k samples (0: none),
+    /// 0..=[`ShotSpec::MAX_GENERATIONS`]. Default 6.
     pub generations: u64,
     /// Seed of the sampling and refinement: the same seed gives the same shots.
     pub seed: u64,
@@ -176,19 +246,60 @@ impl Default for ShotSpec {
 }
 
 impl ShotSpec {
+    /// Most shots one request may ask for.
+    pub const MAX_K: usize = MAX_SHOTS;
+    /// Largest `min_separation`: the largest normalized distance two poses can have.
+    pub const MAX_MIN_SEPARATION: f32 = MAX_NORMALIZED_DISTANCE;
+    /// Most poses sampled and scored (each is one rendered view; the default is 256).
+    pub const MAX_SAMPLES: usize = 16_384;
+    /// Most CMA-ES generations refining each shot (the default is 6).
+    pub const MAX_GENERATIONS: u64 = 1_000;
+
     /// The runtime's shot options for views scored at `aesthetic_size` pixels, once every
-    /// field is checked.
+    /// field is checked against its documented range.
     pub fn to_options(&self, aesthetic_size: u32) -> Result<ShotOptions, HostError> {
-        if !(1..=MAX_SHOTS).contains(&self.k) {
-            return Err(HostError::argument("k", format!("must be 1..={MAX_SHOTS}, got {}", self.k)));
-        }
-        if !(self.min_separation.is_finite() && self.min_separation > 0.0) {
-            return Err(HostError::argument("min_separation", format!("must be a positive normalized distance, got {}", self.min_separation)));
-        }
-        if self.samples == 0 {
-            return Err(HostError::argument("samples", "must be at least 1"));
-        }
+        in_range("k", self.k, 1..=Self::MAX_K, "")?;
+        positive_at_most("min_separation", self.min_separation, Self::MAX_MIN_SEPARATION, " (normalized pose distance)")?;
+        in_range("samples", self.samples, 1..=Self::MAX_SAMPLES, "")?;
+        in_range("generations", self.generations, 0..=Self::MAX_GENERATIONS, "")?;
         Ok(ShotOptions { samples: self.samples, generations: self.generations, aesthetic_size, seed: self.seed, ..ShotOptions::default() })
+    }
+}
+
+/// The view and exclusion requests of a scene: their limits and checks (the requests
+/// themselves run on [`HostScene::stage`] and [`HostScene::exclusions`]).
+impl HostScene {
+    /// Largest side of a rendered view, in pixels.
+    pub const MAX_VIEW_SIDE: u32 = 8_192;
+    /// Vertical fields of view a view may have, in radians (1° to 179°).
+    pub const VERTICAL_FOV_RANGE: RangeInclusive<f32> = 1.0f32.to_radians()..=179.0f32.to_radians();
+    /// Largest exclusion radius in normalized pose units (GAIT trains with 0.3..1.3): the
+    /// largest distance two normalized poses can have.
+    pub const MAX_EXCLUSION_RADIUS: f32 = MAX_NORMALIZED_DISTANCE;
+
+    /// A camera pose `[x, y, z, yaw, pitch]` (meters, radians) checked as every front end
+    /// takes one: finite and |pitch| ≤ 89° ([`MAX_PITCH`]); a larger pitch is refused,
+    /// not clamped. `name` is the argument's name in the message.
+    pub fn pose_arg(name: &'static str, pose: [f32; 5]) -> Result<Pose5, HostError> {
+        checked_pose(name, pose)
+    }
+
+    /// Color render settings for a `width × height` view (1..=[`HostScene::MAX_VIEW_SIDE`]
+    /// pixels a side) with `vertical_fov` radians ([`HostScene::VERTICAL_FOV_RANGE`]).
+    pub fn view_settings(width: u32, height: u32, vertical_fov: f32) -> Result<RenderSettings, HostError> {
+        in_range("width", width, 1..=Self::MAX_VIEW_SIDE, " pixels")?;
+        in_range("height", height, 1..=Self::MAX_VIEW_SIDE, " pixels")?;
+        in_range("vertical_fov", vertical_fov, Self::VERTICAL_FOV_RANGE, " rad")?;
+        Ok(RenderSettings { width, height, outputs: Outputs::COLOR, camera: Camera { vertical_fov } })
+    }
+
+    /// Adds an exclusion at `pose` (checked like [`HostScene::pose_arg`]) with `radius` in
+    /// (0, [`HostScene::MAX_EXCLUSION_RADIUS`]] normalized pose units; later tours and
+    /// shots keep away from it. At most 4 at once.
+    pub fn add_exclusion(&self, pose: [f32; 5], radius: f32) -> Result<ExclusionId, HostError> {
+        let pose = checked_pose("pose", pose)?;
+        positive_at_most("radius", radius, Self::MAX_EXCLUSION_RADIUS, " (normalized pose units)")?;
+        self.exclusions().add(pose, radius).map_err(|e| HostError::argument("exclusions", e.to_string()))
     }
 }
 
@@ -219,5 +330,59 @@ mod tests {
         assert!(shots(ShotSpec { k: 0, ..ShotSpec::default() }).starts_with("k:"));
         assert!(shots(ShotSpec { k: 65, ..ShotSpec::default() }).starts_with("k:"));
         assert!(shots(ShotSpec { min_separation: 0.0, ..ShotSpec::default() }).starts_with("min_separation:"));
+    }
+
+    /// Every limit refuses the first value past it and accepts the value at it; NaN and ∞
+    /// are refused wherever a float is taken.
+    #[test]
+    fn every_limit_is_enforced_at_its_edge() {
+        let tour = |spec: TourSpec| spec.to_request().map(drop).map_err(|e| e.to_string());
+        let d = TourSpec::default;
+        let refused: Vec<(&str, TourSpec)> = vec![
+            ("start_candidates", TourSpec { start_candidates: TourSpec::MAX_START_CANDIDATES + 1, ..d() }),
+            ("popsize", TourSpec { popsize: TourSpec::MAX_POPSIZE + 1, ..d() }),
+            ("sigma", TourSpec { sigma: TourSpec::MAX_SIGMA * 1.01, ..d() }),
+            ("sigma", TourSpec { sigma: f64::NAN, ..d() }),
+            ("generations", TourSpec { generations: TourSpec::MAX_GENERATIONS + 1, ..d() }),
+            ("generations", TourSpec { generations: 0, ..d() }),
+            ("time_budget_s", TourSpec { time_budget_s: Some(1e30), ..d() }),
+            ("time_budget_s", TourSpec { time_budget_s: Some(f64::MAX), ..d() }),
+            ("time_budget_s", TourSpec { time_budget_s: Some(f64::INFINITY), ..d() }),
+            ("time_budget_s", TourSpec { time_budget_s: Some(0.0), ..d() }),
+            ("plan_size", TourSpec { plan_size: 8, ..d() }),
+            ("frames_between", TourSpec { frames_between: TourSpec::MAX_FRAMES_BETWEEN + 1, ..d() }),
+            ("duration_s", TourSpec { duration_s: TourSpec::MAX_DURATION_S * 1.01, ..d() }),
+            ("start", TourSpec { start: Some(Pose5 { position: glam::Vec3::ZERO, yaw: 0.0, pitch: 1.6 }), ..d() }),
+        ];
+        for (name, spec) in refused {
+            let e = tour(spec.clone()).expect_err(name);
+            assert!(e.starts_with(&format!("{name}:")) && e.contains("out of range"), "{name}: {e}");
+        }
+        assert_eq!(tour(TourSpec { time_budget_s: Some(1e30), ..d() }).unwrap_err(), "time_budget_s: 1e30 is out of range (allowed: (0, 86400] s)");
+        assert!(tour(TourSpec { start: Some(Pose5 { position: glam::Vec3::NAN, yaw: 0.0, pitch: 0.0 }), ..d() }).unwrap_err().contains("not finite"));
+        let edges = [
+            TourSpec { start_candidates: TourSpec::MAX_START_CANDIDATES, ..d() },
+            TourSpec { generations: TourSpec::MAX_GENERATIONS, time_budget_s: Some(TourSpec::MAX_TIME_BUDGET_S), ..d() },
+            TourSpec { frames_between: TourSpec::MAX_FRAMES_BETWEEN, duration_s: TourSpec::MAX_DURATION_S, sigma: TourSpec::MAX_SIGMA, ..d() },
+            TourSpec { start: Some(Pose5::new(glam::Vec3::ZERO, 0.0, MAX_PITCH)), ..d() },
+        ];
+        for spec in edges {
+            assert!(tour(spec.clone()).is_ok(), "{spec:?}");
+        }
+        let shots = |spec: ShotSpec| spec.to_options(240).map(drop).map_err(|e| e.to_string());
+        for (name, spec) in [
+            ("samples", ShotSpec { samples: u32::MAX as usize, ..ShotSpec::default() }),
+            ("generations", ShotSpec { generations: ShotSpec::MAX_GENERATIONS + 1, ..ShotSpec::default() }),
+            ("min_separation", ShotSpec { min_separation: f32::INFINITY, ..ShotSpec::default() }),
+        ] {
+            assert!(shots(spec).unwrap_err().starts_with(&format!("{name}:")), "{name}");
+        }
+        assert!(shots(ShotSpec { samples: ShotSpec::MAX_SAMPLES, generations: ShotSpec::MAX_GENERATIONS, min_separation: ShotSpec::MAX_MIN_SEPARATION, ..ShotSpec::default() }).is_ok());
+        assert!(HostScene::view_settings(8192, 1, std::f32::consts::FRAC_PI_3).is_ok());
+        for (name, (w, h, fov)) in [("width", (8193, 1, 1.0)), ("height", (1, 0, 1.0)), ("vertical_fov", (1, 1, f32::INFINITY)), ("vertical_fov", (1, 1, 0.0))] {
+            assert!(HostScene::view_settings(w, h, fov).unwrap_err().to_string().starts_with(&format!("{name}:")), "{name}");
+        }
+        assert!(HostScene::pose_arg("pose", [0.0, 0.0, 0.0, 0.0, -1.56]).unwrap_err().to_string().contains("pitch"));
+        assert_eq!(HostScene::pose_arg("pose", [1.0, 2.0, 3.0, 0.5, -MAX_PITCH]).unwrap().to_array(), [1.0, 2.0, 3.0, 0.5, -MAX_PITCH]);
     }
 }

@@ -31,12 +31,16 @@ pub struct SceneOptions {
     /// Role overrides, applied in order after the scene's own (a sidecar, the host's
     /// `set_role` calls). Default none.
     pub roles: Vec<RoleOverride>,
+    /// Load limits and which files the scene may read (files only; a built-in or
+    /// host-built scene ignores it). Default: [`gait_importers::LoadOptions::default`],
+    /// assets only under the scene's folder.
+    pub load: gait_importers::LoadOptions,
 }
 
 impl Default for SceneOptions {
     fn default() -> Self {
         let env = EnvConfig::default();
-        Self { aesthetic_size: env.aesthetic_size, clearance_m: env.clearance, camera_domain: None, roles: Vec::new() }
+        Self { aesthetic_size: env.aesthetic_size, clearance_m: env.clearance, camera_domain: None, roles: Vec::new(), load: gait_importers::LoadOptions::default() }
     }
 }
 
@@ -90,7 +94,7 @@ impl HostScene {
     pub fn load(spec: &str, options: &SceneOptions) -> Result<Self, HostError> {
         // Checked before the file is read, so a bad option costs no load.
         let config = options.env_config()?;
-        let scene = gait_importers::load_scene(spec).map_err(|e| HostError::Scene { scene: spec.to_string(), cause: format!("cannot load: {}", error_chain(&e)) })?;
+        let scene = gait_importers::load_scene_with(spec, &options.load).map_err(|e| HostError::Scene { scene: spec.to_string(), cause: format!("cannot load: {}", error_chain(&e)) })?;
         Self::prepare(spec.to_string(), scene, options, config)
     }
 

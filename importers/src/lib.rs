@@ -11,9 +11,24 @@ use std::path::{Path, PathBuf};
 
 use gait_runtime::Scene;
 
+pub mod assets;
 pub mod builtin;
 pub mod gltf;
+pub mod limits;
 pub mod usd;
+
+pub use assets::{AssetAccess, AssetError, AssetRoot};
+pub use limits::{Limit, LimitError, LoadBudget, LoadLimits};
+
+/// How one scene load may read and how much it may build: the one options object every
+/// host (CLI, C ABI, Python) fills in (docs/architecture.md § Hardening).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct LoadOptions {
+    /// Size budgets, checked as the scene grows.
+    pub limits: LoadLimits,
+    /// Which files besides the scene file it may read.
+    pub assets: AssetAccess,
+}
 
 /// Why a scene could not be loaded. Every variant names the file (or builtin name) and
 /// the cause.
@@ -34,6 +49,12 @@ pub enum ImportError {
         /// The path as given.
         path: PathBuf,
     },
+    /// The load would exceed one of its [`LoadLimits`].
+    #[error(transparent)]
+    Limit(#[from] LimitError),
+    /// The scene names an asset it may not read.
+    #[error(transparent)]
+    Asset(#[from] AssetError),
     /// The role sidecar beside the scene could not be read.
     #[error(transparent)]
     Roles(#[from] gait_runtime::roles::RoleFileError),
@@ -47,17 +68,23 @@ pub fn role_sidecar(path: &Path) -> PathBuf {
     PathBuf::from(name)
 }
 
-/// Loads a scene from a file path or a `builtin:NAME[?seed=N]` name. A file's role
-/// sidecar ([`role_sidecar`]), when it exists, sets the roles it names.
+/// Loads a scene from a file path or a `builtin:NAME[?seed=N]` name with the default
+/// [`LoadOptions`]. A file's role sidecar ([`role_sidecar`]), when it exists, sets the
+/// roles it names.
 pub fn load_scene(spec: &str) -> Result<Scene, ImportError> {
+    load_scene_with(spec, &LoadOptions::default())
+}
+
+/// [`load_scene`] under explicit [`LoadOptions`].
+pub fn load_scene_with(spec: &str, options: &LoadOptions) -> Result<Scene, ImportError> {
     if let Some(rest) = spec.strip_prefix("builtin:") {
         return Ok(builtin::load(rest)?);
     }
     let path = Path::new(spec);
     let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
     let mut scene = match ext.as_deref() {
-        Some("gltf" | "glb") => gltf::load(path)?,
-        Some("usd" | "usda" | "usdc" | "usdz") => usd::load(path)?,
+        Some("gltf" | "glb") => gltf::load_with_options(path, options)?,
+        Some("usd" | "usda" | "usdc" | "usdz") => usd::load_with_options(path, options)?,
         _ => return Err(ImportError::UnknownFormat { path: path.to_path_buf() }),
     };
     // Roles the asset's author wrote down beat what the runtime infers.

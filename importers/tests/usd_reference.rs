@@ -15,7 +15,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use gait_importers::usd;
+use gait_importers::{usd, AssetAccess, LoadOptions};
 use glam::Vec3;
 use serde_json::Value;
 
@@ -87,7 +87,9 @@ fn triangles_match_pxr() {
     for entry in json["entries"].as_array().unwrap() {
         let file = entry["file"].as_str().unwrap();
         let short = file.rsplit('/').take(2).collect::<Vec<_>>().into_iter().rev().collect::<Vec<_>>().join("/");
-        let loaded = usd::load(Path::new(file));
+        // pxr reads assets anywhere; so does this comparison (the working group's
+        // `*_parent_folder` cases reach `..` on purpose; the default refuses them).
+        let loaded = usd::load_with_options(Path::new(file), &LoadOptions { assets: AssetAccess::Anywhere, ..LoadOptions::default() });
         if let Some(err) = entry["error"].as_str() {
             match loaded {
                 Err(e) => {

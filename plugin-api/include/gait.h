@@ -3,9 +3,22 @@
  *
  * Ownership: every handle a gait_* call writes to an `out` parameter belongs to the
  * caller, who frees it with the matching gait_*_free / gait_runtime_destroy; freeing a
- * runtime frees everything made from it. Pointers passed in are borrowed for the call
- * only. Strings returned by the library (gait_version, gait_last_error) stay owned by it.
- * Units: meters, radians, +Y up. */
+ * runtime frees everything made from it. A free waits for the calls in flight on the
+ * handle on other threads; those return GAIT_STATUS_DESTROYED and create nothing. On
+ * failure an `out` handle is NULL. Pointers passed in are borrowed for the call only and
+ * must be aligned for their type. Strings returned by the library (gait_version,
+ * gait_last_error) stay owned by it.
+ *
+ * Growth: every struct starts with `struct_size`. The library reads and writes
+ * min(struct_size, its own sizeof) bytes and nothing past them: fields an older caller's
+ * struct lacks take their defaults (zero means "the default"), and an output struct's
+ * struct_size is set to the bytes filled. A struct_size below the struct's first version
+ * is GAIT_STATUS_STRUCT_SIZE.
+ *
+ * Ranges: every numeric field and parameter documents its range (the GAIT_MAX_* and
+ * GAIT_MIN_* defines); a value outside it, NaN and infinities included, is
+ * GAIT_STATUS_INVALID_ARGUMENT before any work starts.
+ * Units: meters, radians, +Y up; |pitch| <= GAIT_MAX_PITCH (89 degrees). */
 
 #ifndef GAIT_H
 #define GAIT_H
@@ -13,22 +26,86 @@
 #include <stddef.h>
 #include <stdint.h>
 
-// Version of the C ABI. Bumped when an existing function or struct changes meaning;
-// growing a struct at its end (with `struct_size`) does not bump it.
-#define GAIT_ABI_VERSION 3
+// Version of the C ABI. Bumped when an existing function or struct changes meaning or
+// a struct grows. 4: `GaitRuntimeConfig` grew the load limits; NULL handles are
+// `GAIT_STATUS_NULL_POINTER`; every out-of-range value is `GAIT_STATUS_INVALID_ARGUMENT`
+// (pitch beyond ±89° included); output structs report the bytes filled in
+// `struct_size`; frees wait for calls in flight (`GAIT_STATUS_DESTROYED`).
+#define GAIT_ABI_VERSION 4
+
+// The oldest ABI whose callers this library serves: their smaller structs are read
+// with the newer fields at their defaults.
+#define GAIT_ABI_VERSION_MIN 3
+
+// Most shots one `gait_suggest_shots` call returns (`GaitShotsRequest.k`).
+#define GAIT_MAX_SHOTS 64
+
+// Most poses `gait_suggest_shots` samples (`GaitShotsRequest.samples`).
+#define GAIT_MAX_SHOT_SAMPLES 16384
+
+// Largest `GaitShotsRequest.min_separation` and exclusion radius, normalized pose units.
+#define GAIT_MAX_SEPARATION 4.2
+
+// Least CMA-ES population (`GaitTourRequest.popsize`).
+#define GAIT_MIN_POPSIZE 2
+
+// Most CMA-ES population (`GaitTourRequest.popsize`).
+#define GAIT_MAX_POPSIZE 10000
+
+// Most CMA-ES generations (`GaitTourRequest.generations`).
+#define GAIT_MAX_GENERATIONS 1000
+
+// Largest CMA-ES initial step size, action units (`GaitTourRequest.sigma`).
+#define GAIT_MAX_SIGMA 10.0
+
+// Longest wall-clock budget in seconds (`GaitTourRequest.time_budget_s`).
+#define GAIT_MAX_TIME_BUDGET_S 86400.0
+
+// Most sampled start candidates (`GaitTourRequest.start_candidates`).
+#define GAIT_MAX_START_CANDIDATES 10000
+
+// Most dense poses between two keyframes (`GaitTourRequest.frames_between`).
+#define GAIT_MAX_FRAMES_BETWEEN 1000
+
+// Longest tour in seconds (`GaitTourRequest.duration_s`).
+#define GAIT_MAX_DURATION_S 3600.0
+
+// Largest |pitch| of a pose, radians (89°).
+#define GAIT_MAX_PITCH 1.553343
+
+// Least side of the judge's views, pixels (`GaitRuntimeConfig.aesthetic_size`).
+#define GAIT_MIN_AESTHETIC_SIZE 16
+
+// Largest side of the judge's views, pixels (`GaitRuntimeConfig.aesthetic_size`).
+#define GAIT_MAX_AESTHETIC_SIZE 4096
+
+// Largest side of a `gait_render_view` image, pixels.
+#define GAIT_MAX_VIEW_SIDE 8192
+
+// Least `gait_render_view` vertical field of view, radians (1°).
+#define GAIT_MIN_VERTICAL_FOV 0.017453292
+
+// Largest `gait_render_view` vertical field of view, radians (179°).
+#define GAIT_MAX_VERTICAL_FOV 3.1241393
+
+// Largest side of a `GaitMeshDesc` texture, pixels.
+#define GAIT_MAX_TEXTURE_SIDE 16384
 
 // What a `gait_*` call returns. `GAIT_STATUS_OK` is 0; every other value comes with a
 // message from `gait_last_error`.
 typedef enum GaitStatus {
   // Success.
   GAIT_STATUS_OK = 0,
-  // A required pointer argument was NULL.
+  // A required pointer argument was NULL, a NULL handle included.
   GAIT_STATUS_NULL_POINTER = 1,
-  // A struct's `struct_size` is smaller than this library needs (or zero).
+  // A struct's `struct_size` is smaller than the struct's first version (or zero).
   GAIT_STATUS_STRUCT_SIZE = 2,
-  // A handle that was freed, never created, or of another kind.
+  // A handle that was freed (or is being freed), never created, or of another kind.
   GAIT_STATUS_INVALID_HANDLE = 3,
-  // An argument is out of range, not finite, or not valid UTF-8.
+  // An argument is outside its documented range (every numeric field and parameter
+  // documents one; the `GAIT_MAX_*` constants), not finite, not a value of its enum,
+  // not valid UTF-8, or a pointer is not aligned for its type. The one status for
+  // every out-of-range value.
   GAIT_STATUS_INVALID_ARGUMENT = 4,
   // A caller buffer is too small; the message says how large it must be.
   GAIT_STATUS_BUFFER_TOO_SMALL = 5,
@@ -42,6 +119,9 @@ typedef enum GaitStatus {
   GAIT_STATUS_PLAN = 9,
   // A bug inside the library (a caught panic); please report the message.
   GAIT_STATUS_INTERNAL = 10,
+  // A handle the call was using (its runtime, scene, policy or builder) was freed by
+  // another thread while the call ran; the call created nothing. (ABI 4)
+  GAIT_STATUS_DESTROYED = 11,
 } GaitStatus;
 
 // The up axis of the coordinates an engine passes in.
@@ -106,7 +186,8 @@ typedef struct GaitShots GaitShots;
 typedef struct GaitTour GaitTour;
 
 // A camera pose: position in meters (+Y up), yaw in radians (0 looks along −Z, positive
-// turns left, i.e. toward −X), pitch in radians (positive looks up, within ±89°).
+// turns left, i.e. toward −X), pitch in radians (positive looks up). Every value finite;
+// |pitch| ≤ `GAIT_MAX_PITCH` (89°): a pose beyond is refused, not clamped.
 typedef struct GaitPose {
   float x;
   float y;
@@ -115,32 +196,53 @@ typedef struct GaitPose {
   float pitch;
 } GaitPose;
 
-// Settings of a runtime. Zero means "the default" for every numeric field, so
-// `GaitRuntimeConfig c = {sizeof c, GAIT_ABI_VERSION};` is a complete configuration.
+// Settings of a runtime. Zero means "the default" for every field, so
+// `GaitRuntimeConfig c = {sizeof c, GAIT_ABI_VERSION};` (or `{sizeof c}`) is a complete
+// configuration. A caller compiled against an older header passes a smaller
+// `struct_size` (ABI 3: 16 bytes, up to `clearance_m`): the fields past it take their
+// defaults.
 typedef struct GaitRuntimeConfig {
-  // `sizeof(GaitRuntimeConfig)`.
+  // `sizeof(GaitRuntimeConfig)`, at least 16 (the first version).
   uint32_t struct_size;
-  // `GAIT_ABI_VERSION` of the header the caller was compiled with.
+  // `GAIT_ABI_VERSION` of the header the caller was compiled with,
+  // `GAIT_ABI_VERSION_MIN..=GAIT_ABI_VERSION`; 0: this library's version.
   uint32_t abi_version;
-  // Side in pixels of the view the aesthetic model scores, 16..=4096; 0: 240 (GAIT).
+  // Side in pixels of the view the aesthetic model scores,
+  // `GAIT_MIN_AESTHETIC_SIZE..=GAIT_MAX_AESTHETIC_SIZE` (16..=4096); 0: 240 (GAIT).
   uint32_t aesthetic_size;
-  // Minimum camera-to-surface distance in meters, > 0; 0: 0.15.
+  // Least camera-to-surface distance in meters, finite and > 0; 0: 0.15.
   float clearance_m;
+  // Most bytes of one scene file or asset a load reads (any value ≥ 1); 0: 2 GiB. (ABI 4)
+  uint64_t max_file_bytes;
+  // Most triangles of one loaded scene, after instancing (≥ 1); 0: 50 million. (ABI 4)
+  uint64_t max_triangles;
+  // Most meshes (instances included) of one loaded scene (≥ 1); 0: 1 million. (ABI 4)
+  uint64_t max_instances;
+  // Most decoded texture bytes (RGBA8) of one loaded scene (≥ 1); 0: 4 GiB. (ABI 4)
+  uint64_t max_texture_bytes;
+  // Deepest nesting a load follows (node and prim hierarchies, references, instancers;
+  // ≥ 1); 0: 256. (ABI 4)
+  uint32_t max_nesting_depth;
+  // Nonzero: a scene file may read assets anywhere the process can; zero: only regular
+  // files under the scene file's folder. (ABI 4)
+  uint32_t allow_outside_assets;
 } GaitRuntimeConfig;
 
 // How `gait_scene_begin` interprets the meshes that follow.
 typedef struct GaitSceneDesc {
-  // `sizeof(GaitSceneDesc)`.
+  // `sizeof(GaitSceneDesc)`, at least 24 (the first version, up to `name`).
   uint32_t struct_size;
   // Up axis of positions, normals and transforms (a `GaitUpAxis` value).
   uint32_t up_axis;
-  // Meters per unit of the caller's coordinates (Unreal: 0.01); 0 means 1.
+  // Meters per unit of the caller's coordinates (Unreal: 0.01), finite and > 0; 0
+  // means 1.
   float meters_per_unit;
   // Display name, NUL-terminated UTF-8, or NULL. Copied.
   const char *name;
   // Nonzero: the camera may only stand inside the box `camera_domain_min` ..
-  // `camera_domain_max` (in the caller's units and up axis, like the meshes), for an
-  // open mesh without an enclosing room; zero: the box derived from the scene's bounds.
+  // `camera_domain_max` (in the caller's units and up axis, like the meshes; finite,
+  // with some extent on every axis), for an open mesh without an enclosing room; zero:
+  // the box derived from the scene's bounds.
   uint32_t has_camera_domain;
   // Camera box, one corner (caller's coordinates).
   float camera_domain_min[3];
@@ -153,7 +255,7 @@ typedef struct GaitSceneDesc {
 typedef struct GaitMeshDesc {
   // `sizeof(GaitMeshDesc)`.
   uint32_t struct_size;
-  // Number of vertices.
+  // Number of vertices, ≥ 1.
   uint32_t vertex_count;
   // `3 * vertex_count` floats: x, y, z per vertex, in the scene's units and up axis.
   const float *positions;
@@ -161,24 +263,24 @@ typedef struct GaitMeshDesc {
   const float *normals;
   // `2 * vertex_count` floats (texcoord 0, v down as in glTF), or NULL.
   const float *uvs;
-  // Number of indices, a multiple of 3.
+  // Number of indices, a multiple of 3, ≥ 3.
   uint32_t index_count;
-  // Triangle list, counter-clockwise front faces.
+  // Triangle list, counter-clockwise front faces; each index < `vertex_count`.
   const uint32_t *indices;
-  // Column-major 4×4 local-to-world matrix, or NULL for the identity.
+  // Column-major 4×4 local-to-world matrix (finite, invertible), or NULL for the identity.
   const float *transform;
-  // Linear RGBA base color (multiplied with the texture when there is one).
+  // Linear RGBA base color (finite; multiplied with the texture when there is one).
   float base_color[4];
-  // Linear RGB emitted radiance (0 for none).
+  // Linear RGB emitted radiance (finite; 0 for none).
   float emissive[3];
   // Nonzero: render both faces (thin geometry such as leaves or curtains).
   uint32_t double_sided;
   // sRGB RGBA8 base-color texture, `texture_width * texture_height * 4` bytes, rows
   // top to bottom, or NULL.
   const uint8_t *texture_rgba8;
-  // Texture width in pixels (0 without a texture).
+  // Texture width in pixels, 1..=`GAIT_MAX_TEXTURE_SIDE` (0 without a texture).
   uint32_t texture_width;
-  // Texture height in pixels (0 without a texture).
+  // Texture height in pixels, 1..=`GAIT_MAX_TEXTURE_SIDE` (0 without a texture).
   uint32_t texture_height;
   // Semantic label ("sofa", "wall", ...), NUL-terminated UTF-8, or NULL.
   const char *label;
@@ -186,7 +288,8 @@ typedef struct GaitMeshDesc {
 
 // Statistics of a scene, filled by `gait_scene_info`. World units: meters, +Y up.
 typedef struct GaitSceneInfo {
-  // `sizeof(GaitSceneInfo)`, set by the caller.
+  // Set by the caller to `sizeof(GaitSceneInfo)` (at least 129: the first version, up
+  // to `fingerprint`); on return, the bytes the library filled.
   uint32_t struct_size;
   // Meshes.
   uint32_t mesh_count;
@@ -208,13 +311,15 @@ typedef struct GaitSceneInfo {
   uint32_t subject_count;
 } GaitSceneInfo;
 
-// What `gait_suggest_tour` plans. Zero means "the default" for every numeric field.
+// What `gait_suggest_tour` plans. Zero means "the default" for every numeric field; a
+// value outside a field's range is `GAIT_STATUS_INVALID_ARGUMENT`.
 typedef struct GaitTourRequest {
-  // `sizeof(GaitTourRequest)`.
+  // `sizeof(GaitTourRequest)`, at least 88 (the first version, up to `remember`).
   uint32_t struct_size;
   // Nonzero: start at `start`; zero: the best of `start_candidates` sampled valid poses.
   uint32_t has_start;
-  // Start pose (meters, radians); must be a valid camera pose.
+  // Start pose (meters, radians; |pitch| ≤ `GAIT_MAX_PITCH`); must be a valid camera
+  // pose.
   struct GaitPose start;
   // Seed of start sampling and planning: the same seed gives the same tour.
   uint64_t seed;
@@ -223,33 +328,36 @@ typedef struct GaitTourRequest {
   const struct GaitPolicy *policy;
   // A `GaitPlannerMode` value (CMA-ES only).
   uint32_t planner_mode;
-  // CMA-ES population; 0: 100 (GAIT).
+  // CMA-ES population, `GAIT_MIN_POPSIZE..=GAIT_MAX_POPSIZE` (2..=10000); 0: 100 (GAIT).
   uint32_t popsize;
-  // CMA-ES generations (per step when greedy); 0: 20.
+  // CMA-ES generations (per step when greedy), 1..=`GAIT_MAX_GENERATIONS` (1000); 0: 20.
   uint32_t generations;
-  // CMA-ES initial step size in action units; 0: 1.0 (GAIT).
+  // CMA-ES initial step size in action units, (0, `GAIT_MAX_SIGMA`] (10); 0: 1.0 (GAIT).
   float sigma;
-  // Wall-clock limit of the search in seconds; 0: none. A budget makes the result
-  // depend on the machine's speed.
+  // Wall-clock limit of the search in seconds, (0, `GAIT_MAX_TIME_BUDGET_S`] (a day);
+  // 0: none. A budget makes the result depend on the machine's speed.
   float time_budget_s;
-  // Sampled start candidates when `has_start` is 0; 0: 32.
+  // Sampled start candidates when `has_start` is 0, 1..=`GAIT_MAX_START_CANDIDATES`
+  // (10000); 0: 32.
   uint32_t start_candidates;
   // Nonzero: C²-smooth interpolation between keyframes; zero: linear + slerp (GAIT).
   uint32_t smooth;
-  // Dense poses between consecutive keyframes; 0: 9 (GAIT: 151 frames in all).
+  // Dense poses between consecutive keyframes, 1..=`GAIT_MAX_FRAMES_BETWEEN` (1000);
+  // 0: 9 (GAIT: 151 frames in all).
   uint32_t frames_between;
-  // Tour length in seconds for `gait_tour_sample`; 0: 5.
+  // Tour length in seconds for `gait_tour_sample`, (0, `GAIT_MAX_DURATION_S`] (an
+  // hour); 0: 5.
   float duration_s;
   // Nonzero: add the tour's end pose to the scene's exclusions, so the next tour differs.
   uint32_t remember;
   // Nonzero: plan with CMA-ES even where a built-in policy fits the scene (`policy`
-  // must then be NULL).
+  // must then be NULL). (ABI 3)
   uint32_t no_policy;
 } GaitTourRequest;
 
 // Summary of a tour.
 typedef struct GaitTourInfo {
-  // `sizeof(GaitTourInfo)`, set by the caller.
+  // Set by the caller to `sizeof(GaitTourInfo)`; on return, the bytes the library filled.
   uint32_t struct_size;
   // Keyframes (T + 1 = 16).
   uint32_t keyframe_count;
@@ -269,7 +377,7 @@ typedef struct GaitTourInfo {
 
 // One keyframe of a tour. Keyframe 0 is the start: reward 0, smoothness and diversity 1.
 typedef struct GaitKeyframe {
-  // `sizeof(GaitKeyframe)`, set by the caller.
+  // Set by the caller to `sizeof(GaitKeyframe)`; on return, the bytes the library filled.
   uint32_t struct_size;
   // Nonzero when the step to this keyframe was a valid move (the camera stays put otherwise).
   uint32_t valid;
@@ -287,17 +395,20 @@ typedef struct GaitKeyframe {
   float reward;
 } GaitKeyframe;
 
-// What `gait_suggest_shots` looks for. Zero means "the default" for every numeric field.
+// What `gait_suggest_shots` looks for. Zero means "the default" for every numeric field
+// but `k`; a value outside a field's range is `GAIT_STATUS_INVALID_ARGUMENT`.
 typedef struct GaitShotsRequest {
   // `sizeof(GaitShotsRequest)`.
   uint32_t struct_size;
-  // Number of shots wanted (1..=64).
+  // Number of shots wanted, 1..=`GAIT_MAX_SHOTS` (64).
   uint32_t k;
   // Seed: the same seed gives the same shots.
   uint64_t seed;
-  // Least normalized pose distance between two shots and from each exclusion; 0: 0.5.
+  // Least normalized pose distance between two shots and from each exclusion,
+  // (0, `GAIT_MAX_SEPARATION`] (4.2); 0: 0.5.
   float min_separation;
-  // Valid poses sampled and scored before refinement; 0: 256.
+  // Valid poses sampled and scored before refinement, 1..=`GAIT_MAX_SHOT_SAMPLES`
+  // (16384); 0: 256.
   uint32_t samples;
   // Nonzero: add the best shots (at most 4) to the scene's exclusions.
   uint32_t remember;
@@ -305,7 +416,7 @@ typedef struct GaitShotsRequest {
 
 // One suggested shot.
 typedef struct GaitShot {
-  // `sizeof(GaitShot)`, set by the caller.
+  // Set by the caller to `sizeof(GaitShot)`; on return, the bytes the library filled.
   uint32_t struct_size;
   // Camera pose (meters, radians).
   struct GaitPose pose;
@@ -324,8 +435,10 @@ const char *gait_last_error(void);
 
 // Renders the view from `pose` as `width × height` RGBA8 (sRGB, alpha 255, rows top to
 // bottom) into `rgba`, which must hold at least `width * height * 4` bytes
-// (`rgba_len`). `vertical_fov` is in radians; 0 uses the default 60°. The same renderer
-// the policies were trained with, so a tour's keyframes look here as they did to it.
+// (`rgba_len`). `width` and `height` are 1..=`GAIT_MAX_VIEW_SIDE`; `vertical_fov` is in
+// radians, `GAIT_MIN_VERTICAL_FOV..=GAIT_MAX_VERTICAL_FOV` (1°..179°); 0 uses the
+// default 60°. The same renderer the policies were trained with, so a tour's keyframes
+// look here as they did to it.
 //
 // # Safety
 // `pose` points to a `GaitPose`; `rgba` points to `rgba_len` writable bytes.
@@ -344,8 +457,15 @@ uint32_t gait_abi_version(void);
 // `config` is NULL or points to a `GaitRuntimeConfig`; `out` points to writable storage.
 enum GaitStatus gait_runtime_create(const struct GaitRuntimeConfig *config, struct GaitRuntime **out);
 
-// Frees a runtime and everything created from it. Using any of those handles afterwards
-// returns `GAIT_STATUS_INVALID_HANDLE`. NULL is an error too, so a double free is reported.
+// Frees a runtime and everything created from it (scenes, builders, policies, tours,
+// shot lists). Using any of those handles afterwards returns
+// `GAIT_STATUS_INVALID_HANDLE`; a stale handle (a double free) is reported the same way,
+// NULL is `GAIT_STATUS_NULL_POINTER`.
+//
+// Calls in flight on other threads that use the runtime or anything made from it: this
+// call waits until they return (a long tour takes as long as its planning). They return
+// `GAIT_STATUS_DESTROYED` and create nothing, so no handle of the runtime outlives this
+// call; calls that start meanwhile return `GAIT_STATUS_INVALID_HANDLE`.
 enum GaitStatus gait_runtime_destroy(struct GaitRuntime *runtime);
 
 // Loads a glTF (.gltf, .glb) or USD (.usd, .usda, .usdc, .usdz) file, or a built-in
@@ -386,16 +506,19 @@ enum GaitStatus gait_scene_set_role(struct GaitSceneBuilder *scene_builder, cons
 // `out` points to writable storage.
 enum GaitStatus gait_scene_end(struct GaitSceneBuilder *scene_builder, struct GaitScene **out);
 
-// Abandons a scene under construction.
+// Abandons a scene under construction (waits for calls in flight on it).
 enum GaitStatus gait_scene_builder_free(struct GaitSceneBuilder *scene_builder);
 
-// Frees a scene. Tours and shot lists made from it stay valid.
+// Frees a scene. Tours and shot lists made from it before stay valid (they belong to
+// the runtime). Calls in flight on the scene on other threads: this call waits until
+// they return; they return `GAIT_STATUS_DESTROYED` and create nothing.
 enum GaitStatus gait_scene_free(struct GaitScene *scene);
 
-// Fills `*info` (whose `struct_size` the caller sets) with the scene's statistics.
+// Fills `*info` with the scene's statistics: the caller sets `struct_size`, the library
+// writes `min(struct_size, sizeof(GaitSceneInfo))` bytes and sets `struct_size` to that.
 //
 // # Safety
-// `info` points to a writable `GaitSceneInfo`.
+// `info` points to `info->struct_size` writable bytes.
 enum GaitStatus gait_scene_info(struct GaitScene *scene_handle, struct GaitSceneInfo *info);
 
 // Loads a policy: `path` is a folder holding policy.onnx and policy.json, or the .onnx
@@ -407,24 +530,29 @@ enum GaitStatus gait_scene_info(struct GaitScene *scene_handle, struct GaitScene
 // `path` is a NUL-terminated string; `out` points to writable storage.
 enum GaitStatus gait_policy_load(struct GaitRuntime *runtime_handle, const char *path, uint32_t allow_any_scene, struct GaitPolicy **out);
 
-// Frees a policy.
+// Frees a policy (waits for the calls in flight that use it; they return
+// `GAIT_STATUS_DESTROYED`).
 enum GaitStatus gait_policy_free(struct GaitPolicy *policy);
 
 // Plans a tour on `scene`: 16 keyframes (T = 15 steps) from a policy rollout (the
 // request's policy, else the built-in policy trained on this scene, if any, unless
 // `no_policy`) or from CMA-ES, against the scene's exclusions, and the dense
 // collision-checked path between them. On success `*out` owns the tour (free it with
-// `gait_tour_free`). Concurrent calls are allowed; with the same inputs they give the
-// same tour as sequential calls.
+// `gait_tour_free`); on failure `*out` is NULL. Concurrent calls are allowed; with the
+// same inputs they give the same tour as sequential calls. If the runtime, the scene or
+// the policy is freed while this call plans, it returns `GAIT_STATUS_DESTROYED` and
+// creates nothing.
 //
 // # Safety
-// `request` points to a `GaitTourRequest`; `out` points to writable storage.
+// `request` points to `request->struct_size` readable bytes; `out` points to writable
+// storage.
 enum GaitStatus gait_suggest_tour(struct GaitRuntime *runtime_handle, struct GaitScene *scene_handle, const struct GaitTourRequest *request, struct GaitTour **out);
 
-// Fills `*info` (caller sets `struct_size`) with the tour's summary.
+// Fills `*info` with the tour's summary: the caller sets `struct_size`, the library
+// writes `min(struct_size, sizeof(GaitTourInfo))` bytes and sets `struct_size` to that.
 //
 // # Safety
-// `info` points to a writable `GaitTourInfo`.
+// `info` points to `info->struct_size` writable bytes.
 enum GaitStatus gait_tour_info(struct GaitTour *tour_handle, struct GaitTourInfo *info);
 
 // Writes the number of keyframes (16 for T = 15) to `*count`.
@@ -433,14 +561,16 @@ enum GaitStatus gait_tour_info(struct GaitTour *tour_handle, struct GaitTourInfo
 // `count` points to a writable `uint32_t`.
 enum GaitStatus gait_tour_keyframe_count(struct GaitTour *tour_handle, uint32_t *count);
 
-// Fills `*keyframe` (caller sets `struct_size`) with keyframe `index` (0-based).
+// Fills `*keyframe` with keyframe `index` (0-based, below the keyframe count): the
+// caller sets `struct_size`, the library writes `min(struct_size,
+// sizeof(GaitKeyframe))` bytes and sets `struct_size` to that.
 //
 // # Safety
-// `keyframe` points to a writable `GaitKeyframe`.
+// `keyframe` points to `keyframe->struct_size` writable bytes.
 enum GaitStatus gait_tour_keyframe(struct GaitTour *tour_handle, uint32_t index, struct GaitKeyframe *keyframe);
 
-// The camera pose at `seconds` into the tour (clamped to its length), between the
-// dense frames by linear position and slerped orientation. For playback at any rate.
+// The camera pose at `seconds` (finite) into the tour (clamped to its length), between
+// the dense frames by linear position and slerped orientation. For playback at any rate.
 //
 // # Safety
 // `pose` points to a writable `GaitPose`.
@@ -451,10 +581,13 @@ enum GaitStatus gait_tour_free(struct GaitTour *tour_handle);
 
 // Suggests `request->k` distinct views of `scene` with the highest aesthetic scores, at
 // least `min_separation` apart and from the scene's exclusions, best first. On success
-// `*out` owns the list (free it with `gait_shots_free`).
+// `*out` owns the list (free it with `gait_shots_free`); on failure `*out` is NULL. If
+// the runtime or the scene is freed meanwhile, it returns `GAIT_STATUS_DESTROYED` and
+// creates nothing.
 //
 // # Safety
-// `request` points to a `GaitShotsRequest`; `out` points to writable storage.
+// `request` points to `request->struct_size` readable bytes; `out` points to writable
+// storage.
 enum GaitStatus gait_suggest_shots(struct GaitRuntime *runtime_handle, struct GaitScene *scene_handle, const struct GaitShotsRequest *request, struct GaitShots **out);
 
 // Writes the number of shots found to `*count` (at most k; fewer when the scene has
@@ -464,18 +597,21 @@ enum GaitStatus gait_suggest_shots(struct GaitRuntime *runtime_handle, struct Ga
 // `count` points to a writable `uint32_t`.
 enum GaitStatus gait_shots_count(struct GaitShots *shots_handle, uint32_t *count);
 
-// Fills `*shot` (caller sets `struct_size`) with shot `index` (0 = best).
+// Fills `*shot` with shot `index` (0 = best; below the shot count): the caller sets
+// `struct_size`, the library writes `min(struct_size, sizeof(GaitShot))` bytes and sets
+// `struct_size` to that.
 //
 // # Safety
-// `shot` points to a writable `GaitShot`.
+// `shot` points to `shot->struct_size` writable bytes.
 enum GaitStatus gait_shot(struct GaitShots *shots_handle, uint32_t index, struct GaitShot *shot);
 
 // Frees a shot list.
 enum GaitStatus gait_shots_free(struct GaitShots *shots_handle);
 
 // Adds an exclusion to `scene`: later tours and shots keep away from `pose` (meters,
-// radians) by `radius` in normalized pose units (GAIT trains with 0.3..1.3). At most 4
-// at once. Writes its id to `*id` (may be NULL).
+// radians; |pitch| ≤ `GAIT_MAX_PITCH`) by `radius` in normalized pose units, (0,
+// `GAIT_MAX_SEPARATION`] (GAIT trains with 0.3..1.3). At most 4 at once. Writes its id
+// to `*id` (may be NULL).
 //
 // # Safety
 // `pose` points to a `GaitPose`; `id` is NULL or writable.

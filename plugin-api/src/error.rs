@@ -12,13 +12,16 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 pub enum GaitStatus {
     /// Success.
     Ok = 0,
-    /// A required pointer argument was NULL.
+    /// A required pointer argument was NULL, a NULL handle included.
     NullPointer = 1,
-    /// A struct's `struct_size` is smaller than this library needs (or zero).
+    /// A struct's `struct_size` is smaller than the struct's first version (or zero).
     StructSize = 2,
-    /// A handle that was freed, never created, or of another kind.
+    /// A handle that was freed (or is being freed), never created, or of another kind.
     InvalidHandle = 3,
-    /// An argument is out of range, not finite, or not valid UTF-8.
+    /// An argument is outside its documented range (every numeric field and parameter
+    /// documents one; the `GAIT_MAX_*` constants), not finite, not a value of its enum,
+    /// not valid UTF-8, or a pointer is not aligned for its type. The one status for
+    /// every out-of-range value.
     InvalidArgument = 4,
     /// A caller buffer is too small; the message says how large it must be.
     BufferTooSmall = 5,
@@ -32,6 +35,9 @@ pub enum GaitStatus {
     Plan = 9,
     /// A bug inside the library (a caught panic); please report the message.
     Internal = 10,
+    /// A handle the call was using (its runtime, scene, policy or builder) was freed by
+    /// another thread while the call ran; the call created nothing. (ABI 4)
+    Destroyed = 11,
 }
 
 /// A failed call: its status and a message for `gait_last_error`.
@@ -52,6 +58,7 @@ impl From<gait_host::HostError> for FfiError {
     fn from(e: gait_host::HostError) -> Self {
         use gait_host::HostError as H;
         let status = match &e {
+            // Every out-of-range value is an Argument error in the host layer.
             H::Argument { .. } => GaitStatus::InvalidArgument,
             H::Scene { .. } => GaitStatus::Scene,
             H::Policy { .. } => GaitStatus::Policy,
@@ -98,29 +105,50 @@ pub extern "C" fn gait_last_error() -> *const c_char {
     LAST_ERROR.with(|e| e.borrow().as_ptr())
 }
 
-/// A reference from a pointer argument, or `NullPointer` naming the argument.
+/// `ptr` if it is non-NULL and aligned to `align` bytes: `NullPointer` or
+/// `InvalidArgument` naming the argument otherwise. A misaligned pointer is refused
+/// before anything is read through it (a reference to it would be undefined behaviour).
+pub fn checked_ptr<T>(ptr: *const T, align: usize, name: &str) -> FfiResult<*const T> {
+    if ptr.is_null() {
+        return Err(FfiError::new(GaitStatus::NullPointer, format!("`{name}` is NULL")));
+    }
+    if !(ptr as usize).is_multiple_of(align) {
+        return Err(FfiError::new(GaitStatus::InvalidArgument, format!("`{name}` ({ptr:p}) is not aligned to {align} bytes")));
+    }
+    Ok(ptr)
+}
+
+/// A copy of a plain pointer argument (no `struct_size`: `GaitPose`), or `NullPointer` /
+/// `InvalidArgument` (misaligned) naming the argument.
 ///
 /// # Safety
-/// `ptr` must be NULL or point to a valid `T` for the duration of the call.
-pub unsafe fn arg<'a, T>(ptr: *const T, name: &str) -> FfiResult<&'a T> {
-    // SAFETY: the caller guarantees validity when non-null.
-    unsafe { ptr.as_ref() }.ok_or_else(|| FfiError::new(GaitStatus::NullPointer, format!("`{name}` is NULL")))
+/// `ptr` must be NULL or point to a readable `T` for the duration of the call.
+pub unsafe fn arg<T: Copy>(ptr: *const T, name: &str) -> FfiResult<T> {
+    let ptr = checked_ptr(ptr, std::mem::align_of::<T>(), name)?;
+    // SAFETY: non-null, aligned, and readable by the caller's contract.
+    Ok(unsafe { ptr.read() })
 }
 
-/// An `out` handle argument, or `NullPointer` when it is NULL.
-pub fn out_ptr<T>(out: *mut *mut T) -> FfiResult<*mut *mut T> {
-    if out.is_null() {
-        return Err(FfiError::new(GaitStatus::NullPointer, "`out` is NULL"));
-    }
-    Ok(out)
-}
-
-/// Checks a struct's leading `struct_size` field against the size this library knows.
-pub fn check_size(got: u32, want: usize, name: &str) -> FfiResult {
-    if (got as usize) < want {
-        return Err(FfiError::new(GaitStatus::StructSize, format!("{name}.struct_size is {got}, this library needs {want} (set it to sizeof({name}))")));
-    }
+/// Writes `value` through an out pointer, or reports it NULL or misaligned.
+///
+/// # Safety
+/// `out` is NULL or points to writable storage for a `T`.
+pub unsafe fn write_out<T>(out: *mut T, value: T, name: &str) -> FfiResult {
+    let out = checked_ptr(out, std::mem::align_of::<T>(), name)?.cast_mut();
+    // SAFETY: non-null, aligned, and writable by the caller's contract.
+    unsafe { out.write(value) };
     Ok(())
+}
+
+/// An `out` handle argument, checked and set to NULL, so that `*out` is NULL whenever the
+/// call fails; `NullPointer` when it is NULL, `InvalidArgument` when misaligned.
+///
+/// # Safety
+/// `out` is NULL or points to writable storage for a pointer.
+pub unsafe fn out_ptr<T>(out: *mut *mut T) -> FfiResult<*mut *mut T> {
+    // SAFETY: forwarded contract.
+    unsafe { write_out(out, std::ptr::null_mut(), "out") }?;
+    Ok(out)
 }
 
 /// A UTF-8 string from a C string argument.
@@ -147,6 +175,7 @@ pub unsafe fn slice_arg<'a, T>(ptr: *const T, len: usize, name: &str) -> FfiResu
     if ptr.is_null() {
         return Err(FfiError::new(GaitStatus::NullPointer, format!("`{name}` is NULL but its length is {len}")));
     }
-    // SAFETY: the caller guarantees `len` valid elements.
+    checked_ptr(ptr, std::mem::align_of::<T>(), name)?;
+    // SAFETY: the caller guarantees `len` valid elements; the pointer is aligned.
     Ok(unsafe { std::slice::from_raw_parts(ptr, len) })
 }

@@ -3,9 +3,11 @@
 use std::ffi::c_char;
 
 use gait_host::SceneOptions;
+use gait_importers::{AssetAccess, LoadLimits, LoadOptions};
 
-use crate::error::{arg, check_size, guard, out_ptr, FfiError, FfiResult, GaitStatus};
-use crate::handle::{self, Object};
+use crate::abi::{read_struct, Versioned};
+use crate::error::{guard, out_ptr, FfiError, FfiResult, GaitStatus};
+use crate::handle::{self, Call, Object};
 
 /// Opaque runtime handle. Create with `gait_runtime_create`, free with
 /// `gait_runtime_destroy`, which also frees every scene, policy, tour and shot list
@@ -14,19 +16,46 @@ pub struct GaitRuntime {
     _private: [u8; 0],
 }
 
-/// Settings of a runtime. Zero means "the default" for every numeric field, so
-/// `GaitRuntimeConfig c = {sizeof c, GAIT_ABI_VERSION};` is a complete configuration.
+/// Settings of a runtime. Zero means "the default" for every field, so
+/// `GaitRuntimeConfig c = {sizeof c, GAIT_ABI_VERSION};` (or `{sizeof c}`) is a complete
+/// configuration. A caller compiled against an older header passes a smaller
+/// `struct_size` (ABI 3: 16 bytes, up to `clearance_m`): the fields past it take their
+/// defaults.
 #[repr(C)]
 #[derive(Clone, Copy, Debug)]
 pub struct GaitRuntimeConfig {
-    /// `sizeof(GaitRuntimeConfig)`.
+    /// `sizeof(GaitRuntimeConfig)`, at least 16 (the first version).
     pub struct_size: u32,
-    /// `GAIT_ABI_VERSION` of the header the caller was compiled with.
+    /// `GAIT_ABI_VERSION` of the header the caller was compiled with,
+    /// `GAIT_ABI_VERSION_MIN..=GAIT_ABI_VERSION`; 0: this library's version.
     pub abi_version: u32,
-    /// Side in pixels of the view the aesthetic model scores, 16..=4096; 0: 240 (GAIT).
+    /// Side in pixels of the view the aesthetic model scores,
+    /// `GAIT_MIN_AESTHETIC_SIZE..=GAIT_MAX_AESTHETIC_SIZE` (16..=4096); 0: 240 (GAIT).
     pub aesthetic_size: u32,
-    /// Minimum camera-to-surface distance in meters, > 0; 0: 0.15.
+    /// Least camera-to-surface distance in meters, finite and > 0; 0: 0.15.
     pub clearance_m: f32,
+    /// Most bytes of one scene file or asset a load reads (any value ≥ 1); 0: 2 GiB. (ABI 4)
+    pub max_file_bytes: u64,
+    /// Most triangles of one loaded scene, after instancing (≥ 1); 0: 50 million. (ABI 4)
+    pub max_triangles: u64,
+    /// Most meshes (instances included) of one loaded scene (≥ 1); 0: 1 million. (ABI 4)
+    pub max_instances: u64,
+    /// Most decoded texture bytes (RGBA8) of one loaded scene (≥ 1); 0: 4 GiB. (ABI 4)
+    pub max_texture_bytes: u64,
+    /// Deepest nesting a load follows (node and prim hierarchies, references, instancers;
+    /// ≥ 1); 0: 256. (ABI 4)
+    pub max_nesting_depth: u32,
+    /// Nonzero: a scene file may read assets anywhere the process can; zero: only regular
+    /// files under the scene file's folder. (ABI 4)
+    pub allow_outside_assets: u32,
+}
+
+// SAFETY: repr(C), struct_size first, plain integers and floats.
+unsafe impl Versioned for GaitRuntimeConfig {
+    const NAME: &'static str = "GaitRuntimeConfig";
+    const MIN_SIZE: usize = std::mem::offset_of!(GaitRuntimeConfig, max_file_bytes);
+    // ABI 3's struct had only 4-byte fields.
+    const MIN_ALIGN: usize = 4;
 }
 
 /// What a runtime holds.
@@ -48,20 +77,40 @@ pub extern "C" fn gait_abi_version() -> u32 {
     crate::GAIT_ABI_VERSION
 }
 
-fn create(config: Option<&GaitRuntimeConfig>) -> FfiResult<RuntimeState> {
+/// `value`, or `default` where the caller left 0.
+fn or_default<T: PartialEq + Default>(value: T, default: T) -> T {
+    if value == T::default() {
+        default
+    } else {
+        value
+    }
+}
+
+/// The load options of `c`: the importers' default for every limit left at 0.
+fn load_options(c: &GaitRuntimeConfig) -> LoadOptions {
+    let d = LoadLimits::default();
+    let limits = LoadLimits {
+        max_file_bytes: or_default(c.max_file_bytes, d.max_file_bytes),
+        max_triangles: or_default(c.max_triangles, d.max_triangles),
+        max_instances: or_default(c.max_instances, d.max_instances),
+        max_texture_bytes: or_default(c.max_texture_bytes, d.max_texture_bytes),
+        max_nesting_depth: or_default(c.max_nesting_depth, d.max_nesting_depth),
+    };
+    LoadOptions { limits, assets: if c.allow_outside_assets != 0 { AssetAccess::Anywhere } else { AssetAccess::InsideRoot } }
+}
+
+fn create(config: Option<GaitRuntimeConfig>) -> FfiResult<RuntimeState> {
     let mut options = SceneOptions::default();
     if let Some(c) = config {
-        check_size(c.struct_size, std::mem::size_of::<GaitRuntimeConfig>(), "GaitRuntimeConfig")?;
-        if c.abi_version != crate::GAIT_ABI_VERSION {
-            return Err(FfiError::new(GaitStatus::InvalidArgument, format!("GaitRuntimeConfig.abi_version is {}, this library implements {}", c.abi_version, crate::GAIT_ABI_VERSION)));
+        let (oldest, current) = (crate::GAIT_ABI_VERSION_MIN, crate::GAIT_ABI_VERSION);
+        if c.abi_version != 0 && !(oldest..=current).contains(&c.abi_version) {
+            return Err(FfiError::new(GaitStatus::InvalidArgument, format!("config->abi_version is {}, this library serves headers of ABI {oldest}..={current} (or 0: the current one)", c.abi_version)));
         }
-        if c.aesthetic_size != 0 {
-            options.aesthetic_size = c.aesthetic_size;
-        }
-        if c.clearance_m != 0.0 {
-            options.clearance_m = c.clearance_m;
-        }
+        options.aesthetic_size = or_default(c.aesthetic_size, options.aesthetic_size);
+        options.clearance_m = or_default(c.clearance_m, options.clearance_m);
+        options.load = load_options(&c);
     }
+    // The host layer checks the ranges, as for every front end.
     options.env_config().map_err(FfiError::from)?;
     Ok(RuntimeState { scene_options: options })
 }
@@ -74,33 +123,35 @@ fn create(config: Option<&GaitRuntimeConfig>) -> FfiResult<RuntimeState> {
 #[no_mangle]
 pub unsafe extern "C" fn gait_runtime_create(config: *const GaitRuntimeConfig, out: *mut *mut GaitRuntime) -> GaitStatus {
     guard("gait_runtime_create", || {
-        let out = out_ptr(out)?;
-        // SAFETY: NULL or a valid config by contract.
-        let config = if config.is_null() { None } else { Some(unsafe { arg(config, "config") }?) };
+        // SAFETY (both): valid or NULL by contract.
+        let out = unsafe { out_ptr(out) }?;
+        let config = if config.is_null() { None } else { Some(unsafe { read_struct(config, "config") }?) };
         let state = create(config)?;
-        let key = handle::insert(0, Object::Runtime(std::sync::Arc::new(state)));
-        // SAFETY: `out` is non-null and writable by contract.
+        let key = Call::new().insert(0, Object::Runtime(std::sync::Arc::new(state)))?;
+        // SAFETY: checked non-null and aligned above.
         unsafe { *out = handle::ptr(key) };
         Ok(())
     })
 }
 
-/// Frees a runtime and everything created from it. Using any of those handles afterwards
-/// returns `GAIT_STATUS_INVALID_HANDLE`. NULL is an error too, so a double free is reported.
+/// Frees a runtime and everything created from it (scenes, builders, policies, tours,
+/// shot lists). Using any of those handles afterwards returns
+/// `GAIT_STATUS_INVALID_HANDLE`; a stale handle (a double free) is reported the same way,
+/// NULL is `GAIT_STATUS_NULL_POINTER`.
+///
+/// Calls in flight on other threads that use the runtime or anything made from it: this
+/// call waits until they return (a long tour takes as long as its planning). They return
+/// `GAIT_STATUS_DESTROYED` and create nothing, so no handle of the runtime outlives this
+/// call; calls that start meanwhile return `GAIT_STATUS_INVALID_HANDLE`.
 #[no_mangle]
 pub extern "C" fn gait_runtime_destroy(runtime: *mut GaitRuntime) -> GaitStatus {
-    guard("gait_runtime_destroy", || {
-        let key = handle::key(runtime);
-        handle::get(key, "runtime", |o| matches!(o, Object::Runtime(_)).then_some(()))?;
-        drop(handle::remove_owned_by(key));
-        Ok(())
-    })
+    guard("gait_runtime_destroy", || handle::free(handle::key(runtime), "runtime", |o| matches!(o, Object::Runtime(_))).map(drop))
 }
 
-/// The runtime behind a handle.
-pub fn runtime(ptr: *const GaitRuntime) -> FfiResult<(std::sync::Arc<RuntimeState>, u64)> {
+/// The runtime behind a handle, looked up for `call`.
+pub fn runtime(call: &mut Call, ptr: *const GaitRuntime) -> FfiResult<(std::sync::Arc<RuntimeState>, u64)> {
     let key = handle::key(ptr);
-    let (state, _) = handle::get(key, "runtime", |o| match o {
+    let (state, _) = call.get(key, "runtime", |o| match o {
         Object::Runtime(r) => Some(r.clone()),
         _ => None,
     })?;

@@ -8,8 +8,9 @@ use gait_runtime::scene::{Material, Mesh, Scene, SceneMetadata, Texture};
 use gait_runtime::{Aabb, SourceFrame, UpAxis};
 use glam::{Mat3, Mat4, Vec2, Vec3};
 
-use crate::error::{arg, check_size, guard, out_ptr, slice_arg, string_arg, FfiError, FfiResult, GaitStatus};
-use crate::handle::{self, Object};
+use crate::abi::{read_struct, OutStruct, Versioned};
+use crate::error::{guard, out_ptr, slice_arg, string_arg, FfiError, FfiResult, GaitStatus};
+use crate::handle::{self, Call, Object};
 use crate::runtime::{runtime, GaitRuntime, RuntimeState};
 
 /// Opaque scene handle: geometry uploaded to the renderer plus its collision structure.
@@ -47,22 +48,30 @@ pub enum GaitRole {
 #[repr(C)]
 #[derive(Clone, Copy, Debug)]
 pub struct GaitSceneDesc {
-    /// `sizeof(GaitSceneDesc)`.
+    /// `sizeof(GaitSceneDesc)`, at least 24 (the first version, up to `name`).
     pub struct_size: u32,
     /// Up axis of positions, normals and transforms (a `GaitUpAxis` value).
     pub up_axis: u32,
-    /// Meters per unit of the caller's coordinates (Unreal: 0.01); 0 means 1.
+    /// Meters per unit of the caller's coordinates (Unreal: 0.01), finite and > 0; 0
+    /// means 1.
     pub meters_per_unit: f32,
     /// Display name, NUL-terminated UTF-8, or NULL. Copied.
     pub name: *const c_char,
     /// Nonzero: the camera may only stand inside the box `camera_domain_min` ..
-    /// `camera_domain_max` (in the caller's units and up axis, like the meshes), for an
-    /// open mesh without an enclosing room; zero: the box derived from the scene's bounds.
+    /// `camera_domain_max` (in the caller's units and up axis, like the meshes; finite,
+    /// with some extent on every axis), for an open mesh without an enclosing room; zero:
+    /// the box derived from the scene's bounds.
     pub has_camera_domain: u32,
     /// Camera box, one corner (caller's coordinates).
     pub camera_domain_min: [f32; 3],
     /// Camera box, the opposite corner (caller's coordinates).
     pub camera_domain_max: [f32; 3],
+}
+
+// SAFETY: repr(C), struct_size first, integers, floats and a raw pointer.
+unsafe impl Versioned for GaitSceneDesc {
+    const NAME: &'static str = "GaitSceneDesc";
+    const MIN_SIZE: usize = std::mem::offset_of!(GaitSceneDesc, has_camera_domain);
 }
 
 /// One triangle mesh for `gait_scene_add_mesh`. Every array is read during the call and
@@ -72,7 +81,7 @@ pub struct GaitSceneDesc {
 pub struct GaitMeshDesc {
     /// `sizeof(GaitMeshDesc)`.
     pub struct_size: u32,
-    /// Number of vertices.
+    /// Number of vertices, ≥ 1.
     pub vertex_count: u32,
     /// `3 * vertex_count` floats: x, y, z per vertex, in the scene's units and up axis.
     pub positions: *const f32,
@@ -80,34 +89,41 @@ pub struct GaitMeshDesc {
     pub normals: *const f32,
     /// `2 * vertex_count` floats (texcoord 0, v down as in glTF), or NULL.
     pub uvs: *const f32,
-    /// Number of indices, a multiple of 3.
+    /// Number of indices, a multiple of 3, ≥ 3.
     pub index_count: u32,
-    /// Triangle list, counter-clockwise front faces.
+    /// Triangle list, counter-clockwise front faces; each index < `vertex_count`.
     pub indices: *const u32,
-    /// Column-major 4×4 local-to-world matrix, or NULL for the identity.
+    /// Column-major 4×4 local-to-world matrix (finite, invertible), or NULL for the identity.
     pub transform: *const f32,
-    /// Linear RGBA base color (multiplied with the texture when there is one).
+    /// Linear RGBA base color (finite; multiplied with the texture when there is one).
     pub base_color: [f32; 4],
-    /// Linear RGB emitted radiance (0 for none).
+    /// Linear RGB emitted radiance (finite; 0 for none).
     pub emissive: [f32; 3],
     /// Nonzero: render both faces (thin geometry such as leaves or curtains).
     pub double_sided: u32,
     /// sRGB RGBA8 base-color texture, `texture_width * texture_height * 4` bytes, rows
     /// top to bottom, or NULL.
     pub texture_rgba8: *const u8,
-    /// Texture width in pixels (0 without a texture).
+    /// Texture width in pixels, 1..=`GAIT_MAX_TEXTURE_SIDE` (0 without a texture).
     pub texture_width: u32,
-    /// Texture height in pixels (0 without a texture).
+    /// Texture height in pixels, 1..=`GAIT_MAX_TEXTURE_SIDE` (0 without a texture).
     pub texture_height: u32,
     /// Semantic label ("sofa", "wall", ...), NUL-terminated UTF-8, or NULL.
     pub label: *const c_char,
+}
+
+// SAFETY: repr(C), struct_size first, integers, floats and raw pointers.
+unsafe impl Versioned for GaitMeshDesc {
+    const NAME: &'static str = "GaitMeshDesc";
+    const MIN_SIZE: usize = std::mem::size_of::<GaitMeshDesc>();
 }
 
 /// Statistics of a scene, filled by `gait_scene_info`. World units: meters, +Y up.
 #[repr(C)]
 #[derive(Clone, Copy, Debug)]
 pub struct GaitSceneInfo {
-    /// `sizeof(GaitSceneInfo)`, set by the caller.
+    /// Set by the caller to `sizeof(GaitSceneInfo)` (at least 129: the first version, up
+    /// to `fingerprint`); on return, the bytes the library filled.
     pub struct_size: u32,
     /// Meshes.
     pub mesh_count: u32,
@@ -127,6 +143,12 @@ pub struct GaitSceneInfo {
     pub structure_count: u32,
     /// Instances whose role is subject (what shots are of).
     pub subject_count: u32,
+}
+
+// SAFETY: repr(C), struct_size first, integers, floats and chars.
+unsafe impl Versioned for GaitSceneInfo {
+    const NAME: &'static str = "GaitSceneInfo";
+    const MIN_SIZE: usize = std::mem::offset_of!(GaitSceneInfo, fingerprint) + 65;
 }
 
 /// A scene under construction.
@@ -149,12 +171,14 @@ pub struct SceneBuilder {
 #[no_mangle]
 pub unsafe extern "C" fn gait_scene_load(runtime_handle: *mut GaitRuntime, path: *const c_char, out: *mut *mut GaitScene) -> GaitStatus {
     guard("gait_scene_load", || {
-        let out = out_ptr(out)?;
-        let (rt, rt_key) = runtime(runtime_handle)?;
+        // SAFETY: writable or NULL by contract.
+        let out = unsafe { out_ptr(out) }?;
+        let mut call = Call::new();
+        let (rt, rt_key) = runtime(&mut call, runtime_handle)?;
         // SAFETY: NUL-terminated by contract.
         let spec = unsafe { string_arg(path, "path") }?;
         let state = HostScene::load(&spec, &rt.scene_options)?;
-        let key = handle::insert(rt_key, Object::Scene(Arc::new(state)));
+        let key = call.insert(rt_key, Object::Scene(Arc::new(state)))?;
         // SAFETY: checked non-null above.
         unsafe { *out = handle::ptr(key) };
         Ok(())
@@ -169,11 +193,12 @@ pub unsafe extern "C" fn gait_scene_load(runtime_handle: *mut GaitRuntime, path:
 #[no_mangle]
 pub unsafe extern "C" fn gait_scene_begin(runtime_handle: *mut GaitRuntime, desc: *const GaitSceneDesc, out: *mut *mut GaitSceneBuilder) -> GaitStatus {
     guard("gait_scene_begin", || {
-        let out = out_ptr(out)?;
-        let (rt, rt_key) = runtime(runtime_handle)?;
+        // SAFETY: writable or NULL by contract.
+        let out = unsafe { out_ptr(out) }?;
+        let mut call = Call::new();
+        let (rt, rt_key) = runtime(&mut call, runtime_handle)?;
         // SAFETY: valid by contract when non-null.
-        let desc = unsafe { arg(desc, "desc") }?;
-        check_size(desc.struct_size, std::mem::size_of::<GaitSceneDesc>(), "GaitSceneDesc")?;
+        let desc = unsafe { read_struct(desc, "desc") }?;
         let meters_per_unit = if desc.meters_per_unit == 0.0 { 1.0 } else { desc.meters_per_unit };
         let up_axis = match desc.up_axis {
             x if x == GaitUpAxis::Y as u32 => UpAxis::Y,
@@ -193,15 +218,15 @@ pub unsafe extern "C" fn gait_scene_begin(runtime_handle: *mut GaitRuntime, desc
         let name = if desc.name.is_null() { "host scene".to_string() } else { unsafe { string_arg(desc.name, "desc.name") }? };
         let scene = Scene::new(SceneMetadata { name, source: "host".into(), unit_scale: meters_per_unit, warnings: Vec::new() });
         let builder = SceneBuilder { runtime: rt, runtime_key: rt_key, scene, to_world, camera_domain };
-        let key = handle::insert(rt_key, Object::SceneBuilder(Arc::new(Mutex::new(builder))));
+        let key = call.insert(rt_key, Object::SceneBuilder(Arc::new(Mutex::new(builder))))?;
         // SAFETY: checked non-null above.
         unsafe { *out = handle::ptr(key) };
         Ok(())
     })
 }
 
-fn builder(ptr: *const GaitSceneBuilder) -> FfiResult<Arc<Mutex<SceneBuilder>>> {
-    handle::get(handle::key(ptr), "scene builder", |o| match o {
+fn builder(call: &mut Call, ptr: *const GaitSceneBuilder) -> FfiResult<Arc<Mutex<SceneBuilder>>> {
+    call.get(handle::key(ptr), "scene builder", |o| match o {
         Object::SceneBuilder(b) => Some(b.clone()),
         _ => None,
     })
@@ -220,7 +245,6 @@ fn finite(v: &[f32], name: &str) -> FfiResult {
 /// # Safety
 /// Every non-null pointer in `m` points to the number of elements its field documents.
 unsafe fn read_mesh(b: &mut SceneBuilder, m: &GaitMeshDesc) -> FfiResult<Mesh> {
-    check_size(m.struct_size, std::mem::size_of::<GaitMeshDesc>(), "GaitMeshDesc")?;
     let n = m.vertex_count as usize;
     if n == 0 || m.index_count == 0 || !m.index_count.is_multiple_of(3) {
         return Err(FfiError::new(GaitStatus::InvalidArgument, format!("a mesh needs vertices and a multiple of 3 indices, got {n} vertices and {} indices", m.index_count)));
@@ -253,8 +277,9 @@ unsafe fn read_mesh(b: &mut SceneBuilder, m: &GaitMeshDesc) -> FfiResult<Mesh> {
     finite(&material.emissive, "emissive")?;
     if !m.texture_rgba8.is_null() {
         let (w, h) = (m.texture_width, m.texture_height);
-        if w == 0 || h == 0 || w > 16384 || h > 16384 {
-            return Err(FfiError::new(GaitStatus::InvalidArgument, format!("texture size {w}×{h} must be 1..16384 pixels a side")));
+        let max = crate::GAIT_MAX_TEXTURE_SIDE;
+        if w == 0 || h == 0 || w > max || h > max {
+            return Err(FfiError::new(GaitStatus::InvalidArgument, format!("texture size {w}×{h} is out of range (allowed: 1..={max} pixels a side)")));
         }
         let bytes = unsafe { slice_arg(m.texture_rgba8, w as usize * h as usize * 4, "texture_rgba8") }?;
         material.base_color_texture = Some(b.scene.add_texture(Texture { name: format!("{label} texture"), width: w, height: h, rgba8: bytes.to_vec(), srgb: true }));
@@ -283,12 +308,13 @@ unsafe fn read_mesh(b: &mut SceneBuilder, m: &GaitMeshDesc) -> FfiResult<Mesh> {
 #[no_mangle]
 pub unsafe extern "C" fn gait_scene_add_mesh(scene_builder: *mut GaitSceneBuilder, mesh: *const GaitMeshDesc) -> GaitStatus {
     guard("gait_scene_add_mesh", || {
-        let b = builder(scene_builder)?;
+        let mut call = Call::new();
+        let b = builder(&mut call, scene_builder)?;
         // SAFETY: valid by contract when non-null.
-        let m = unsafe { arg(mesh, "mesh") }?;
+        let m = unsafe { read_struct(mesh, "mesh") }?;
         let mut b = b.lock().unwrap_or_else(|e| e.into_inner());
         // SAFETY: the arrays of `m` are valid by contract.
-        let mesh = unsafe { read_mesh(&mut b, m) }?;
+        let mesh = unsafe { read_mesh(&mut b, &m) }?;
         b.scene.meshes.push(mesh);
         Ok(())
     })
@@ -304,7 +330,8 @@ pub unsafe extern "C" fn gait_scene_add_mesh(scene_builder: *mut GaitSceneBuilde
 #[no_mangle]
 pub unsafe extern "C" fn gait_scene_set_role(scene_builder: *mut GaitSceneBuilder, selector: *const c_char, role: u32) -> GaitStatus {
     guard("gait_scene_set_role", || {
-        let b = builder(scene_builder)?;
+        let mut call = Call::new();
+        let b = builder(&mut call, scene_builder)?;
         // SAFETY: valid by contract when non-null.
         let selector = unsafe { string_arg(selector, "selector") }?;
         if selector.trim().is_empty() {
@@ -328,11 +355,12 @@ pub unsafe extern "C" fn gait_scene_set_role(scene_builder: *mut GaitSceneBuilde
 #[no_mangle]
 pub unsafe extern "C" fn gait_scene_end(scene_builder: *mut GaitSceneBuilder, out: *mut *mut GaitScene) -> GaitStatus {
     guard("gait_scene_end", || {
-        let out = out_ptr(out)?;
-        let b = match handle::remove(handle::key(scene_builder), "scene builder", |o| matches!(o, Object::SceneBuilder(_)))? {
-            Object::SceneBuilder(b) => b,
-            _ => return Err(FfiError::new(GaitStatus::InvalidHandle, "not a scene builder")),
-        };
+        // SAFETY: writable or NULL by contract.
+        let out = unsafe { out_ptr(out) }?;
+        let mut call = Call::new();
+        let b = builder(&mut call, scene_builder)?;
+        // Consumed now; the call stays in flight on the runtime while the scene is prepared.
+        call.take(handle::key(scene_builder), "scene builder")?;
         let mut b = b.lock().unwrap_or_else(|e| e.into_inner());
         if b.scene.meshes.is_empty() {
             return Err(FfiError::new(GaitStatus::Scene, "the scene has no meshes (call gait_scene_add_mesh first)"));
@@ -340,58 +368,65 @@ pub unsafe extern "C" fn gait_scene_end(scene_builder: *mut GaitSceneBuilder, ou
         let scene = std::mem::replace(&mut b.scene, Scene::new(SceneMetadata::default()));
         let options = SceneOptions { camera_domain: b.camera_domain, ..b.runtime.scene_options.clone() };
         let state = HostScene::new(scene, &options)?;
-        let key = handle::insert(b.runtime_key, Object::Scene(Arc::new(state)));
+        let key = call.insert(b.runtime_key, Object::Scene(Arc::new(state)))?;
         // SAFETY: checked non-null above.
         unsafe { *out = handle::ptr(key) };
         Ok(())
     })
 }
 
-/// Abandons a scene under construction.
+/// Abandons a scene under construction (waits for calls in flight on it).
 #[no_mangle]
 pub extern "C" fn gait_scene_builder_free(scene_builder: *mut GaitSceneBuilder) -> GaitStatus {
-    guard("gait_scene_builder_free", || handle::remove(handle::key(scene_builder), "scene builder", |o| matches!(o, Object::SceneBuilder(_))).map(drop))
+    guard("gait_scene_builder_free", || handle::free(handle::key(scene_builder), "scene builder", |o| matches!(o, Object::SceneBuilder(_))).map(drop))
 }
 
-/// Frees a scene. Tours and shot lists made from it stay valid.
+/// Frees a scene. Tours and shot lists made from it before stay valid (they belong to
+/// the runtime). Calls in flight on the scene on other threads: this call waits until
+/// they return; they return `GAIT_STATUS_DESTROYED` and create nothing.
 #[no_mangle]
 pub extern "C" fn gait_scene_free(scene: *mut GaitScene) -> GaitStatus {
-    guard("gait_scene_free", || handle::remove(handle::key(scene), "scene", |o| matches!(o, Object::Scene(_))).map(drop))
+    guard("gait_scene_free", || handle::free(handle::key(scene), "scene", |o| matches!(o, Object::Scene(_))).map(drop))
 }
 
-/// The scene behind a handle and the key of the runtime that owns it.
-pub fn scene(ptr: *const GaitScene) -> FfiResult<(Arc<HostScene>, u64)> {
-    handle::get(handle::key(ptr), "scene", |o| match o {
+/// The scene behind a handle and the key of the runtime that owns it, looked up for `call`.
+pub fn scene(call: &mut Call, ptr: *const GaitScene) -> FfiResult<(Arc<HostScene>, u64)> {
+    call.get(handle::key(ptr), "scene", |o| match o {
         Object::Scene(s) => Some(s.clone()),
         _ => None,
     })
 }
 
-/// Fills `*info` (whose `struct_size` the caller sets) with the scene's statistics.
+/// Fills `*info` with the scene's statistics: the caller sets `struct_size`, the library
+/// writes `min(struct_size, sizeof(GaitSceneInfo))` bytes and sets `struct_size` to that.
 ///
 /// # Safety
-/// `info` points to a writable `GaitSceneInfo`.
+/// `info` points to `info->struct_size` writable bytes.
 #[no_mangle]
 pub unsafe extern "C" fn gait_scene_info(scene_handle: *mut GaitScene, info: *mut GaitSceneInfo) -> GaitStatus {
     guard("gait_scene_info", || {
-        let (s, _) = scene(scene_handle)?;
+        let mut call = Call::new();
+        let (s, _) = scene(&mut call, scene_handle)?;
         // SAFETY: valid and writable by contract when non-null.
-        let info = unsafe { info.as_mut() }.ok_or_else(|| FfiError::new(GaitStatus::NullPointer, "`info` is NULL"))?;
-        check_size(info.struct_size, std::mem::size_of::<GaitSceneInfo>(), "GaitSceneInfo")?;
+        let out = unsafe { OutStruct::new(info, "info") }?;
         let (bounds, domain) = (s.scene().bounds(), s.stage().domain());
-        info.mesh_count = s.scene().meshes.len() as u32;
-        info.triangle_count = s.scene().triangle_count() as u64;
-        info.bounds_min = bounds.min.into();
-        info.bounds_max = bounds.max.into();
-        info.domain_min = domain.min.into();
-        info.domain_max = domain.max.into();
-        info.fingerprint = [0; 65];
-        for (dst, b) in info.fingerprint.iter_mut().zip(s.fingerprint().bytes().take(64)) {
+        let mut fingerprint = [0 as c_char; 65];
+        for (dst, b) in fingerprint.iter_mut().zip(s.fingerprint().bytes().take(64)) {
             *dst = b as c_char;
         }
         let roles = s.scene().roles();
-        info.structure_count = roles.count(gait_runtime::Role::Structure) as u32;
-        info.subject_count = roles.count(gait_runtime::Role::Subject) as u32;
+        out.write(GaitSceneInfo {
+            struct_size: 0,
+            mesh_count: s.scene().meshes.len() as u32,
+            triangle_count: s.scene().triangle_count() as u64,
+            bounds_min: bounds.min.into(),
+            bounds_max: bounds.max.into(),
+            domain_min: domain.min.into(),
+            domain_max: domain.max.into(),
+            fingerprint,
+            structure_count: roles.count(gait_runtime::Role::Structure) as u32,
+            subject_count: roles.count(gait_runtime::Role::Subject) as u32,
+        });
         Ok(())
     })
 }

@@ -1,20 +1,33 @@
 //! The C ABI called as C would call it (through the `extern "C"` functions), with the
-//! real renderer: happy paths and every error path.
+//! real renderer: happy paths and every error path. The hardening promises (old and
+//! misaligned structs, NULL handles, ranges, frees during calls) are in
+//! `c_api/hardening.rs`.
 
 use std::ffi::{CStr, CString};
 use std::ptr::{null, null_mut};
 
 use gait::*;
 
+#[path = "c_api/hardening.rs"]
+mod hardening;
+
+/// A real glTF scene from the shared test data.
+const LIVING_ROOM: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/scenes/living-room/furnished_living_room.gltf");
+
 fn last_error() -> String {
     // SAFETY: gait_last_error never returns NULL and the string lives until the next failure.
     unsafe { CStr::from_ptr(gait_last_error()) }.to_string_lossy().into_owned()
 }
 
+/// A complete configuration of the current header: every field 0 (the default).
+fn config() -> GaitRuntimeConfig {
+    // SAFETY: all-zero is a valid GaitRuntimeConfig (integers and floats).
+    GaitRuntimeConfig { struct_size: std::mem::size_of::<GaitRuntimeConfig>() as u32, abi_version: GAIT_ABI_VERSION, ..unsafe { std::mem::zeroed() } }
+}
+
 fn new_runtime() -> *mut GaitRuntime {
     let mut rt = null_mut();
-    let config = GaitRuntimeConfig { struct_size: std::mem::size_of::<GaitRuntimeConfig>() as u32, abi_version: GAIT_ABI_VERSION, aesthetic_size: 0, clearance_m: 0.0 };
-    assert_eq!(unsafe { gait_runtime_create(&config, &mut rt) }, GaitStatus::Ok, "{}", last_error());
+    assert_eq!(unsafe { gait_runtime_create(&config(), &mut rt) }, GaitStatus::Ok, "{}", last_error());
     rt
 }
 
@@ -43,10 +56,11 @@ fn runtime_arguments_are_checked() {
     assert!(last_error().contains("not valid"), "{}", last_error());
     assert_eq!(unsafe { gait_runtime_create(null(), null_mut()) }, GaitStatus::NullPointer);
     assert!(last_error().contains("`out` is NULL"));
-    let small = GaitRuntimeConfig { struct_size: 4, abi_version: GAIT_ABI_VERSION, aesthetic_size: 0, clearance_m: 0.0 };
+    let small = GaitRuntimeConfig { struct_size: 4, ..config() };
     assert_eq!(unsafe { gait_runtime_create(&small, &mut rt) }, GaitStatus::StructSize);
     assert!(last_error().contains("struct_size is 4"), "{}", last_error());
-    let future = GaitRuntimeConfig { struct_size: std::mem::size_of::<GaitRuntimeConfig>() as u32, abi_version: 99, aesthetic_size: 0, clearance_m: 0.0 };
+    assert!(rt.is_null(), "a failed call leaves *out NULL");
+    let future = GaitRuntimeConfig { abi_version: 99, ..config() };
     assert_eq!(unsafe { gait_runtime_create(&future, &mut rt) }, GaitStatus::InvalidArgument);
     let bad = GaitRuntimeConfig { clearance_m: -1.0, ..future };
     let bad = GaitRuntimeConfig { abi_version: GAIT_ABI_VERSION, ..bad };
@@ -61,7 +75,7 @@ fn handles_are_checked_not_trusted() {
     // A foreign pointer, a NULL and a handle of the wrong kind.
     let foreign = 0x1234usize as *mut GaitRuntime;
     assert_eq!(load(foreign, "builtin:room").unwrap_err().0, GaitStatus::InvalidHandle);
-    assert_eq!(load(null_mut(), "builtin:room").unwrap_err().0, GaitStatus::InvalidHandle);
+    assert_eq!(load(null_mut(), "builtin:room").unwrap_err().0, GaitStatus::NullPointer);
     let (status, msg) = load(scene.cast(), "builtin:room").unwrap_err();
     assert_eq!(status, GaitStatus::InvalidHandle);
     assert!(msg.contains("is a scene, not a runtime"), "{msg}");
@@ -202,7 +216,8 @@ fn render_view_fills_the_callers_buffer_like_the_renderer() {
     let nan = GaitPose { x: f32::NAN, ..pose };
     assert_eq!(unsafe { gait_render_view(scene, &nan, w, h, 0.0, rgba.as_mut_ptr(), rgba.len()) }, GaitStatus::InvalidArgument);
     assert_eq!(unsafe { gait_render_view(scene, &pose, 0, h, 0.0, rgba.as_mut_ptr(), rgba.len()) }, GaitStatus::InvalidArgument);
-    assert_eq!(unsafe { gait_render_view(scene, &pose, w, h, 4.0, rgba.as_mut_ptr(), rgba.len()) }, GaitStatus::Render, "a 229° FOV is refused");
+    assert_eq!(unsafe { gait_render_view(scene, &pose, w, h, 4.0, rgba.as_mut_ptr(), rgba.len()) }, GaitStatus::InvalidArgument, "a 229° FOV is refused");
+    assert!(last_error().contains("vertical_fov"), "{}", last_error());
     assert_eq!(gait_scene_free(scene), GaitStatus::Ok);
     assert_eq!(gait_runtime_destroy(rt), GaitStatus::Ok);
 }
@@ -305,7 +320,7 @@ fn tour_shot_and_exclusion_errors_are_reported() {
     let tour = plan(rt, scene, &quick_request(3)).unwrap();
     let mut k = GaitKeyframe { struct_size: std::mem::size_of::<GaitKeyframe>() as u32, ..Default::default() };
     assert_eq!(unsafe { gait_tour_keyframe(tour, 16, &mut k) }, GaitStatus::InvalidArgument);
-    assert!(last_error().contains("keyframe 16 does not exist"));
+    assert!(last_error().contains("keyframe 16 is out of range"), "{}", last_error());
     let mut pose = GaitPose::default();
     assert_eq!(unsafe { gait_tour_sample(tour, f32::NAN, &mut pose) }, GaitStatus::InvalidArgument);
     assert_eq!(unsafe { gait_tour_sample(tour, 0.0, null_mut()) }, GaitStatus::NullPointer);

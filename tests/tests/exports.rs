@@ -181,3 +181,161 @@ fn document_sheet_and_map_describe_the_tour() {
     let center = projection.project(Vec3::new(domain.min.x + 0.1, 0.0, domain.min.z + 0.1));
     assert_ne!(map.get_pixel(center.x as u32, center.y as u32).0, [250, 250, 250], "the floor near the domain corner is drawn");
 }
+
+// ---- Hardening: the export folder, atomic writes, stale frames, ffmpeg (docs/architecture.md § Hardening).
+
+#[cfg(unix)]
+fn symlink(target: &Path, link: &Path) {
+    std::os::unix::fs::symlink(target, link).unwrap();
+}
+
+/// Names in `dir`, sorted.
+fn names(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    v.sort();
+    v
+}
+
+#[cfg(unix)]
+#[test]
+fn atomic_writes_replace_a_symlink_and_never_write_through_it() {
+    use gait_runtime::export::write_atomic;
+    let dir = scratch("atomic-symlink");
+    let outside = scratch("atomic-symlink-outside").join("victim.txt");
+    std::fs::write(&outside, "keep me").unwrap();
+    // A symlink at the destination and at the temporary name the old code used
+    // (`.NAME.PID.tmp`): neither is followed.
+    let target = dir.join("tour.json");
+    symlink(&outside, &target);
+    symlink(&outside, &dir.join(format!(".tour.json.{}.tmp", std::process::id())));
+    write_atomic(&target, b"{\"ok\": true}").unwrap();
+    assert_eq!(std::fs::read_to_string(&outside).unwrap(), "keep me", "the file outside was not written through a symlink");
+    assert!(std::fs::symlink_metadata(&target).unwrap().file_type().is_file(), "the symlink was replaced by a regular file");
+    assert_eq!(std::fs::read_to_string(&target).unwrap(), "{\"ok\": true}");
+    // No temporary file is left behind; the planted link is still only a link.
+    let left: Vec<String> = names(&dir).into_iter().filter(|n| n.ends_with(".tmp")).collect();
+    assert_eq!(left, vec![format!(".tour.json.{}.tmp", std::process::id())], "only the planted name remains");
+    // Writing into a missing folder is an error naming the file.
+    let e = write_atomic(&dir.join("missing/x.json"), b"x").unwrap_err().to_string();
+    assert!(e.contains("missing/x.json"), "{e}");
+}
+
+#[test]
+fn export_folders_are_new_empty_ours_or_forced() {
+    use gait_runtime::export::{finish_export_dir, prepare_export_dir, ExportError, ExportFolder, EXPORT_MARKER};
+    let root = scratch("export-folders");
+    // Missing: created and marked.
+    let fresh = root.join("a/b");
+    assert_eq!(prepare_export_dir(&fresh, "tour", false).unwrap(), ExportFolder::New);
+    assert!(fresh.join(EXPORT_MARKER).is_file());
+    finish_export_dir(&fresh, "tour", &[fresh.join("tour.json"), fresh.join("frames")]).unwrap();
+    let marker: Value = serde_json::from_str(&std::fs::read_to_string(fresh.join(EXPORT_MARKER)).unwrap()).unwrap();
+    assert_eq!((marker["format"].as_str(), marker["kind"].as_str(), marker["complete"].as_bool()), (Some("gait.export"), Some("tour"), Some(true)));
+    assert_eq!(marker["files"], serde_json::json!(["tour.json", "frames"]));
+    // Ours: taken again.
+    assert_eq!(prepare_export_dir(&fresh, "shots", false).unwrap(), ExportFolder::Previous);
+    // Empty: taken.
+    let empty = root.join("empty");
+    std::fs::create_dir(&empty).unwrap();
+    assert_eq!(prepare_export_dir(&empty, "tour", false).unwrap(), ExportFolder::New);
+    // Foreign: refused, naming the folder and --force, and nothing is written there.
+    let foreign = root.join("photos");
+    std::fs::create_dir(&foreign).unwrap();
+    std::fs::write(foreign.join("holiday.png"), "not ours").unwrap();
+    let e = prepare_export_dir(&foreign, "tour", false).unwrap_err();
+    assert!(matches!(e, ExportError::ForeignFolder { .. }), "{e:?}");
+    let text = e.to_string();
+    assert!(text.contains("photos") && text.contains("--force") && text.contains(EXPORT_MARKER), "{text}");
+    assert_eq!(names(&foreign), vec!["holiday.png"]);
+    // A marker of someone else's format does not make a folder ours.
+    std::fs::write(foreign.join(EXPORT_MARKER), "{\"format\": \"other\"}").unwrap();
+    assert!(prepare_export_dir(&foreign, "tour", false).is_err());
+    // Forced: taken, the other files stay.
+    assert_eq!(prepare_export_dir(&foreign, "tour", true).unwrap(), ExportFolder::Forced);
+    assert!(foreign.join("holiday.png").exists());
+    // A file where the folder should be.
+    let file = root.join("file");
+    std::fs::write(&file, "x").unwrap();
+    let e = prepare_export_dir(&file, "tour", true).unwrap_err();
+    assert!(matches!(e, ExportError::NotAFolder { .. }) && e.to_string().contains("file"), "{e}");
+}
+
+#[cfg(unix)]
+#[test]
+fn a_symlinked_subfolder_is_replaced_not_written_into() {
+    use gait_runtime::export::prepare_subdir;
+    let dir = scratch("subdir-symlink");
+    let outside = scratch("subdir-symlink-outside");
+    symlink(&outside, &dir.join("frames"));
+    prepare_subdir(&dir.join("frames")).unwrap();
+    assert!(std::fs::symlink_metadata(dir.join("frames")).unwrap().is_dir(), "a real folder now");
+    std::fs::write(dir.join("frames/frame_000.png"), "x").unwrap();
+    assert!(names(&outside).is_empty(), "nothing written outside");
+}
+
+#[test]
+fn frames_of_a_longer_earlier_export_do_not_survive() {
+    use gait_runtime::export::{clear_numbered, render_frames};
+    let scene = gait_importers::load_scene("builtin:room").unwrap();
+    let env_scene = EnvScene::new(&scene, &config(), None).unwrap();
+    let dir = scratch("stale-frames");
+    // An earlier export with 12 frames, and files that are not frames.
+    for i in 0..12 {
+        std::fs::write(dir.join(format!("frame_{i:03}.png")), "stale").unwrap();
+    }
+    std::fs::write(dir.join("frame_notes.png"), "keep").unwrap();
+    std::fs::write(dir.join("notes.txt"), "keep").unwrap();
+    let start = scene.start_poses.first().copied().unwrap_or_else(|| Pose5::new(env_scene.domain().center(), 0.0, 0.0));
+    let poses: Vec<Pose5> = (0..3).map(|i| Pose5::new(start.position, start.yaw + 0.2 * i as f32, 0.0)).collect();
+    let mut calls = 0;
+    let files = render_frames(env_scene.renderer(), &poses, 16, &dir, &mut |_, _| calls += 1).unwrap();
+    assert_eq!(files.len(), 3);
+    assert!(calls >= 1);
+    assert_eq!(names(&dir), vec!["frame_000.png", "frame_001.png", "frame_002.png", "frame_notes.png", "notes.txt"]);
+    for f in &files {
+        let image = image_size(f);
+        assert_eq!(image, (16, 16), "{} is a rendered frame", f.display());
+    }
+    assert_eq!(clear_numbered(&dir, "frame", "png").unwrap(), 3);
+    assert_eq!(clear_numbered(&dir.join("missing"), "frame", "png").unwrap(), 0);
+}
+
+/// Width and height from a PNG's IHDR chunk.
+fn image_size(path: &Path) -> (u32, u32) {
+    let bytes = std::fs::read(path).unwrap();
+    assert_eq!(&bytes[1..4], b"PNG", "{} is a PNG", path.display());
+    let be = |i: usize| u32::from_be_bytes([bytes[i], bytes[i + 1], bytes[i + 2], bytes[i + 3]]);
+    (be(16), be(20))
+}
+
+#[test]
+fn ffmpeg_reads_only_the_frames_asked_for_through_file_urls() {
+    use gait_runtime::export::{encode_mp4, ffmpeg_args, Mp4Outcome};
+    let args: Vec<String> = ffmpeg_args(Path::new("out/frames/frame_%03d.png"), 151, 30.0, "mpeg4", Path::new("out/.tour.mp4.x/video.mp4")).into_iter().map(|a| a.into_string().unwrap()).collect();
+    let i = args.iter().position(|a| a == "-i").unwrap();
+    assert_eq!(args[i + 1], "file:out/frames/frame_%03d.png");
+    let n = args.iter().position(|a| a == "-frames:v").unwrap();
+    assert_eq!(args[n + 1], "151");
+    assert!(n > i, "-frames:v is an output option");
+    assert_eq!(args.last().unwrap(), "file:out/.tour.mp4.x/video.mp4");
+
+    // A real encode where ffmpeg is installed: frames beyond the count are not encoded,
+    // and no temporary folder is left behind either way.
+    let dir = scratch("mp4");
+    let frames = dir.join("frames");
+    let scene = gait_importers::load_scene("builtin:room").unwrap();
+    let env_scene = EnvScene::new(&scene, &config(), None).unwrap();
+    let poses = vec![Pose5::new(env_scene.domain().center(), 0.0, 0.0); 10];
+    gait_runtime::export::render_frames(env_scene.renderer(), &poses, 16, &frames, &mut |_, _| {}).unwrap();
+    let out = dir.join("tour.mp4");
+    match encode_mp4(&frames, 4, 30.0, &out).unwrap() {
+        Mp4Outcome::NoFfmpeg => eprintln!("ffmpeg is not installed: only the arguments were checked"),
+        Mp4Outcome::Written { encoder } => {
+            assert!(std::fs::metadata(&out).unwrap().len() > 0, "{encoder}");
+            if let Ok(probe) = Command::new("ffprobe").args(["-v", "error", "-count_frames", "-select_streams", "v:0", "-show_entries", "stream=nb_read_frames", "-of", "csv=p=0"]).arg(&out).output() {
+                assert_eq!(String::from_utf8_lossy(&probe.stdout).trim(), "4", "exactly the 4 frames asked for");
+            }
+        }
+    }
+    assert_eq!(names(&dir), vec!["frames".to_string()].into_iter().chain(out.exists().then(|| "tour.mp4".to_string())).collect::<Vec<_>>(), "no temporary folder left");
+}

@@ -5,11 +5,6 @@ same renderer and reward as the runtime), exported as policy.onnx + policy.json 
 runtime to run with tract. See `gait-train --help`.
 """
 
-# PyTorch's compiler stack loads triton, and Mesa's lavapipe (the renderer's CPU device)
-# both bring their own LLVM: triton loaded after lavapipe crashes the process, so it is
-# loaded here, before any scene reaches the renderer. (torch.optim imports it lazily.)
-import torch._dynamo  # noqa: F401
-
 try:
     import gait as _gait  # noqa: F401
 except ImportError as e:  # pragma: no cover - an installation error

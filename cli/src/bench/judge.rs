@@ -154,7 +154,7 @@ pub fn run(args: JudgeBenchArgs) -> anyhow::Result<()> {
     let settings = RenderSettings::square(args.size, Outputs { color: true, depth: true, ids: true });
     let mut judged = Vec::new();
     for (spec, views) in &by_scene {
-        let scene = crate::scene::load(spec, None)?;
+        let scene = gait_importers::load_scene(spec).with_context(|| format!("cannot load scene {spec}"))?;
         let model = CompositionModel::for_scene(&scene, CompositionWeights::default());
         let renderer = Renderer::new(&scene).with_context(|| format!("cannot upload scene {spec}"))?;
         let poses: Vec<Pose5> = views.iter().map(|v| Pose5::new(Vec3::new(v.pose[0], v.pose[1], v.pose[2]), v.pose[3].to_radians(), v.pose[4].to_radians())).collect();

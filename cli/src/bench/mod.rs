@@ -13,6 +13,7 @@ use glam::Vec3;
 
 mod judge;
 mod quality;
+mod soak;
 
 /// Arguments of `gait bench`.
 #[derive(Args)]
@@ -45,6 +46,9 @@ enum BenchWhat {
     /// files: mean and minimum A, keyframes below the floor, subject coverage, distinct
     /// subjects, path length, jerk, planning seconds.
     Quality(quality::QualityBenchArgs),
+    /// Memory over many tours in one process: the resident set every N tours (goal:
+    /// flat after the first thousand).
+    Soak(soak::SoakBenchArgs),
 }
 
 /// Arguments of `gait bench tour`.
@@ -408,5 +412,6 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         BenchWhat::Tour(a) => run_tour(a),
         BenchWhat::Judge(a) => judge::run(a),
         BenchWhat::Quality(a) => quality::run(a),
+        BenchWhat::Soak(a) => soak::run(a),
     }
 }

@@ -2,6 +2,7 @@
 //! buffer before it is touched, so malformed files give errors instead of panics.
 
 use std::path::Path;
+use std::sync::Arc;
 
 use gltf::accessor::{sparse::IndexType, Accessor, DataType, Dimensions};
 
@@ -11,10 +12,26 @@ use super::GltfError;
 /// zero-initialised), whose size no buffer bounds.
 const MAX_VIEWLESS_COUNT: usize = 1 << 22;
 
-/// Buffer contents, indexed like the document's buffers; each at least `byteLength` long.
+/// One buffer's bytes: the first `len` bytes of `bytes`, which several buffers naming the
+/// same file share (the file is read once, docs/architecture.md § Hardening).
+pub(crate) struct Buffer {
+    /// The file's (or chunk's, or data URI's) bytes, at least `len` long.
+    pub bytes: Arc<Vec<u8>>,
+    /// The buffer's declared `byteLength`.
+    pub len: usize,
+}
+
+/// Buffer contents, indexed like the document's buffers.
 pub(crate) struct Buffers {
-    /// Bytes of each buffer, truncated to its declared `byteLength`.
-    pub data: Vec<Vec<u8>>,
+    /// Each buffer, exactly its declared `byteLength` long.
+    pub data: Vec<Buffer>,
+}
+
+impl Buffers {
+    /// The bytes of buffer `index`, `byteLength` long.
+    pub fn get(&self, index: usize) -> Option<&[u8]> {
+        self.data.get(index).and_then(|b| b.bytes.get(..b.len))
+    }
 }
 
 /// Reads context: the glTF file (for errors) and its buffers.
@@ -35,7 +52,7 @@ impl Reader<'_> {
     /// The bytes `view_offset..view_offset+view_length` of buffer view `view`, checked.
     fn view_bytes(&self, accessor: usize, view: &gltf::buffer::View) -> Result<&[u8], GltfError> {
         let buffer = view.buffer().index();
-        let data = self.buffers.data.get(buffer).ok_or_else(|| self.bad(accessor, format!("buffer {buffer} does not exist")))?;
+        let data = self.buffers.get(buffer).ok_or_else(|| self.bad(accessor, format!("buffer {buffer} does not exist")))?;
         let start = view.offset();
         let end = start.checked_add(view.length());
         match end.and_then(|end| data.get(start..end)) {
@@ -82,7 +99,8 @@ impl Reader<'_> {
                         ),
                     ));
                 };
-                let mut out = Vec::with_capacity(count * elem_size);
+                // `region` holds all `count` elements, so this product is at most its length.
+                let mut out = Vec::with_capacity(region.len().min(count.saturating_mul(elem_size)));
                 for i in 0..count {
                     let elem = region.get(i * stride..i * stride + elem_size).ok_or_else(|| self.out_of_bounds(index, format!("element {i} lies outside buffer view {}", view.index())))?;
                     out.extend_from_slice(elem);
@@ -96,7 +114,7 @@ impl Reader<'_> {
                 if count > MAX_VIEWLESS_COUNT {
                     return Err(self.bad(index, format!("{count} elements without a bufferView is more than the {MAX_VIEWLESS_COUNT} accepted")));
                 }
-                vec![0; count * elem_size]
+                vec![0; count.saturating_mul(elem_size)]
             }
         };
         if let Some(sparse) = acc.sparse() {
@@ -121,7 +139,7 @@ impl Reader<'_> {
                     2 => usize::from(u16::from_le_bytes([ib[0], ib[1]])),
                     _ => u32::from_le_bytes([ib[0], ib[1], ib[2], ib[3]]) as usize,
                 };
-                let dest = target.checked_mul(elem_size).and_then(|s| out.get_mut(s..s + elem_size));
+                let dest = target.checked_mul(elem_size).and_then(|s| Some(s..s.checked_add(elem_size)?)).and_then(|r| out.get_mut(r));
                 let Some(dest) = dest else {
                     return Err(self.bad(index, format!("sparse index {k} is {target}, out of range for {count} elements")));
                 };

@@ -16,7 +16,9 @@ use gltf::animation::{Interpolation, Property};
 use serde_json::json;
 
 use super::accessor::Reader;
-use super::{load_buffers, parse, GltfError};
+use super::uri::Files;
+use super::{load_buffers, parse, read_scene_file, GltfError};
+use crate::{AssetAccess, AssetRoot, LoadBudget, LoadLimits};
 
 /// Name of the camera node [`camera_glb`] writes.
 pub const CAMERA_NODE: &str = "GaitTourCamera";
@@ -139,13 +141,12 @@ pub struct CameraPath {
 /// channels; keys at the translation channel's times, else the rotation's). Errors
 /// name the file; a file without such a node is [`GltfError::NoCameraAnimation`].
 pub fn load_camera_paths(path: &Path) -> Result<Vec<CameraPath>, GltfError> {
-    let bytes = std::fs::read(path).map_err(|e| match e.kind() {
-        std::io::ErrorKind::NotFound => GltfError::MissingFile { path: path.to_path_buf() },
-        _ => GltfError::Io { path: path.to_path_buf(), source: e },
-    })?;
-    let base_dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or_else(|| Path::new("."));
+    // The same bounded reads and asset root as a scene load, under the default options.
+    let budget = LoadBudget::new(LoadLimits::default());
+    let bytes = read_scene_file(path, &budget)?;
+    let root = AssetRoot::for_scene(path, AssetAccess::default())?;
     let (document, blob) = parse(&bytes, path)?;
-    let buffers = load_buffers(&document, blob, Some(base_dir), path)?;
+    let buffers = load_buffers(&document, blob, Files { root: Some(&root) }, path, &budget)?;
     let reader = Reader { path, buffers: &buffers };
     let mut parents = HashMap::new();
     for node in document.nodes() {

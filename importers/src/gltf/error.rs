@@ -4,6 +4,8 @@ use std::path::{Path, PathBuf};
 
 use gait_runtime::SceneError;
 
+use crate::{AssetError, LimitError};
+
 /// Why a glTF / GLB file could not be loaded. Every variant names the file (`path`, the
 /// `.gltf` / `.glb` as given, or the name passed to [`super::load_from_slice`]) and the
 /// cause; variants about a referenced file also name that file.
@@ -12,6 +14,12 @@ pub enum GltfError {
     /// The glTF / GLB file itself does not exist.
     #[error("{}: file not found", path.display())]
     MissingFile {
+        /// The file as given.
+        path: PathBuf,
+    },
+    /// The glTF / GLB path is not a regular file (a folder, a device, a FIFO...).
+    #[error("{}: not a regular file", path.display())]
+    NotRegularFile {
         /// The file as given.
         path: PathBuf,
     },
@@ -155,6 +163,16 @@ pub enum GltfError {
         /// The decoder's message.
         cause: String,
     },
+    /// The load would exceed one of its [`LoadLimits`](crate::LoadLimits): the file is
+    /// too large, or the scene it describes has too many meshes, triangles, texture bytes
+    /// or levels of node nesting. `file` is the glTF / GLB.
+    #[error(transparent)]
+    Limit(#[from] LimitError),
+    /// A buffer or image names a file the scene may not read: outside the scene's folder
+    /// (unless [`AssetAccess::Anywhere`](crate::AssetAccess::Anywhere)), not a regular
+    /// file, or larger than expected.
+    #[error(transparent)]
+    Asset(#[from] AssetError),
     /// The assembled scene failed [`gait_runtime::Scene::validate`].
     #[error("{}: {source}", path.display())]
     Scene {
@@ -186,7 +204,15 @@ impl GltfError {
             | Self::MissingImage { path, .. }
             | Self::ImageSource { path, .. }
             | Self::BadImage { path, .. }
-            | Self::Scene { path, .. } => path,
+            | Self::Scene { path, .. }
+            | Self::NotRegularFile { path } => path,
+            Self::Limit(e) => &e.file,
+            Self::Asset(
+                AssetError::OutsideRoot { scene, .. }
+                | AssetError::NotRegularFile { scene, .. }
+                | AssetError::TooLarge { scene, .. }
+                | AssetError::Io { scene, .. },
+            ) => scene,
         }
     }
 }

@@ -12,7 +12,10 @@
 //! animated cameras back.
 //!
 //! Every index, accessor and buffer range is checked before use: malformed input gives a
-//! [`GltfError`], never a panic.
+//! [`GltfError`], never a panic. Loads are bounded by [`LoadOptions`]: file sizes, mesh
+//! instances, triangles, decoded texture bytes and node depth are checked against its
+//! limits before the memory is allocated, and buffers and images are read only from the
+//! files its asset policy allows (docs/architecture.md § Hardening).
 
 mod accessor;
 mod camera_animation;
@@ -21,8 +24,10 @@ mod label;
 mod texture;
 mod uri;
 
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
+use std::io::Read;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use gait_runtime::{Material, Mesh, Pose5, Scene, SceneMetadata};
 use glam::{Mat3, Mat4, Vec2, Vec3};
@@ -32,34 +37,67 @@ pub use camera_animation::{camera_glb, load_camera_paths, pose_rotation, CameraP
 pub use error::GltfError;
 pub use label::semantic_label;
 
-use accessor::{Buffers, Reader};
+use crate::{AssetAccess, AssetError, AssetRoot, Limit, LimitError, LoadBudget, LoadLimits, LoadOptions};
+use accessor::{Buffer, Buffers, Reader};
 use texture::TextureSet;
+use uri::{Files, ResolveError, UriSource};
 
 /// Extensions this importer implements; any other one in `extensionsUsed` is named in a
 /// warning, and any other one in `extensionsRequired` is an error.
 pub const HANDLED_EXTENSIONS: &[&str] = &["KHR_materials_emissive_strength"];
 
-/// Loads a `.gltf` or `.glb` file: external files are resolved relative to its folder.
-/// The scene's name is the file stem and its source the path as given.
+/// Loads a `.gltf` or `.glb` file under the default [`LoadOptions`]: external files are
+/// resolved relative to its folder and must lie inside it. The scene's name is the file
+/// stem and its source the path as given.
 pub fn load(path: &Path) -> Result<Scene, GltfError> {
-    let bytes = std::fs::read(path).map_err(|e| match e.kind() {
-        std::io::ErrorKind::NotFound => GltfError::MissingFile { path: path.to_path_buf() },
-        _ => GltfError::Io { path: path.to_path_buf(), source: e },
-    })?;
-    let base_dir = path.parent().unwrap_or_else(|| Path::new(""));
-    let base_dir = if base_dir.as_os_str().is_empty() { Path::new(".") } else { base_dir };
-    load_with(&bytes, Some(base_dir), path.to_path_buf())
+    load_with_options(path, &LoadOptions::default())
 }
 
-/// Loads glTF JSON or GLB bytes already in memory. External URIs are resolved against
-/// `base_dir`; with `None`, only embedded (`data:` / GLB BIN) buffers and images are
-/// allowed. `name` stands in for the file in error messages and is the scene's source;
-/// its stem is the scene's name.
+/// [`load`] under explicit [`LoadOptions`]: the file and every buffer and image it names
+/// must fit `options.limits`, every mesh instance, triangle and decoded texture byte is
+/// charged to one [`LoadBudget`], and external files are read only where
+/// `options.assets` allows (docs/architecture.md § Hardening).
+pub fn load_with_options(path: &Path, options: &LoadOptions) -> Result<Scene, GltfError> {
+    let mut budget = LoadBudget::new(options.limits);
+    let bytes = read_scene_file(path, &budget)?;
+    let root = AssetRoot::for_scene(path, options.assets)?;
+    load_with(&bytes, Files { root: Some(&root) }, path.to_path_buf(), &mut budget)
+}
+
+/// Loads glTF JSON or GLB bytes already in memory, under the default [`LoadLimits`].
+/// External URIs are resolved against `base_dir` and must lie inside it; with `None`,
+/// only embedded (`data:` / GLB BIN) buffers and images are allowed. `name` stands in
+/// for the file in error messages and is the scene's source; its stem is the scene's
+/// name. (An asset error names `base_dir` joined with `name`'s file name.)
 pub fn load_from_slice(bytes: &[u8], base_dir: Option<&Path>, name: &str) -> Result<Scene, GltfError> {
-    load_with(bytes, base_dir, PathBuf::from(name))
+    let path = PathBuf::from(name);
+    let mut budget = LoadBudget::new(LoadLimits::default());
+    budget.check_file_bytes(&path, bytes.len() as u64)?;
+    let root = match base_dir {
+        Some(dir) => Some(AssetRoot::for_scene(&dir.join(path.file_name().unwrap_or(path.as_os_str())), AssetAccess::InsideRoot)?),
+        None => None,
+    };
+    load_with(bytes, Files { root: root.as_ref() }, path, &mut budget)
 }
 
-fn load_with(bytes: &[u8], base_dir: Option<&Path>, path: PathBuf) -> Result<Scene, GltfError> {
+/// Reads the glTF / GLB file itself: a regular file of at most `max_file_bytes`, read
+/// through a bounded reader (a device or a growing file cannot exhaust memory).
+pub(crate) fn read_scene_file(path: &Path, budget: &LoadBudget) -> Result<Vec<u8>, GltfError> {
+    let max = budget.limits().max_file_bytes;
+    let (handle, size) = uri::open_regular(path, path).map_err(|e| match e {
+        AssetError::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound => GltfError::MissingFile { path: path.to_path_buf() },
+        AssetError::Io { source, .. } => GltfError::Io { path: path.to_path_buf(), source },
+        _ => GltfError::NotRegularFile { path: path.to_path_buf() },
+    })?;
+    budget.check_file_bytes(path, size)?;
+    match uri::read_at_most(handle, size, max) {
+        Ok(Some(bytes)) => Ok(bytes),
+        Ok(None) => Err(LimitError { file: path.to_path_buf(), limit: Limit::FileBytes, needed: max.saturating_add(1), max }.into()),
+        Err(source) => Err(GltfError::Io { path: path.to_path_buf(), source }),
+    }
+}
+
+fn load_with(bytes: &[u8], files: Files, path: PathBuf, budget: &mut LoadBudget) -> Result<Scene, GltfError> {
     let (document, blob) = parse(bytes, &path)?;
     let mut warnings = Warnings::default();
     for ext in document.extensions_used() {
@@ -67,9 +105,9 @@ fn load_with(bytes: &[u8], base_dir: Option<&Path>, path: PathBuf) -> Result<Sce
             warnings.push(format!("extension {ext} is not supported; ignored"));
         }
     }
-    let buffers = load_buffers(&document, blob, base_dir, &path)?;
+    let buffers = load_buffers(&document, blob, files, &path, budget)?;
     let reader = Reader { path: &path, buffers: &buffers };
-    let mut textures = TextureSet::new(&path, base_dir, document.as_json());
+    let mut textures = TextureSet::new(&path, files, document.as_json());
     let gscene = document.default_scene().or_else(|| document.scenes().next()).ok_or_else(|| GltfError::NoScene { path: path.clone() })?;
 
     let metadata = SceneMetadata {
@@ -80,46 +118,77 @@ fn load_with(bytes: &[u8], base_dir: Option<&Path>, path: PathBuf) -> Result<Sce
     };
     let mut scene = Scene::new(metadata);
 
+    // Pass 1 walks the hierarchy and charges every mesh instance to the budget before any
+    // vertex data is copied, so a small file that instances one mesh 20,000 times fails
+    // at once instead of after gigabytes (docs/architecture.md § Hardening).
     // Depth-first, children in file order; a node reached twice (a cycle or a shared
     // child, both invalid glTF) is skipped rather than recursed into.
     let mut visited = HashSet::new();
-    let mut stack: Vec<(gltf::Node, Mat4)> = gscene.nodes().map(|n| (n, Mat4::IDENTITY)).collect();
+    let mut placed: Vec<(gltf::Node, gltf::Mesh, Mat4)> = Vec::new();
+    let mut stack: Vec<(gltf::Node, Mat4, usize)> = gscene.nodes().map(|n| (n, Mat4::IDENTITY, 0)).collect();
     stack.reverse();
-    while let Some((node, parent)) = stack.pop() {
+    while let Some((node, parent, depth)) = stack.pop() {
         if !visited.insert(node.index()) {
             warnings.push(format!("node {} is reached twice in the hierarchy; the second visit is skipped", node.index()));
             continue;
         }
+        budget.check_depth(&path, depth)?;
         let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
         if let Some(mesh) = node.mesh() {
             if node.skin().is_some() {
                 warnings.push(format!("node {}: skinning is not supported; the mesh is placed by its node transform", node.index()));
             }
-            let base_name = node.name().or(mesh.name()).map_or_else(|| format!("node {}", node.index()), str::to_string);
-            let label = semantic_label(node.name().filter(|n| !semantic_label(n).is_empty()).or(mesh.name()).unwrap_or(""));
-            let several = mesh.primitives().len() > 1;
             for prim in mesh.primitives() {
-                let name = if several { format!("{base_name} (primitive {})", prim.index()) } else { base_name.clone() };
-                let built = build_primitive(&reader, &mut textures, &mut warnings, &mesh, &prim, world, name, label.clone())?;
-                if let Some(mut m) = built {
-                    m.instance_id = scene.meshes.len() as u32 + 1;
-                    scene.meshes.push(m);
+                if let Some(cost) = primitive_cost(&prim) {
+                    budget.add_mesh(&path, cost)?;
                 }
             }
+            placed.push((node.clone(), mesh, world));
         }
         if let Some(camera) = node.camera() {
             start_pose(&document, camera.index(), node.index(), world, &mut scene, &mut warnings);
         }
         let children: Vec<_> = node.children().collect();
         for child in children.into_iter().rev() {
-            stack.push((child, world));
+            stack.push((child, world, depth + 1));
         }
     }
 
-    scene.textures = textures.decode(&buffers)?;
+    // Pass 2 builds the charged meshes.
+    for (node, mesh, world) in placed {
+        let base_name = node.name().or(mesh.name()).map_or_else(|| format!("node {}", node.index()), str::to_string);
+        let label = semantic_label(node.name().filter(|n| !semantic_label(n).is_empty()).or(mesh.name()).unwrap_or(""));
+        let several = mesh.primitives().len() > 1;
+        for prim in mesh.primitives() {
+            let name = if several { format!("{base_name} (primitive {})", prim.index()) } else { base_name.clone() };
+            let built = build_primitive(&reader, &mut textures, &mut warnings, &mesh, &prim, world, name, label.clone())?;
+            if let Some(mut m) = built {
+                m.instance_id = u32::try_from(scene.meshes.len() + 1)
+                    .map_err(|_| GltfError::Invalid { path: path.clone(), cause: "more meshes than 32-bit instance ids can number".into() })?;
+                scene.meshes.push(m);
+            }
+        }
+    }
+
+    scene.textures = textures.decode(&buffers, budget)?;
     scene.metadata.warnings = warnings.list;
     scene.validate().map_err(|source| GltfError::Scene { path: path.clone(), source })?;
     Ok(scene)
+}
+
+/// What one instance of `prim` is charged to the budget, in triangles; `None` for the
+/// primitives [`build_primitive`] skips. Read from the accessor counts, before any data.
+/// At least a third of the vertex count is charged, so vertices that no triangle uses
+/// (a huge POSITION accessor with three indices) cannot be instanced for free.
+fn primitive_cost(prim: &gltf::Primitive) -> Option<u64> {
+    let mode = prim.mode();
+    if !matches!(mode, Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan) {
+        return None;
+    }
+    let vertices = prim.get(&gltf::Semantic::Positions)?.count() as u64;
+    let corners = prim.indices().map_or(vertices, |acc| acc.count() as u64);
+    let triangles = if mode == Mode::Triangles { corners / 3 } else { corners.saturating_sub(2) };
+    Some(triangles.max(vertices.div_ceil(3)))
 }
 
 /// Parses JSON or GLB, rejects unsupported required extensions by name, then validates.
@@ -161,30 +230,90 @@ fn parse(bytes: &[u8], path: &Path) -> Result<(gltf::Document, Option<Vec<u8>>),
     Ok((document, blob))
 }
 
-/// Reads every buffer (GLB BIN chunk, `data:` URI or file) and truncates it to its
-/// declared `byteLength`, which all later range checks use.
-fn load_buffers(document: &gltf::Document, mut blob: Option<Vec<u8>>, base_dir: Option<&Path>, path: &Path) -> Result<Buffers, GltfError> {
-    let mut data = Vec::new();
+/// Reads every buffer (GLB BIN chunk, `data:` URI or file) as exactly its declared
+/// `byteLength`, which all later range checks use. A buffer file is read only as far as
+/// its `byteLength` (a longer file is fine: the rest is never read) and must hold at
+/// least that many bytes; a file several buffers name is read once.
+pub(crate) fn load_buffers(document: &gltf::Document, mut blob: Option<Vec<u8>>, files: Files, path: &Path, budget: &LoadBudget) -> Result<Buffers, GltfError> {
+    enum Source {
+        Bytes(Arc<Vec<u8>>),
+        File(PathBuf),
+    }
+    let mut sources = Vec::new();
+    // The longest byteLength that names each file: that much of it is read.
+    let mut wanted: HashMap<PathBuf, usize> = HashMap::new();
     for buffer in document.buffers() {
         let index = buffer.index();
         let bad = |cause: String| GltfError::BadBuffer { path: path.to_path_buf(), buffer: index, cause };
-        let mut bytes = match buffer.source() {
-            gltf::buffer::Source::Bin => blob.take().ok_or_else(|| bad("refers to the GLB BIN chunk, which is absent".into()))?,
-            gltf::buffer::Source::Uri(u) => match uri::resolve(u, base_dir).map_err(bad)? {
-                uri::UriSource::Data(bytes) => bytes,
-                uri::UriSource::File(file) => std::fs::read(&file).map_err(|e| match e.kind() {
-                    std::io::ErrorKind::NotFound => GltfError::MissingBuffer { path: path.to_path_buf(), buffer: index, file: file.clone() },
-                    _ => bad(format!("cannot read {}: {e}", file.display())),
-                })?,
+        let len = buffer.length();
+        let source = match buffer.source() {
+            gltf::buffer::Source::Bin => Source::Bytes(Arc::new(blob.take().ok_or_else(|| bad("refers to the GLB BIN chunk, which is absent".into()))?)),
+            gltf::buffer::Source::Uri(u) => match uri::parse(u).map_err(bad)? {
+                UriSource::Data(bytes) => Source::Bytes(Arc::new(bytes)),
+                UriSource::File(named) => {
+                    let file = files.resolve(&named).map_err(|e| match e {
+                        ResolveError::FromMemory => bad(format!("external reference {u:?} in a glTF loaded from memory")),
+                        ResolveError::NotFound(file) => GltfError::MissingBuffer { path: path.to_path_buf(), buffer: index, file },
+                        ResolveError::Asset(e) => GltfError::Asset(e),
+                    })?;
+                    budget.check_file_bytes(path, len as u64)?;
+                    let longest = wanted.entry(file.clone()).or_insert(0);
+                    *longest = (*longest).max(len);
+                    Source::File(file)
+                }
             },
         };
-        if bytes.len() < buffer.length() {
-            return Err(bad(format!("holds {} bytes but its byteLength is {}", bytes.len(), buffer.length())));
+        sources.push((source, len));
+    }
+    let mut read: HashMap<PathBuf, Arc<Vec<u8>>> = HashMap::new();
+    let mut data = Vec::with_capacity(sources.len());
+    for (index, (source, len)) in sources.into_iter().enumerate() {
+        let bad = |cause: String| GltfError::BadBuffer { path: path.to_path_buf(), buffer: index, cause };
+        let bytes = match source {
+            Source::Bytes(bytes) => bytes,
+            Source::File(file) => match read.get(&file) {
+                Some(bytes) => bytes.clone(),
+                None => {
+                    let want = wanted.get(&file).copied().unwrap_or(len);
+                    let bytes = Arc::new(read_prefix(path, &file, want).map_err(|e| match e {
+                        PrefixError::Asset(e) => GltfError::Asset(e),
+                        PrefixError::Short(held) => bad(format!("file {} holds {held} bytes but its byteLength is {want}", file.display())),
+                    })?);
+                    read.insert(file, bytes.clone());
+                    bytes
+                }
+            },
+        };
+        if bytes.len() < len {
+            return Err(bad(format!("holds {} bytes but its byteLength is {len}", bytes.len())));
         }
-        bytes.truncate(buffer.length());
-        data.push(bytes);
+        data.push(Buffer { bytes, len });
     }
     Ok(Buffers { data })
+}
+
+/// Why [`read_prefix`] failed.
+enum PrefixError {
+    Asset(AssetError),
+    /// The file holds only this many bytes.
+    Short(u64),
+}
+
+/// The first `len` bytes of regular file `file`; never reads more.
+fn read_prefix(scene: &Path, file: &Path, len: usize) -> Result<Vec<u8>, PrefixError> {
+    let (handle, size) = uri::open_regular(scene, file).map_err(PrefixError::Asset)?;
+    if size < len as u64 {
+        return Err(PrefixError::Short(size));
+    }
+    let mut bytes = Vec::with_capacity(len);
+    handle
+        .take(len as u64)
+        .read_to_end(&mut bytes)
+        .map_err(|source| PrefixError::Asset(AssetError::Io { scene: scene.to_path_buf(), asset: file.to_path_buf(), source }))?;
+    if bytes.len() < len {
+        return Err(PrefixError::Short(bytes.len() as u64));
+    }
+    Ok(bytes)
 }
 
 /// Importer warnings in first-seen order, without repeats.

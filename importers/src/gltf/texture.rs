@@ -1,15 +1,24 @@
 //! Base-color textures: only images a material uses as base color are read and decoded,
 //! each distinct source once, in parallel.
+//!
+//! Before any pixel is decoded, every image's header dimensions are read and its decoded
+//! size (width × height × 4 bytes) is charged to the load's [`LoadBudget`]; the decoder
+//! then runs under `image::Limits` of exactly those dimensions, so a small file claiming
+//! 100k × 100k pixels is refused without allocating (docs/architecture.md § Hardening).
 
 use std::collections::HashMap;
-use std::io::Cursor;
+use std::io::{BufReader, Cursor};
 use std::path::{Path, PathBuf};
 
 use gait_runtime::{Texture, TextureId};
 
 use super::accessor::Buffers;
-use super::uri::{self, UriSource};
+use super::uri::{self, Files, ResolveError, UriSource};
 use super::GltfError;
+use crate::{AssetError, LoadBudget};
+
+/// Bytes a decoder may allocate beyond 8 per pixel (16-bit RGBA) for its own buffers.
+const DECODER_SLACK_BYTES: u64 = 64 << 20;
 
 /// Identity of an image's bytes, so that two glTF images with the same file share one
 /// texture.
@@ -28,6 +37,7 @@ struct Job {
 }
 
 enum JobSource {
+    /// A canonical path the asset root allowed.
     File(PathBuf),
     Bytes(Vec<u8>),
     View { buffer: usize, start: usize, end: usize },
@@ -36,7 +46,7 @@ enum JobSource {
 /// Collects the base-color images in first-use order and assigns their texture ids.
 pub(crate) struct TextureSet<'a> {
     path: &'a Path,
-    base_dir: Option<&'a Path>,
+    files: Files<'a>,
     json: &'a gltf::json::Root,
     by_image: HashMap<usize, TextureId>,
     by_source: HashMap<SourceKey, TextureId>,
@@ -44,25 +54,32 @@ pub(crate) struct TextureSet<'a> {
 }
 
 impl<'a> TextureSet<'a> {
-    pub fn new(path: &'a Path, base_dir: Option<&'a Path>, json: &'a gltf::json::Root) -> Self {
-        Self { path, base_dir, json, by_image: HashMap::new(), by_source: HashMap::new(), jobs: Vec::new() }
+    pub fn new(path: &'a Path, files: Files<'a>, json: &'a gltf::json::Root) -> Self {
+        Self { path, files, json, by_image: HashMap::new(), by_source: HashMap::new(), jobs: Vec::new() }
     }
 
     fn source_error(&self, image: usize, cause: String) -> GltfError {
         GltfError::ImageSource { path: self.path.to_path_buf(), image, cause }
     }
 
-    /// The texture id for glTF image `image`, registering it on first use.
+    /// The texture id for glTF image `image`, registering it on first use. A file image
+    /// is resolved (and refused, if the asset root does not allow it) here.
     pub fn request(&mut self, image: usize) -> Result<TextureId, GltfError> {
         if let Some(&id) = self.by_image.get(&image) {
             return Ok(id);
         }
         let json = self.json.images.get(image).ok_or_else(|| self.source_error(image, "does not exist".into()))?;
         let (key, source, file_name) = match (&json.uri, &json.buffer_view) {
-            (Some(u), _) => match uri::resolve(u, self.base_dir).map_err(|e| self.source_error(image, e))? {
-                UriSource::File(p) => {
-                    let file_name = p.file_name().map(|f| f.to_string_lossy().into_owned());
-                    (SourceKey::File(p.clone()), JobSource::File(p), file_name)
+            (Some(u), _) => match uri::parse(u).map_err(|e| self.source_error(image, e))? {
+                UriSource::File(named) => {
+                    let file = self.files.resolve(&named).map_err(|e| match e {
+                        ResolveError::FromMemory => self.source_error(image, format!("external reference {u:?} in a glTF loaded from memory")),
+                        ResolveError::NotFound(file) => GltfError::MissingImage { path: self.path.to_path_buf(), image, file },
+                        ResolveError::Asset(e) => GltfError::Asset(e),
+                    })?;
+                    // The name as written, not the symlink target's.
+                    let file_name = Path::new(&named).file_name().map(|f| f.to_string_lossy().into_owned());
+                    (SourceKey::File(file.clone()), JobSource::File(file), file_name)
                 }
                 UriSource::Data(bytes) => (SourceKey::Inline(image), JobSource::Bytes(bytes), None),
             },
@@ -87,11 +104,20 @@ impl<'a> TextureSet<'a> {
         Ok(id)
     }
 
-    /// Reads and decodes every requested image, on up to `available_parallelism` threads;
-    /// textures come back in id order, so the result does not depend on scheduling.
-    pub fn decode(self, buffers: &Buffers) -> Result<Vec<Texture>, GltfError> {
+    /// Reads every requested image's header and charges its decoded size to `budget` (in
+    /// id order, so the image that trips a limit does not depend on scheduling), then
+    /// decodes them on up to `available_parallelism` threads; textures come back in id
+    /// order.
+    pub fn decode(self, buffers: &Buffers, budget: &mut LoadBudget) -> Result<Vec<Texture>, GltfError> {
         let jobs = self.jobs;
         let path = self.path;
+        let max_file_bytes = budget.limits().max_file_bytes;
+        let mut sized = Vec::with_capacity(jobs.len());
+        for job in &jobs {
+            let (width, height) = header_dimensions(path, buffers, job, max_file_bytes)?;
+            budget.add_texture_bytes(path, u64::from(width).saturating_mul(u64::from(height)).saturating_mul(4))?;
+            sized.push((job, width, height));
+        }
         let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).min(jobs.len()).max(1);
         let next = std::sync::atomic::AtomicUsize::new(0);
         let mut results: Vec<(usize, Result<Texture, GltfError>)> = std::thread::scope(|scope| {
@@ -101,8 +127,8 @@ impl<'a> TextureSet<'a> {
                         let mut done = Vec::new();
                         loop {
                             let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                            let Some(job) = jobs.get(i) else { break };
-                            done.push((i, decode_job(path, buffers, job)));
+                            let Some(&(job, width, height)) = sized.get(i) else { break };
+                            done.push((i, decode_job(path, buffers, job, width, height, max_file_bytes)));
                         }
                         done
                     })
@@ -118,33 +144,89 @@ impl<'a> TextureSet<'a> {
     }
 }
 
-fn decode_job(path: &Path, buffers: &Buffers, job: &Job) -> Result<Texture, GltfError> {
-    let file_bytes;
-    let bytes: &[u8] = match &job.source {
-        JobSource::File(file) => {
-            file_bytes = std::fs::read(file).map_err(|e| {
-                if e.kind() == std::io::ErrorKind::NotFound {
-                    GltfError::MissingImage { path: path.to_path_buf(), image: job.image, file: file.clone() }
-                } else {
-                    GltfError::ImageSource { path: path.to_path_buf(), image: job.image, cause: format!("cannot read {}: {e}", file.display()) }
-                }
-            })?;
-            &file_bytes
+fn bad_image(path: &Path, job: &Job, cause: String) -> GltfError {
+    GltfError::BadImage { path: path.to_path_buf(), image: job.image, name: job.name.clone(), cause }
+}
+
+/// Where one job's bytes are: in memory already, or in a file still to read.
+enum Bytes<'b> {
+    Embedded(&'b [u8]),
+    File(&'b Path),
+}
+
+/// The job's bytes in memory (`data:` URI or buffer view, range checked), or its file.
+fn job_bytes<'b>(path: &Path, buffers: &'b Buffers, job: &'b Job) -> Result<Bytes<'b>, GltfError> {
+    match &job.source {
+        JobSource::File(file) => Ok(Bytes::File(file)),
+        JobSource::Bytes(b) => Ok(Bytes::Embedded(b)),
+        JobSource::View { buffer, start, end } => buffers.get(*buffer).and_then(|d| d.get(*start..*end)).map(Bytes::Embedded).ok_or_else(|| GltfError::ImageSource {
+            path: path.to_path_buf(),
+            image: job.image,
+            cause: format!("buffer view bytes {start}..{end} lie outside buffer {buffer}"),
+        }),
+    }
+}
+
+/// Opens an image file the asset root allowed, refusing more than `max_file_bytes`.
+fn open_image(path: &Path, file: &Path, max_file_bytes: u64) -> Result<(std::fs::File, u64), GltfError> {
+    let (handle, size) = uri::open_regular(path, file)?;
+    if size > max_file_bytes {
+        return Err(AssetError::TooLarge { scene: path.to_path_buf(), asset: file.to_path_buf(), max: max_file_bytes }.into());
+    }
+    Ok((handle, size))
+}
+
+/// The image's width and height from its header, without decoding pixels.
+fn header_dimensions(path: &Path, buffers: &Buffers, job: &Job, max_file_bytes: u64) -> Result<(u32, u32), GltfError> {
+    let bad = |cause: String| bad_image(path, job, cause);
+    let dims = match job_bytes(path, buffers, job)? {
+        Bytes::Embedded(bytes) => {
+            let reader = image::ImageReader::new(Cursor::new(bytes)).with_guessed_format().map_err(|e| bad(e.to_string()))?;
+            if reader.format().is_none() {
+                return Err(bad("neither PNG nor JPEG".into()));
+            }
+            reader.into_dimensions()
         }
-        JobSource::Bytes(b) => b,
-        JobSource::View { buffer, start, end } => {
-            buffers.data.get(*buffer).and_then(|d| d.get(*start..*end)).ok_or_else(|| GltfError::ImageSource {
-                path: path.to_path_buf(),
-                image: job.image,
-                cause: format!("buffer view bytes {start}..{end} lie outside buffer {buffer}"),
-            })?
+        Bytes::File(file) => {
+            let (handle, _) = open_image(path, file, max_file_bytes)?;
+            let reader = image::ImageReader::new(BufReader::new(handle)).with_guessed_format().map_err(|e| bad(e.to_string()))?;
+            if reader.format().is_none() {
+                return Err(bad("neither PNG nor JPEG".into()));
+            }
+            reader.into_dimensions()
         }
     };
-    let bad = |cause: String| GltfError::BadImage { path: path.to_path_buf(), image: job.image, name: job.name.clone(), cause };
-    let reader = image::ImageReader::new(Cursor::new(bytes)).with_guessed_format().map_err(|e| bad(e.to_string()))?;
+    dims.map_err(|e| bad(e.to_string()))
+}
+
+/// Decodes one image, whose header said `width` × `height` (already charged).
+fn decode_job(path: &Path, buffers: &Buffers, job: &Job, width: u32, height: u32, max_file_bytes: u64) -> Result<Texture, GltfError> {
+    let file_bytes;
+    let bytes: &[u8] = match job_bytes(path, buffers, job)? {
+        Bytes::Embedded(bytes) => bytes,
+        Bytes::File(file) => {
+            let (handle, size) = open_image(path, file, max_file_bytes)?;
+            let read = uri::read_at_most(handle, size, max_file_bytes).map_err(|e| GltfError::ImageSource {
+                path: path.to_path_buf(),
+                image: job.image,
+                cause: format!("cannot read {}: {e}", file.display()),
+            })?;
+            file_bytes = read.ok_or_else(|| GltfError::from(AssetError::TooLarge { scene: path.to_path_buf(), asset: file.to_path_buf(), max: max_file_bytes }))?;
+            &file_bytes
+        }
+    };
+    let bad = |cause: String| bad_image(path, job, cause);
+    let mut reader = image::ImageReader::new(Cursor::new(bytes)).with_guessed_format().map_err(|e| bad(e.to_string()))?;
     if reader.format().is_none() {
         return Err(bad("neither PNG nor JPEG".into()));
     }
+    // The charged dimensions bound the decoder; the default 512 MiB allocation cap would
+    // refuse large textures the budget allows.
+    let mut limits = image::Limits::default();
+    limits.max_image_width = Some(width);
+    limits.max_image_height = Some(height);
+    limits.max_alloc = Some(u64::from(width).saturating_mul(u64::from(height)).saturating_mul(8).saturating_add(DECODER_SLACK_BYTES));
+    reader.limits(limits);
     let decoded = reader.decode().map_err(|e| bad(e.to_string()))?;
     let rgba = decoded.into_rgba8();
     let (width, height) = rgba.dimensions();

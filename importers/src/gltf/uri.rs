@@ -1,29 +1,34 @@
-//! glTF URIs: `data:` URIs (base64) and relative file references.
+//! glTF URIs: `data:` URIs (base64) and file references, and the bounded reads of the
+//! files they name.
 //!
 //! The `gltf` crate's own resolver panics on malformed percent-encoding, so URIs are
-//! resolved here.
+//! parsed here. A file reference is only a name: [`Files::resolve`] decides through the
+//! scene's [`AssetRoot`] whether it may be read (docs/architecture.md § Hardening).
 
+use std::fs::File;
+use std::io::Read;
 use std::path::{Path, PathBuf};
+
+use crate::{AssetError, AssetRoot};
 
 /// Where a URI's bytes come from.
 #[derive(Debug, PartialEq)]
 pub(crate) enum UriSource {
     /// Embedded bytes of a `data:` URI, already decoded.
     Data(Vec<u8>),
-    /// A file, resolved against the glTF's folder.
-    File(PathBuf),
+    /// A file path, percent-decoded but not yet resolved (relative, or absolute).
+    File(String),
 }
 
-/// Resolves `uri` against `base_dir` (the glTF's folder; `None` when loading from memory).
-/// The error is a human-readable cause.
-pub(crate) fn resolve(uri: &str, base_dir: Option<&Path>) -> Result<UriSource, String> {
+/// Parses `uri`. The error is a human-readable cause.
+pub(crate) fn parse(uri: &str) -> Result<UriSource, String> {
     if let Some(rest) = uri.strip_prefix("data:") {
         let Some((_, payload)) = rest.split_once(";base64,") else {
             return Err("data: URI is not base64-encoded".into());
         };
         return decode_base64(payload).map(UriSource::Data).map_err(|e| format!("bad base64 in data: URI: {e}"));
     }
-    let relative = if let Some(rest) = uri.strip_prefix("file://") {
+    let named = if let Some(rest) = uri.strip_prefix("file://") {
         rest
     } else if let Some(rest) = uri.strip_prefix("file:") {
         rest
@@ -32,11 +37,62 @@ pub(crate) fn resolve(uri: &str, base_dir: Option<&Path>) -> Result<UriSource, S
     } else {
         uri
     };
-    let decoded = percent_decode(relative).ok_or_else(|| format!("bad percent-encoding in URI {uri:?}"))?;
-    match base_dir {
-        Some(dir) => Ok(UriSource::File(dir.join(decoded))),
-        None => Err(format!("external reference {uri:?} in a glTF loaded from memory")),
+    percent_decode(named).map(UriSource::File).ok_or_else(|| format!("bad percent-encoding in URI {uri:?}"))
+}
+
+/// Why a file reference cannot be resolved.
+#[derive(Debug)]
+pub(crate) enum ResolveError {
+    /// The glTF was loaded from memory without a folder: no file may be read.
+    FromMemory,
+    /// The file does not exist (the path as resolved against the glTF's folder).
+    NotFound(PathBuf),
+    /// The asset root refuses it (outside the folder, not a regular file, unreadable).
+    Asset(AssetError),
+}
+
+/// Which external files a glTF may read: those its [`AssetRoot`] allows, or none.
+#[derive(Clone, Copy)]
+pub(crate) struct Files<'a> {
+    /// The scene's asset root; `None` for a glTF loaded from memory without a folder.
+    pub root: Option<&'a AssetRoot>,
+}
+
+impl Files<'_> {
+    /// Resolves a file reference (from [`parse`]) to the canonical path of a regular file
+    /// the scene may read. Relative names are taken against the glTF's folder.
+    pub fn resolve(&self, named: &str) -> Result<PathBuf, ResolveError> {
+        let root = self.root.ok_or(ResolveError::FromMemory)?;
+        root.resolve(root.root(), named).map_err(|e| match e {
+            AssetError::Io { asset, source, .. } if source.kind() == std::io::ErrorKind::NotFound => ResolveError::NotFound(asset),
+            other => ResolveError::Asset(other),
+        })
     }
+}
+
+/// Opens `file` after checking that it is a regular file, and returns it with its size.
+/// The check runs before opening (opening a FIFO would block) and again on the open
+/// handle (the path may have been replaced in between). `scene` names the glTF in errors.
+pub(crate) fn open_regular(scene: &Path, file: &Path) -> Result<(File, u64), AssetError> {
+    let io = |source| AssetError::Io { scene: scene.to_path_buf(), asset: file.to_path_buf(), source };
+    let not_regular = || AssetError::NotRegularFile { scene: scene.to_path_buf(), asset: file.to_path_buf() };
+    if !std::fs::metadata(file).map_err(io)?.is_file() {
+        return Err(not_regular());
+    }
+    let handle = File::open(file).map_err(io)?;
+    let meta = handle.metadata().map_err(io)?;
+    if !meta.is_file() {
+        return Err(not_regular());
+    }
+    Ok((handle, meta.len()))
+}
+
+/// Reads at most `max` bytes of `handle` (opened by [`open_regular`]); `None` when it
+/// holds more. `take` bounds the read even if the file grows after its size was checked.
+pub(crate) fn read_at_most(handle: File, size_hint: u64, max: u64) -> std::io::Result<Option<Vec<u8>>> {
+    let mut bytes = Vec::with_capacity(size_hint.min(max) as usize);
+    handle.take(max.saturating_add(1)).read_to_end(&mut bytes)?;
+    Ok((bytes.len() as u64 <= max).then_some(bytes))
 }
 
 /// True when `uri` starts with `scheme:` (RFC 3986: a letter, then letters, digits, `+-.`).
@@ -125,13 +181,14 @@ mod tests {
     }
 
     #[test]
-    fn uris_resolve_against_the_base_folder() {
-        let base = Path::new("scenes");
-        assert_eq!(resolve("a%20b.bin", Some(base)), Ok(UriSource::File(base.join("a b.bin"))));
-        assert_eq!(resolve("data:application/octet-stream;base64,AAE=", None), Ok(UriSource::Data(vec![0, 1])));
-        assert!(resolve("bad%zz.bin", Some(base)).is_err());
-        assert!(resolve("bad%ff.bin", Some(base)).is_err());
-        assert!(resolve("https://example.com/a.bin", Some(base)).is_err());
-        assert!(resolve("a.bin", None).is_err());
+    fn uris_parse_to_data_or_decoded_file_names() {
+        assert_eq!(parse("a%20b.bin"), Ok(UriSource::File("a b.bin".into())));
+        assert_eq!(parse("file:///etc/passwd"), Ok(UriSource::File("/etc/passwd".into())));
+        assert_eq!(parse("file:../x.bin"), Ok(UriSource::File("../x.bin".into())));
+        assert_eq!(parse("data:application/octet-stream;base64,AAE="), Ok(UriSource::Data(vec![0, 1])));
+        assert!(parse("bad%zz.bin").is_err());
+        assert!(parse("bad%ff.bin").is_err());
+        assert!(parse("https://example.com/a.bin").is_err());
+        assert!(matches!(Files { root: None }.resolve("a.bin"), Err(ResolveError::FromMemory)));
     }
 }

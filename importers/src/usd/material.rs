@@ -5,11 +5,13 @@ use std::collections::HashMap;
 use std::path::Path;
 
 use gait_runtime::{Material, Scene, Texture, TextureId};
-use openusd::ar::{self, Resolver};
+use openusd::ar;
 use openusd::sdf::{self, Value};
 use openusd::usd::{Prim, Stage};
 
+use super::guard::Guard;
 use super::value;
+use crate::{LimitError, LoadBudget};
 
 /// UsdPreviewSurface's default `inputs:diffuseColor` (linear gray 0.18 in each channel).
 const PREVIEW_SURFACE_DIFFUSE: f32 = 0.18;
@@ -33,27 +35,30 @@ pub fn direct_binding(prim: &Prim, warnings: &mut Vec<String>) -> Option<sdf::Pa
 }
 
 impl MaterialCache {
-    /// The scene material for the UsdShade material at `path` (textures added to `scene`).
-    pub fn material(&mut self, stage: &Stage, path: &sdf::Path, scene: &mut Scene) -> Material {
+    /// The scene material for the UsdShade material at `path` (textures added to `scene`,
+    /// read through `guard` and their decoded bytes charged to `budget` as read from
+    /// `file`).
+    pub fn material(&mut self, stage: &Stage, path: &sdf::Path, scene: &mut Scene, guard: &Guard, budget: &mut LoadBudget, file: &Path) -> Result<Material, LimitError> {
         if let Some(m) = self.materials.get(path.as_str()) {
-            return m.clone();
+            return Ok(m.clone());
         }
-        let m = self.read_material(stage, path, scene);
+        let mut ctx = TextureContext { guard, budget, file };
+        let m = self.read_material(stage, path, scene, &mut ctx)?;
         self.materials.insert(path.as_str().to_string(), m.clone());
-        m
+        Ok(m)
     }
 
-    fn read_material(&mut self, stage: &Stage, path: &sdf::Path, scene: &mut Scene) -> Material {
+    fn read_material(&mut self, stage: &Stage, path: &sdf::Path, scene: &mut Scene, ctx: &mut TextureContext) -> Result<Material, LimitError> {
         let mut material = Material { name: path.name().unwrap_or_default().to_string(), ..Material::default() };
         let prim = stage.prim(path.clone());
         let Some(shader) = connected_prim(&prim, "outputs:surface") else {
             scene.metadata.warnings.push(format!("{}: material has no connected surface shader; default material used", path.as_str()));
-            return material;
+            return Ok(material);
         };
         let id = value::attr(&shader, "info:id").as_ref().and_then(value::token).unwrap_or_default();
         if id != "UsdPreviewSurface" {
             scene.metadata.warnings.push(format!("{}: surface shader {id:?} is not UsdPreviewSurface; default material used", path.as_str()));
-            return material;
+            return Ok(material);
         }
         // UsdPreviewSurface's own fallback (its Sdr default) when diffuseColor is unauthored.
         material.base_color = [PREVIEW_SURFACE_DIFFUSE, PREVIEW_SURFACE_DIFFUSE, PREVIEW_SURFACE_DIFFUSE, 1.0];
@@ -68,7 +73,7 @@ impl MaterialCache {
         }
         if let Some(tex) = connected_prim(&shader, "inputs:diffuseColor") {
             if value::attr(&tex, "info:id").as_ref().and_then(value::token).as_deref() == Some("UsdUVTexture") {
-                material.base_color_texture = self.texture(stage, &tex, scene);
+                material.base_color_texture = self.texture(&tex, scene, ctx)?;
                 if material.base_color_texture.is_some() {
                     // The texture carries the color; a connected input has no constant factor.
                     let fallback = value::attr(&tex, "inputs:scale").as_ref().and_then(value::vec4);
@@ -77,32 +82,31 @@ impl MaterialCache {
                 }
             }
         }
-        material
+        Ok(material)
     }
 
-    fn texture(&mut self, _stage: &Stage, tex: &Prim, scene: &mut Scene) -> Option<TextureId> {
+    fn texture(&mut self, tex: &Prim, scene: &mut Scene, ctx: &mut TextureContext) -> Result<Option<TextureId>, LimitError> {
         let attr = tex.attribute("inputs:file");
         let asset = match attr.get::<Value>() {
             Ok(Some(Value::AssetPath(a))) => a,
             _ => {
                 scene.metadata.warnings.push(format!("{}: UsdUVTexture has no inputs:file", tex.path().as_str()));
-                return None;
+                return Ok(None);
             }
         };
-        let resolver = ar::DefaultResolver::new();
         let resolved = match asset.resolved_path() {
             Some(r) if !r.is_empty() => r.to_string(),
             _ => {
                 // Anchor the authored path at the layer that authored it.
                 let layer = attr.property_stack().ok().and_then(|s| s.into_iter().next()).map(|(l, _)| l);
                 let anchor = layer.map(ar::ResolvedPath::new);
-                resolver.create_identifier(asset.asset_path(), anchor.as_ref())
+                ctx.guard.identifier(asset.asset_path(), anchor.as_ref())
             }
         };
         if let Some(t) = self.textures.get(&resolved) {
-            return *t;
+            return Ok(*t);
         }
-        let id = match read_texture(&resolver, &resolved) {
+        let id = match read_texture(ctx, &resolved)? {
             Ok(t) => Some(scene.add_texture(t)),
             Err(e) => {
                 scene.metadata.warnings.push(format!("{}: texture {resolved}: {e}", tex.path().as_str()));
@@ -110,7 +114,7 @@ impl MaterialCache {
             }
         };
         self.textures.insert(resolved, id);
-        id
+        Ok(id)
     }
 }
 
@@ -120,10 +124,40 @@ fn connected_prim(prim: &Prim, name: &str) -> Option<Prim> {
     Some(prim.stage().prim(target.prim_path()))
 }
 
-fn read_texture(resolver: &ar::DefaultResolver, resolved: &str) -> Result<Texture, String> {
-    let mut asset = resolver.open_asset(&ar::ResolvedPath::new(resolved)).map_err(|e| e.to_string())?;
-    let bytes = asset.read_all().map_err(|e| e.to_string())?;
-    let img = image::load_from_memory(&bytes).map_err(|e| e.to_string())?.to_rgba8();
+/// What reading a texture needs: where it may come from and what it may cost.
+struct TextureContext<'a> {
+    guard: &'a Guard,
+    budget: &'a mut LoadBudget,
+    file: &'a Path,
+}
+
+/// Reads and decodes the texture at `resolved`. The outer `Err` is a load limit; the inner
+/// one a texture that cannot be read or decoded (a warning). The image's size is read from
+/// its header and charged before it is decoded, so a small file claiming a huge image is
+/// refused before the allocation.
+fn read_texture(ctx: &mut TextureContext, resolved: &str) -> Result<Result<Texture, String>, LimitError> {
+    let bytes = match ctx.guard.read_texture(resolved) {
+        Ok(b) => b,
+        Err(e) => return Ok(Err(e)),
+    };
+    let reader = || image::ImageReader::new(std::io::Cursor::new(&bytes[..])).with_guessed_format();
+    let (width, height) = match reader().map_err(|e| e.to_string()).and_then(|r| r.into_dimensions().map_err(|e| e.to_string())) {
+        Ok(d) => d,
+        Err(e) => return Ok(Err(e)),
+    };
+    let rgba = u64::from(width) * u64::from(height) * 4;
+    ctx.budget.add_texture_bytes(ctx.file, rgba)?;
+    let decoded = reader().map_err(|e| e.to_string()).and_then(|mut r| {
+        let mut limits = image::Limits::default();
+        // The decoder's own buffers, plus the RGBA8 copy.
+        limits.max_alloc = Some(rgba.saturating_mul(2).max(1 << 20));
+        r.limits(limits);
+        r.decode().map_err(|e| e.to_string())
+    });
+    let img = match decoded {
+        Ok(i) => i.to_rgba8(),
+        Err(e) => return Ok(Err(e)),
+    };
     let name = Path::new(resolved.trim_end_matches(']')).file_name().and_then(|n| n.to_str()).unwrap_or(resolved).to_string();
-    Ok(Texture { name, width: img.width(), height: img.height(), rgba8: img.into_raw(), srgb: true })
+    Ok(Ok(Texture { name, width: img.width(), height: img.height(), rgba8: img.into_raw(), srgb: true }))
 }

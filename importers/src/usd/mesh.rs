@@ -26,8 +26,14 @@ struct CornerValues<T> {
 }
 
 /// Reads `prim`'s mesh and fan-triangulates it with `world` (stage units already converted
-/// to meters, +Y up). `Err` says why the mesh is malformed (it is then skipped).
-pub fn triangulate(prim: &Prim, world: DMat4) -> Result<Triangles, String> {
+/// to meters, +Y up). `charge` is given the triangle count before any triangle is built
+/// and may refuse it. `Err` says why the mesh is malformed (it is then skipped) or that
+/// `charge` refused it.
+///
+/// Every count is checked arithmetic (docs/architecture.md § Hardening): `int64` face
+/// counts whose sum wraps would otherwise pass the corner check and make a "uniform"
+/// primvar expand to terabytes.
+pub fn triangulate(prim: &Prim, world: DMat4, mut charge: impl FnMut(u64) -> Result<(), ()>) -> Result<Triangles, String> {
     let points = value::attr(prim, "points").as_ref().and_then(value::vec3_array).unwrap_or_default();
     let counts = value::attr(prim, "faceVertexCounts").as_ref().and_then(value::int_array).unwrap_or_default();
     let indices = value::attr(prim, "faceVertexIndices").as_ref().and_then(value::int_array).unwrap_or_default();
@@ -36,23 +42,38 @@ pub fn triangulate(prim: &Prim, world: DMat4) -> Result<Triangles, String> {
     if points.is_empty() && prim.attribute("points").num_time_samples().unwrap_or(0) > 0 {
         return Err("points has only time samples, so no value at the default time code".into());
     }
-    let corner_total: i64 = counts.iter().sum();
-    if counts.iter().any(|&c| c < 0) || corner_total != indices.len() as i64 {
-        return Err(format!("faceVertexCounts sum to {corner_total} but there are {} faceVertexIndices", indices.len()));
+    if let Some(bad) = counts.iter().find(|&&c| c < 0) {
+        return Err(format!("faceVertexCounts holds the negative count {bad}"));
+    }
+    let corner_total = counts.iter().try_fold(0u64, |sum, &c| sum.checked_add(c as u64));
+    if corner_total != Some(indices.len() as u64) {
+        let total = corner_total.map_or("more than 2^64".to_string(), |t| t.to_string());
+        return Err(format!("faceVertexCounts sum to {total} but there are {} faceVertexIndices", indices.len()));
+    }
+    // Each count is now at most the number of indices, so usize arithmetic below cannot
+    // overflow.
+    let holes: std::collections::HashSet<i64> = holes.into_iter().collect();
+    let triangles: u64 = counts.iter().enumerate().filter(|&(f, &n)| n >= 3 && !holes.contains(&(f as i64))).map(|(_, &n)| n as u64 - 2).sum();
+    if triangles.saturating_mul(3) > u64::from(u32::MAX) {
+        return Err(format!("{triangles} triangles do not fit 32-bit indices"));
     }
     if let Some(bad) = indices.iter().find(|&&i| i < 0 || i as usize >= points.len()) {
         return Err(format!("faceVertexIndex {bad} is out of range for {} points", points.len()));
     }
+    if charge(triangles).is_err() {
+        return Err("over the load budget".into());
+    }
     let flip = left_handed != (world.determinant() < 0.0);
     let normal_matrix = DMat3::from_mat4(world).inverse().transpose();
     let corners: Vec<usize> = indices.iter().map(|&i| i as usize).collect();
+    // Counts as usize, each at most corners.len() (checked above).
+    let counts: Vec<usize> = counts.iter().map(|&c| c as usize).collect();
     let normals = primvar_corners(prim, &["primvars:normals", "normals"], &counts, &corners, points.len(), value::vec3_array);
     let uvs = primvar_corners(prim, &["primvars:st", "primvars:st0", "primvars:UVMap"], &counts, &corners, points.len(), value::vec2_array);
 
     let mut out = Triangles::default();
     let mut offset = 0usize;
     for (face, &n) in counts.iter().enumerate() {
-        let n = n as usize;
         if n >= 3 && !holes.contains(&(face as i64)) {
             let base = out.positions.len() as u32;
             for k in 0..n {
@@ -88,7 +109,7 @@ pub fn triangulate(prim: &Prim, world: DMat4) -> Result<Triangles, String> {
 fn primvar_corners<T: Copy>(
     prim: &Prim,
     names: &[&str],
-    counts: &[i64],
+    counts: &[usize],
     corners: &[usize],
     point_count: usize,
     decode: fn(&openusd::sdf::Value) -> Option<Vec<T>>,
@@ -107,7 +128,7 @@ fn primvar_corners<T: Copy>(
                 return None;
             }
             for (f, &n) in counts.iter().enumerate() {
-                values.extend(std::iter::repeat_n(data[f], n as usize));
+                values.extend(std::iter::repeat_n(data[f], n));
             }
         }
         "faceVarying" => {

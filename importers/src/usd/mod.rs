@@ -9,24 +9,43 @@
 //! Out: [`camera_layer`] writes a tour as a standalone camera layer to sublayer over a
 //! stage.
 
+//!
+//! Hardening (docs/architecture.md § Hardening): every asset openusd reads goes through
+//! [`guard`] (asset root, `max_file_bytes`, crate bounds check, text nesting pre-scan,
+//! stored-only usdz entries) before openusd sees a byte of it; the open and the walk run on
+//! a thread with a known large stack, with openusd's panics caught quietly
+//! ([`gait_runtime::panic::quietly`]); the walk charges every mesh to a [`LoadBudget`] and
+//! refuses instancer cycles and nesting deeper than `max_nesting_depth`.
+
 pub mod camera_layer;
 mod crate_check;
+mod guard;
 mod material;
 mod mesh;
+mod package;
 mod shapes;
 mod stage;
+mod text_check;
 mod value;
 mod xform;
 
-use std::panic::{self, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use gait_runtime::{Material, Mesh, Pose5, Scene, SceneMetadata};
 use glam::{DMat4, DVec3};
 use openusd::sdf;
 use openusd::usd::{Prim, PrimStatus, Stage};
 
+use crate::{Limit, LimitError, LoadBudget, LoadOptions};
+use guard::Guard;
 use material::MaterialCache;
+
+/// The stack of the thread a USD load runs on. openusd's parser and composition recurse
+/// per nesting level; with nesting capped at `max_nesting_depth` (default 256) this leaves
+/// a wide margin where the default 2 MiB of a spawned thread (or 8 MiB of a main thread)
+/// does not.
+pub const READER_STACK_BYTES: usize = 64 << 20;
 
 pub use stage::StageUnits;
 
@@ -76,41 +95,92 @@ pub enum UsdError {
         /// The panic message.
         cause: String,
     },
+    /// A .usdz package that is not a valid USDZ zip (a compressed entry, a damaged
+    /// directory...).
+    #[error("{}: invalid USDZ package: {cause}", path.display())]
+    Package {
+        /// The package file.
+        path: PathBuf,
+        /// What is wrong with it.
+        cause: String,
+    },
+    /// A PointInstancer whose prototype contains the instancer (or another prim being
+    /// expanded), which would instance itself forever.
+    #[error("{}: PointInstancer {instancer} has prototype {prototype}, which contains the instancer (an instancing cycle)", path.display())]
+    InstancerCycle {
+        /// The root layer.
+        path: PathBuf,
+        /// The instancer's prim path.
+        instancer: String,
+        /// The prototype's prim path.
+        prototype: String,
+    },
+    /// The load would exceed one of its [`LoadLimits`](crate::LoadLimits).
+    #[error(transparent)]
+    Limit(#[from] LimitError),
+    /// A layer names an asset the load may not read.
+    #[error(transparent)]
+    Asset(#[from] crate::AssetError),
 }
 
-/// Loads a USD stage into a scene in +Y-up meters. Composition problems that USD itself
-/// tolerates (a missing sublayer, reference or payload) become warnings in
-/// `scene.metadata.warnings`.
+/// Loads a USD stage into a scene in +Y-up meters with the default [`LoadOptions`].
+/// Composition problems that USD itself tolerates (a missing sublayer, reference or
+/// payload) become warnings in `scene.metadata.warnings`.
 pub fn load(path: &Path) -> Result<Scene, UsdError> {
-    guarded(path, || load_unguarded(path))
+    load_with_options(path, &LoadOptions::default())
+}
+
+/// [`load`] under explicit [`LoadOptions`]: `max_file_bytes` for the root layer and every
+/// layer, package and entry it reads, `max_nesting_depth` for text, prim and instancer
+/// nesting, `max_instances` and `max_triangles` for what instancing builds, and the asset
+/// root (docs/architecture.md § Hardening).
+pub fn load_with_options(path: &Path, options: &LoadOptions) -> Result<Scene, UsdError> {
+    let options = *options;
+    sandboxed(path, move || load_unguarded(path, &options))
 }
 
 /// The `upAxis` and `metersPerUnit` of a stage, for writing layers that go over it
 /// ([`camera_layer`]).
 pub fn read_stage_units(path: &Path) -> Result<StageUnits, UsdError> {
-    guarded(path, || stage::units(&stage::open(path)?, path))
+    sandboxed(path, || {
+        let options = LoadOptions::default();
+        let guard = Guard::new(path, options.limits, options.assets)?;
+        let stage = stage::open(path, &guard);
+        if let Some(e) = guard.take_error() {
+            return Err(e);
+        }
+        stage::units(&stage?, path)
+    })
 }
 
-/// Runs `f` on an existing `path`, turning an openusd panic into [`UsdError::ReaderPanic`].
-fn guarded<T>(path: &Path, f: impl FnOnce() -> Result<T, UsdError>) -> Result<T, UsdError> {
+/// Runs `f` for an existing `path` on a thread with [`READER_STACK_BYTES`] of stack,
+/// turning an openusd panic into [`UsdError::ReaderPanic`] without printing it (the
+/// panic hook stays the host's: [`gait_runtime::panic::quietly`]).
+fn sandboxed<T: Send>(path: &Path, f: impl FnOnce() -> Result<T, UsdError> + Send) -> Result<T, UsdError> {
     if let Err(e) = std::fs::metadata(path) {
         return Err(UsdError::Io { path: path.to_path_buf(), cause: e.to_string() });
     }
-    let previous_hook = panic::take_hook();
-    panic::set_hook(Box::new(|_| {}));
-    let result = panic::catch_unwind(AssertUnwindSafe(f));
-    panic::set_hook(previous_hook);
-    match result {
-        Ok(r) => r,
-        Err(payload) => {
-            let cause = gait_runtime::panic::panic_message(payload.as_ref());
-            Err(UsdError::ReaderPanic { path: path.to_path_buf(), cause })
+    let panicked = |payload: Box<dyn std::any::Any + Send>| UsdError::ReaderPanic { path: path.to_path_buf(), cause: gait_runtime::panic::panic_message(payload.as_ref()) };
+    std::thread::scope(|s| {
+        let spawned = std::thread::Builder::new().name("gait-usd-reader".into()).stack_size(READER_STACK_BYTES).spawn_scoped(s, || gait_runtime::panic::quietly(f));
+        match spawned {
+            Err(e) => Err(UsdError::Io { path: path.to_path_buf(), cause: format!("cannot start the USD reader thread: {e}") }),
+            Ok(handle) => match handle.join() {
+                Ok(Ok(result)) => result,
+                Ok(Err(payload)) | Err(payload) => Err(panicked(payload)),
+            },
         }
-    }
+    })
 }
 
-fn load_unguarded(path: &Path) -> Result<Scene, UsdError> {
-    let stage = stage::open(path)?;
+fn load_unguarded(path: &Path, options: &LoadOptions) -> Result<Scene, UsdError> {
+    let guard = Guard::new(path, options.limits, options.assets)?;
+    let stage = stage::open(path, &guard);
+    // A refused asset is a missing one to openusd; the refusal is the load's error.
+    if let Some(e) = guard.take_error() {
+        return Err(e);
+    }
+    let stage = stage?;
     let units = stage::units(&stage, path)?;
     let name = path.file_stem().and_then(|s| s.to_str()).unwrap_or("usd").to_string();
     let mut scene = Scene::new(SceneMetadata {
@@ -121,21 +191,24 @@ fn load_unguarded(path: &Path) -> Result<Scene, UsdError> {
     });
     let mut walker = Walker {
         stage: &stage,
+        file: path,
+        guard: guard.clone(),
         conversion: units.to_y_up_meters(),
         materials: MaterialCache::default(),
         scene: &mut scene,
         next_id: 1,
-        checked_layers: Vec::new(),
-        corrupt: None,
+        budget: LoadBudget::new(options.limits),
+        stack: Vec::new(),
+        expansions: 0,
+        error: None,
     };
-    walker.check_new_layers();
     let root = stage.prim(sdf::Path::abs_root());
     let children = root.children().unwrap_or_default();
     for child in children {
         walker.visit(&child, DMat4::IDENTITY, Inherited::default());
     }
-    if let Some(cause) = walker.corrupt.take() {
-        return Err(UsdError::CorruptCrate { path: path.to_path_buf(), cause });
+    if let Some(e) = walker.error.take().or_else(|| guard.take_error()) {
+        return Err(e);
     }
     for e in stage.composition_errors() {
         scene.metadata.warnings.push(format!("composition: {e}"));
@@ -154,21 +227,46 @@ struct Inherited {
 
 struct Walker<'a> {
     stage: &'a Stage,
+    /// The root layer (limit errors name it).
+    file: &'a Path,
+    /// What the load may read; references and payloads load as their prims are composed,
+    /// so refusals can appear during the walk.
+    guard: Arc<Guard>,
     /// Stage units and up axis to +Y-up meters.
     conversion: DMat4,
     materials: MaterialCache,
     scene: &'a mut Scene,
     next_id: u32,
-    /// Layers already bounds-checked ([`crate_check`]); references and payloads load as
-    /// their prims are composed, so new ones are checked before any of their values is read.
-    checked_layers: Vec<String>,
-    /// The first corrupt crate layer found; the walk stops there.
-    corrupt: Option<String>,
+    budget: LoadBudget,
+    /// Prim paths being visited, outermost first (instancing cycles, nesting depth).
+    stack: Vec<String>,
+    /// Prototype expansions so far (capped by `max_instances`, so instancers of empty
+    /// prototypes cannot multiply unbounded work).
+    expansions: u64,
+    /// The first error; the walk stops there.
+    error: Option<UsdError>,
 }
 
 impl Walker<'_> {
     /// Visits `prim` whose parent's local-to-world matrix (stage units) is `parent`.
     fn visit(&mut self, prim: &Prim, parent: DMat4, inherited: Inherited) {
+        if self.error.is_some() {
+            return;
+        }
+        if let Some(e) = self.guard.take_error() {
+            self.error = Some(e);
+            return;
+        }
+        if let Err(e) = self.budget.check_depth(self.file, self.stack.len()) {
+            self.error = Some(e.into());
+            return;
+        }
+        self.stack.push(prim.path().as_str().to_string());
+        self.visit_here(prim, parent, inherited);
+        self.stack.pop();
+    }
+
+    fn visit_here(&mut self, prim: &Prim, parent: DMat4, inherited: Inherited) {
         let needed = PrimStatus::ACTIVE | PrimStatus::LOADED | PrimStatus::DEFINED;
         match self.stage.prim_status(prim.path().clone()) {
             Ok(s) if s.contains(needed) && !s.contains(PrimStatus::ABSTRACT) => {}
@@ -177,10 +275,6 @@ impl Walker<'_> {
                 self.warn(format!("{}: prim status unreadable: {e}", prim.path().as_str()));
                 return;
             }
-        }
-        self.check_new_layers();
-        if self.corrupt.is_some() {
-            return;
         }
         let mut inherited = inherited;
         if inherited.purpose.is_none() {
@@ -219,30 +313,19 @@ impl Walker<'_> {
         }
     }
 
-    /// Bounds-checks the stage's layers not checked yet; records the first corrupt one.
-    fn check_new_layers(&mut self) {
-        if self.corrupt.is_some() || self.stage.layer_count() == self.checked_layers.len() {
-            return;
-        }
-        for id in self.stage.layer_identifiers() {
-            if self.checked_layers.contains(&id) {
-                continue;
-            }
-            if let Err(e) = crate_check::check_layer(&id) {
-                self.corrupt = Some(e);
-                return;
-            }
-            self.checked_layers.push(id);
-        }
-    }
-
     fn warn(&mut self, w: String) {
         self.scene.metadata.warnings.push(w);
     }
 
     fn material_for(&mut self, prim: &Prim, inherited: &Inherited) -> Material {
         let mut m = match &inherited.binding {
-            Some(path) => self.materials.material(self.stage, path, self.scene),
+            Some(path) => match self.materials.material(self.stage, path, self.scene, &self.guard, &mut self.budget, self.file) {
+                Ok(m) => m,
+                Err(e) => {
+                    self.error = Some(e.into());
+                    Material::default()
+                }
+            },
             None => match mesh::display_color(prim) {
                 Some(c) => Material { base_color: c, ..Material::default() },
                 None => Material::default(),
@@ -254,7 +337,25 @@ impl Walker<'_> {
         m
     }
 
+    /// Charges a mesh of `triangles` to the budget; false (and the error recorded) when
+    /// it does not fit.
+    fn charge(&mut self, triangles: u64) -> bool {
+        if self.error.is_some() {
+            return false;
+        }
+        match self.budget.add_mesh(self.file, triangles) {
+            Ok(()) => true,
+            Err(e) => {
+                self.error = Some(e.into());
+                false
+            }
+        }
+    }
+
     fn push_mesh(&mut self, name: String, tris: mesh::Triangles, material: Material) {
+        if self.error.is_some() {
+            return;
+        }
         let mut m = Mesh {
             name,
             label: String::new(),
@@ -273,7 +374,18 @@ impl Walker<'_> {
     }
 
     fn add_mesh(&mut self, prim: &Prim, world: DMat4, inherited: &Inherited) {
-        match mesh::triangulate(prim, self.conversion * world) {
+        // The triangle count is known (and charged) before any triangle is built.
+        let budget = &mut self.budget;
+        let file = self.file;
+        let mut refused = None;
+        let result = mesh::triangulate(prim, self.conversion * world, |n| {
+            budget.add_mesh(file, n).map_err(|e| refused = Some(e))
+        });
+        if let Some(e) = refused {
+            self.error = Some(e.into());
+            return;
+        }
+        match result {
             Ok(tris) => {
                 let material = self.material_for(prim, inherited);
                 self.push_mesh(prim.path().as_str().to_string(), tris, material);
@@ -283,6 +395,9 @@ impl Walker<'_> {
     }
 
     fn add_shape(&mut self, prim: &Prim, world: DMat4, local: shapes::LocalMesh, inherited: &Inherited) {
+        if !self.charge(local.indices.len() as u64 / 3) {
+            return;
+        }
         let m = self.conversion * world;
         let flip = m.determinant() < 0.0;
         let mut indices = local.indices;
@@ -327,11 +442,29 @@ impl Walker<'_> {
             self.warn(format!("{path}: PointInstancer has {} positions for {} protoIndices; skipped", positions.len(), indices.len()));
             return;
         }
+        // A prototype that contains a prim being visited (the instancer itself, an ancestor,
+        // or an outer instancer) would expand forever.
+        for proto in &protos {
+            let p = proto.as_str();
+            if self.stack.iter().any(|s| s == p || s.strip_prefix(p).is_some_and(|rest| rest.starts_with('/') || p == "/")) {
+                self.error = Some(UsdError::InstancerCycle { path: self.file.to_path_buf(), instancer: path.clone(), prototype: p.to_string() });
+                return;
+            }
+        }
         for (i, &proto_index) in indices.iter().enumerate() {
+            if self.error.is_some() {
+                return;
+            }
             let Some(proto) = usize::try_from(proto_index).ok().and_then(|p| protos.get(p)) else {
                 self.warn(format!("{path}: instance {i} has protoIndex {proto_index} but there are {} prototypes; skipped", protos.len()));
                 continue;
             };
+            self.expansions += 1;
+            let max = self.budget.limits().max_instances;
+            if self.expansions > max {
+                self.error = Some(LimitError { file: self.file.to_path_buf(), limit: Limit::Instances, needed: self.expansions, max }.into());
+                return;
+            }
             let orient = orientations.get(i).copied().unwrap_or(glam::DQuat::IDENTITY);
             let scale = scales.get(i).copied().unwrap_or(DVec3::ONE);
             let instance = xform::instance_matrix(positions[i], orient, scale);

@@ -1,10 +1,12 @@
 //! Opening a stage and reading its metadata: upAxis, metersPerUnit, defaultPrim.
 
 use std::path::Path;
+use std::sync::Arc;
 
 use glam::DMat4;
 use openusd::usd::Stage;
 
+use super::guard::{Guard, GuardedResolver};
 use super::value;
 use super::UsdError;
 
@@ -28,12 +30,14 @@ impl StageUnits {
     }
 }
 
-/// Opens the stage with every payload loaded.
-pub fn open(path: &Path) -> Result<Stage, UsdError> {
+/// Opens the stage with every payload loaded, every asset read through `guard`
+/// ([`GuardedResolver`]). A refusal is recorded in the guard (openusd sees a missing
+/// asset); the caller checks it first.
+pub fn open(path: &Path, guard: &Arc<Guard>) -> Result<Stage, UsdError> {
     let Some(p) = path.to_str() else {
         return Err(UsdError::Open { path: path.to_path_buf(), cause: "path is not valid UTF-8".into() });
     };
-    Stage::open(p).map_err(|e| UsdError::Open { path: path.to_path_buf(), cause: format!("{e:#}") })
+    Stage::builder().resolver(GuardedResolver::new(guard.clone())).open(p).map_err(|e| UsdError::Open { path: path.to_path_buf(), cause: format!("{e:#}") })
 }
 
 /// Reads and checks the stage metadata.

@@ -28,6 +28,21 @@ pub(crate) fn gait_msg(message: impl Into<String>) -> PyErr {
     GaitError::new_err(message.into())
 }
 
+/// Makes the process safe for the renderer's device before the first scene reaches it:
+/// `gait._host_process.prepare_renderer` pre-loads the libraries that bring their own
+/// LLVM (triton), so the system LLVM that Mesa's GL driver makes global cannot capture
+/// their symbols (docs/architecture.md § Hardening). Runs the Python hook once per
+/// process; later calls cost an atomic load.
+pub(crate) fn prepare_renderer(py: Python<'_>) -> PyResult<()> {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    static PREPARED: AtomicBool = AtomicBool::new(false);
+    if !PREPARED.load(Ordering::Acquire) {
+        py.import("gait._host_process")?.call_method0("prepare_renderer")?;
+        PREPARED.store(true, Ordering::Release);
+    }
+    Ok(())
+}
+
 /// `obj` as a C-contiguous float32 numpy array (converted by numpy when needed).
 pub(crate) fn f32_array<'py>(py: Python<'py>, obj: &Bound<'py, PyAny>, what: &str) -> PyResult<Bound<'py, PyArrayDyn<f32>>> {
     let numpy = py.import("numpy")?;

@@ -4,6 +4,7 @@ use std::collections::BTreeMap;
 use std::sync::{Arc, MutexGuard};
 
 use gait_host::{HostScene, PolicyChoice, SceneOptions, ShotSpec, TourSpec};
+use gait_importers::{AssetAccess, LoadLimits, LoadOptions};
 use gait_importers::usd::camera_layer::{stage_camera_matrix, CameraLayerOptions, APERTURE};
 use gait_runtime::env::{EnvConfig, EnvScene};
 use gait_runtime::plan::{ExclusionId, ExclusionSession, Interpolation, PlannerMode};
@@ -61,17 +62,77 @@ fn scene_options(aesthetic_size: Option<u32>, domain: Option<Corners>, roles: Op
     Ok(options)
 }
 
+/// The load-limit arguments of `Scene.load`, as Python passed them (None: the default).
+struct LimitArgs<'a, 'py> {
+    max_file_bytes: Option<&'a Bound<'py, PyAny>>,
+    max_triangles: Option<&'a Bound<'py, PyAny>>,
+    max_instances: Option<&'a Bound<'py, PyAny>>,
+    max_texture_bytes: Option<&'a Bound<'py, PyAny>>,
+    max_nesting_depth: Option<&'a Bound<'py, PyAny>>,
+}
+
+/// One limit: `default` for None, else a Python int from 0 to `max` (not a bool, not a
+/// float), else a `GaitError` naming the argument.
+fn limit_arg(name: &str, value: Option<&Bound<'_, PyAny>>, default: u64, max: u64) -> PyResult<u64> {
+    let Some(value) = value.filter(|v| !v.is_none()) else {
+        return Ok(default);
+    };
+    let int = value.is_instance_of::<pyo3::types::PyInt>() && !value.is_instance_of::<pyo3::types::PyBool>();
+    match int.then(|| value.extract::<u64>().ok()).flatten() {
+        Some(v) if v <= max => Ok(v),
+        _ => {
+            let shown = value.repr().map(|r| r.to_string()).unwrap_or_else(|_| "?".into());
+            Err(gait_msg(format!("{name}: expected None or a whole number from 0 to {max}, got {shown}")))
+        }
+    }
+}
+
+/// The importers' [`LoadOptions`] from `Scene.load`'s arguments: each limit left at None
+/// keeps [`LoadLimits::default`]'s value; assets only under the scene file's folder
+/// unless `allow_outside_assets`.
+fn load_options(args: &LimitArgs<'_, '_>, allow_outside_assets: bool) -> PyResult<LoadOptions> {
+    let d = LoadLimits::default();
+    let depth = limit_arg("max_nesting_depth", args.max_nesting_depth, d.max_nesting_depth.into(), u32::MAX.into())?;
+    Ok(LoadOptions {
+        limits: LoadLimits {
+            max_file_bytes: limit_arg("max_file_bytes", args.max_file_bytes, d.max_file_bytes, u64::MAX)?,
+            max_triangles: limit_arg("max_triangles", args.max_triangles, d.max_triangles, u64::MAX)?,
+            max_instances: limit_arg("max_instances", args.max_instances, d.max_instances, u64::MAX)?,
+            max_texture_bytes: limit_arg("max_texture_bytes", args.max_texture_bytes, d.max_texture_bytes, u64::MAX)?,
+            max_nesting_depth: u32::try_from(depth).unwrap_or(u32::MAX),
+        },
+        assets: if allow_outside_assets { AssetAccess::Anywhere } else { AssetAccess::InsideRoot },
+    })
+}
+
 fn corners(b: gait_runtime::Aabb) -> Corners {
     ((b.min.x, b.min.y, b.min.z), (b.max.x, b.max.y, b.max.z))
 }
 
 #[pymethods]
 impl Scene {
-    /// Loads a .gltf/.glb/.usd/.usda/.usdc/.usdz path or `builtin:NAME[?seed=N]`.
+    /// Loads a .gltf/.glb/.usd/.usda/.usdc/.usdz path or `builtin:NAME[?seed=N]` under
+    /// load limits (None: the host default, [`LoadLimits::default`]) and, unless
+    /// `allow_outside_assets`, reading assets only under the scene file's folder.
     #[staticmethod]
-    #[pyo3(signature = (spec, *, aesthetic_size = None, camera_domain = None, roles = None))]
-    fn load(py: Python<'_>, spec: &str, aesthetic_size: Option<u32>, camera_domain: Option<Corners>, roles: Option<BTreeMap<String, String>>) -> PyResult<Self> {
-        let options = scene_options(aesthetic_size, camera_domain, roles)?;
+    #[pyo3(signature = (spec, *, aesthetic_size = None, camera_domain = None, roles = None, max_file_bytes = None, max_triangles = None, max_instances = None, max_texture_bytes = None, max_nesting_depth = None, allow_outside_assets = false))]
+    #[allow(clippy::too_many_arguments)]
+    fn load(
+        py: Python<'_>,
+        spec: &str,
+        aesthetic_size: Option<u32>,
+        camera_domain: Option<Corners>,
+        roles: Option<BTreeMap<String, String>>,
+        max_file_bytes: Option<&Bound<'_, PyAny>>,
+        max_triangles: Option<&Bound<'_, PyAny>>,
+        max_instances: Option<&Bound<'_, PyAny>>,
+        max_texture_bytes: Option<&Bound<'_, PyAny>>,
+        max_nesting_depth: Option<&Bound<'_, PyAny>>,
+        allow_outside_assets: bool,
+    ) -> PyResult<Self> {
+        let mut options = scene_options(aesthetic_size, camera_domain, roles)?;
+        options.load = load_options(&LimitArgs { max_file_bytes, max_triangles, max_instances, max_texture_bytes, max_nesting_depth }, allow_outside_assets)?;
+        crate::prepare_renderer(py)?;
         let host = py.detach(|| HostScene::load(spec, &options)).map_err(gait_err)?;
         Ok(Self { host })
     }
@@ -116,6 +177,7 @@ impl Scene {
         let mut scene = RuntimeScene::new(SceneMetadata { name: "python".into(), source: "python".into(), unit_scale: meters_per_unit, warnings: Vec::new() });
         scene.meshes.push(mesh);
         let options = scene_options(aesthetic_size, camera_domain, None)?;
+        crate::prepare_renderer(py)?;
         let host = py.detach(|| HostScene::new(scene, &options)).map_err(gait_err)?;
         Ok(Self { host })
     }

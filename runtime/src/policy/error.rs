@@ -15,6 +15,16 @@ pub enum PolicyError {
         /// What the system said.
         source: std::io::Error,
     },
+    /// A file is larger than this runtime reads for its kind.
+    #[error("{}: the file holds more than the {max} bytes read for a {what}", path.display())]
+    TooLarge {
+        /// The file.
+        path: PathBuf,
+        /// What kind of file (`policy manifest`, `ONNX model`).
+        what: &'static str,
+        /// The most bytes read.
+        max: u64,
+    },
     /// The manifest is not valid JSON, misses or mistypes a field (the serde message), or
     /// holds values this runtime cannot use.
     #[error("{}: invalid policy manifest: {message}", path.display())]

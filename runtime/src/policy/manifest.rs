@@ -26,6 +26,14 @@
 //! Every field but `reward_version` (absent: 1, the reward before versions) is required
 //! and unknown fields are refused (a typo is an error, not a
 //! silently ignored setting); a later format that adds fields raises `format_version`.
+//!
+//! Every count and size has a documented maximum ([`MAX_STEPS`], [`MAX_IMAGE_SIDE`],
+//! [`MAX_VECTOR_INPUTS`], [`MAX_SHAPE_DIMS`], [`MAX_TEXT_BYTES`],
+//! [`MAX_FINGERPRINT_BYTES`], [`MAX_TRAINING_STEPS`]): a manifest is input from wherever
+//! a policy came from, and a value such as `"steps": 1000000000000` would otherwise size
+//! allocations downstream (the episode buffers are `T`-long) and abort the process. Out
+//! of range values are refused by [`PolicyManifest::problems`], naming the field
+//! (docs/architecture.md § Hardening).
 
 use serde::{Deserialize, Serialize};
 
@@ -50,8 +58,39 @@ pub const RECENT_ACTIONS_INPUT: &str = "recent_actions";
 /// Name of the ONNX action output.
 pub const ACTION_OUTPUT: &str = "action";
 
-/// Largest image side in pixels a manifest may declare.
-const MAX_IMAGE_SIDE: u32 = 4096;
+/// Largest image side in pixels a manifest may declare (`renderer.observation_size`,
+/// `observation.image.width` and `.height`).
+pub const MAX_IMAGE_SIDE: u32 = 4096;
+
+/// Most steps per episode `T` a manifest may declare (`steps`; GAIT trains with 15).
+/// Episode buffers, rollouts and tours are sized by it.
+pub const MAX_STEPS: usize = 1000;
+
+/// Most entries of `observation.vectors`: the runtime provides four inputs.
+pub const MAX_VECTOR_INPUTS: usize = 4;
+
+/// Most dimensions of one vector input's `shape` (the runtime's have one or two).
+pub const MAX_SHAPE_DIMS: usize = 4;
+
+/// Longest `algorithm`, `training.date` and vector input `name`, in bytes.
+pub const MAX_TEXT_BYTES: usize = 256;
+
+/// Longest `scene_fingerprint`, in bytes (a [`crate::Scene::fingerprint`] is 64 hex
+/// digits).
+pub const MAX_FINGERPRINT_BYTES: usize = 128;
+
+/// Largest `training.steps` (informative, but still a count: 10¹⁵ frames is far beyond
+/// any training run).
+pub const MAX_TRAINING_STEPS: u64 = 1_000_000_000_000_000;
+
+/// `text` cut to at most `MAX_SHOWN` characters for an error message.
+fn shown(text: &str) -> String {
+    const MAX_SHOWN: usize = 40;
+    match text.char_indices().nth(MAX_SHOWN) {
+        Some((i, _)) => format!("{:?}…", &text[..i]),
+        None => format!("{text:?}"),
+    }
+}
 
 /// The vector inputs the runtime can feed, with their shapes per observation (batch
 /// dimension excluded).
@@ -204,8 +243,19 @@ impl PolicyManifest {
         if !(fov > 0.0 && fov < std::f32::consts::PI) {
             out.push(format!("renderer.vertical_fov {fov} rad must be in (0, π)"));
         }
-        if self.steps == 0 {
-            out.push("steps (T) must be positive".into());
+        if self.steps == 0 || self.steps > MAX_STEPS {
+            out.push(format!("steps (T) {} must be within 1..={MAX_STEPS}", self.steps));
+        }
+        for (field, text) in [("algorithm", &self.algorithm), ("training.date", &self.training.date)] {
+            if text.len() > MAX_TEXT_BYTES {
+                out.push(format!("{field} is {} bytes long; at most {MAX_TEXT_BYTES}", text.len()));
+            }
+        }
+        if self.training.steps > MAX_TRAINING_STEPS {
+            out.push(format!("training.steps {} must be at most {MAX_TRAINING_STEPS}", self.training.steps));
+        }
+        if !self.training.evaluation_return.is_finite() {
+            out.push(format!("training.evaluation_return {} must be finite", self.training.evaluation_return));
         }
         if self.action_step_sizes.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
             out.push(format!("action_step_sizes {:?} must be positive and finite", self.action_step_sizes));
@@ -214,20 +264,34 @@ impl PolicyManifest {
             out.push(format!("exclusion_slots is {} but this runtime observes {EXCLUSION_SLOTS}", self.exclusion_slots));
         }
         let fp = self.scene_fingerprint.trim();
-        if !self.is_any_scene() && (fp.is_empty() || !fp.chars().all(|c| c.is_ascii_hexdigit())) {
+        if self.scene_fingerprint.len() > MAX_FINGERPRINT_BYTES {
+            out.push(format!("scene_fingerprint is {} bytes long; at most {MAX_FINGERPRINT_BYTES}", self.scene_fingerprint.len()));
+        } else if !self.is_any_scene() && (fp.is_empty() || !fp.chars().all(|c| c.is_ascii_hexdigit())) {
             out.push(format!("scene_fingerprint {:?} must be a hex string (Scene::fingerprint) or \"{ANY_SCENE}\"", self.scene_fingerprint));
         }
         let known = known_vector_inputs();
+        let vectors = &self.observation.vectors;
+        if vectors.len() > MAX_VECTOR_INPUTS {
+            // One line, not one per entry: the list may be very long.
+            out.push(format!("observation.vectors lists {} inputs; at most {MAX_VECTOR_INPUTS}", vectors.len()));
+            return out;
+        }
         let mut seen: Vec<&str> = Vec::new();
-        for v in &self.observation.vectors {
+        for v in vectors {
+            if v.name.len() > MAX_TEXT_BYTES {
+                out.push(format!("observation.vectors: an input name is {} bytes long; at most {MAX_TEXT_BYTES}", v.name.len()));
+                continue;
+            }
             match known.iter().find(|(name, _)| *name == v.name) {
                 None => out.push(format!(
-                    "observation.vectors: unknown input {:?}; the runtime provides {}",
-                    v.name,
+                    "observation.vectors: unknown input {}; the runtime provides {}",
+                    shown(&v.name),
                     known.iter().map(|(n, s)| format!("{n} {s:?}")).collect::<Vec<_>>().join(", ")
                 )),
                 Some((name, shape)) => {
-                    if &v.shape != shape {
+                    if v.shape.len() > MAX_SHAPE_DIMS {
+                        out.push(format!("observation.vectors: {name} has a shape of {} dimensions; at most {MAX_SHAPE_DIMS} (the runtime provides {shape:?})", v.shape.len()));
+                    } else if &v.shape != shape {
                         out.push(format!("observation.vectors: {name} has shape {:?} but the runtime provides {shape:?}", v.shape));
                     }
                     if seen.contains(name) {

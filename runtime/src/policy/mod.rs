@@ -28,8 +28,28 @@ pub use error::{Mismatch, PolicyError};
 
 pub use manifest::{
     known_vector_inputs, ChannelOrder, ImageSpec, ObservationSpec, PolicyManifest, RendererSpec, TrainingInfo, VectorSpec, ACTION_OUTPUT, ANY_SCENE, EXCLUSIONS_INPUT, IMAGE_INPUT,
-    POLICY_FORMAT_VERSION, POSE_INPUT, RECENT_ACTIONS_INPUT, T_INPUT,
+    MAX_FINGERPRINT_BYTES, MAX_IMAGE_SIDE, MAX_SHAPE_DIMS, MAX_STEPS, MAX_TEXT_BYTES, MAX_TRAINING_STEPS, MAX_VECTOR_INPUTS, POLICY_FORMAT_VERSION, POSE_INPUT, RECENT_ACTIONS_INPUT, T_INPUT,
 };
+
+/// Largest manifest file read, bytes (a real one is a few KiB).
+pub const MAX_MANIFEST_BYTES: u64 = 1 << 20;
+
+/// Largest ONNX file read, bytes (the shipped policies are a few MiB).
+pub const MAX_ONNX_BYTES: u64 = 2 << 30;
+
+/// Reads at most `max` bytes of `path`; a longer file is refused before it is read whole
+/// (docs/architecture.md § Hardening).
+fn read_bounded(path: &Path, max: u64, what: &'static str) -> Result<Vec<u8>, PolicyError> {
+    use std::io::Read;
+    let io = |source| PolicyError::Io { path: path.to_path_buf(), source };
+    let file = std::fs::File::open(path).map_err(io)?;
+    let mut bytes = Vec::new();
+    file.take(max + 1).read_to_end(&mut bytes).map_err(io)?;
+    if bytes.len() as u64 > max {
+        return Err(PolicyError::TooLarge { path: path.to_path_buf(), what, max });
+    }
+    Ok(bytes)
+}
 
 use std::fmt;
 
@@ -81,7 +101,8 @@ impl fmt::Debug for Policy {
 
 /// Reads and checks a manifest file.
 pub fn read_manifest(path: &Path) -> Result<PolicyManifest, PolicyError> {
-    let text = std::fs::read_to_string(path).map_err(|source| PolicyError::Io { path: path.to_path_buf(), source })?;
+    let bytes = read_bounded(path, MAX_MANIFEST_BYTES, "policy manifest")?;
+    let text = String::from_utf8(bytes).map_err(|_| PolicyError::Manifest { path: path.to_path_buf(), message: "the file is not UTF-8 text".into() })?;
     parse_manifest(&text, path)
 }
 
@@ -115,7 +136,7 @@ impl Policy {
     pub fn load(onnx: &Path, manifest: Option<&Path>) -> Result<Self, PolicyError> {
         let manifest_path = manifest.map(Path::to_path_buf).unwrap_or_else(|| onnx.with_extension("json"));
         let spec = read_manifest(&manifest_path)?;
-        let bytes = std::fs::read(onnx).map_err(|source| PolicyError::Io { path: onnx.to_path_buf(), source })?;
+        let bytes = read_bounded(onnx, MAX_ONNX_BYTES, "ONNX model")?;
         Self::from_parts(&bytes, spec, onnx, &manifest_path)
     }
 

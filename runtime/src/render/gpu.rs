@@ -6,11 +6,18 @@
 //! thread, only rasterization on its worker threads, so one device keeps about one core
 //! busy; independent devices (each instance gets its own rasterizer) render parts of a
 //! batch side by side.
+//!
+//! Backends: whatever `WGPU_BACKEND` allows (all by default), Vulkan preferred. An
+//! adapter is only taken when it can run the renderer ([`capabilities`]): on OpenGL ES
+//! without `EXT_color_buffer_float`, where `R32Float` cannot be rendered to, depth goes
+//! to an `R32Uint` target as the bits of the same f32 (identical values), and an adapter
+//! missing something else is refused with a [`RenderError::Unsupported`] naming it and
+//! the Vulkan driver to install, never a wgpu panic (docs/architecture.md § Hardening).
 
 use std::sync::{Arc, Mutex, OnceLock};
 
 use super::pipeline::Pipelines;
-use super::RenderError;
+use super::{RenderError, COLOR_FORMAT, DEPTH_OUT_FORMAT, ID_FORMAT, Z_FORMAT};
 
 /// Most devices opened on a CPU adapter by default.
 const MAX_DEFAULT_CPU_DEVICES: usize = 4;
@@ -22,12 +29,56 @@ pub(crate) struct Gpu {
     pub info: wgpu::AdapterInfo,
     pub limits: wgpu::Limits,
     pub pipelines: Pipelines,
+    /// Format of the linear-depth target: `R32Float`, or `R32Uint` holding the f32's
+    /// bits where the adapter cannot render to `R32Float`.
+    pub depth_format: wgpu::TextureFormat,
+    /// wgpu errors raised outside an error scope (the device's uncaptured-error handler
+    /// stores the first here instead of panicking); taken by the next render call.
+    uncaptured: Arc<Mutex<Option<String>>>,
+}
+
+impl Gpu {
+    /// `"NAME (Backend, Type)"`, as error messages and [`super::adapter_name`] show it.
+    pub fn label(&self) -> String {
+        label(&self.info)
+    }
+
+    /// True when depth is written as f32 bits into an `R32Uint` target.
+    pub fn depth_as_bits(&self) -> bool {
+        self.depth_format != DEPTH_OUT_FORMAT
+    }
+
+    /// Runs `work` inside validation and out-of-memory error scopes and turns whatever
+    /// wgpu reported (there, or earlier outside any scope) into [`RenderError::Gpu`].
+    pub fn checked<T>(&self, work: impl FnOnce() -> Result<T, RenderError>) -> Result<T, RenderError> {
+        let memory = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let validation = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let result = work();
+        let validation = pollster::block_on(validation.pop());
+        let memory = pollster::block_on(memory.pop());
+        let earlier = self.uncaptured.lock().unwrap_or_else(|e| e.into_inner()).take();
+        if let Some(message) = earlier.or(validation.map(|e| error_text(&e))).or(memory.map(|e| error_text(&e))) {
+            return Err(RenderError::Gpu { adapter: self.label(), message });
+        }
+        result
+    }
+}
+
+/// A wgpu error as one line: its display form, whitespace runs folded (wgpu's messages
+/// span several indented lines).
+fn error_text(e: &wgpu::Error) -> String {
+    e.to_string().split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+fn label(info: &wgpu::AdapterInfo) -> String {
+    format!("{} ({:?}, {:?})", info.name, info.backend, info.device_type)
 }
 
 /// Why the device could not be opened, kept so every later call reports the same cause.
 #[derive(Clone)]
 enum OpenFailure {
-    NoAdapter,
+    NoAdapter { backends: Option<String> },
+    Unsupported { adapter: String, missing: String },
     Device { adapter: String, reason: String },
 }
 
@@ -39,9 +90,11 @@ static MORE: Mutex<Vec<Arc<Gpu>>> = Mutex::new(Vec::new());
 /// The process-wide device: a GPU when one is present, else a CPU adapter (Mesa's
 /// lavapipe). Created once; later calls return the same device (or the same error).
 pub(crate) fn shared() -> Result<Arc<Gpu>, RenderError> {
-    match SHARED.get_or_init(|| open(|_| true).map(Arc::new)) {
+    match SHARED.get_or_init(|| open(|_| true, None).map(Arc::new)) {
         Ok(gpu) => Ok(gpu.clone()),
-        Err(OpenFailure::NoAdapter) => Err(RenderError::NoAdapter),
+        Err(OpenFailure::NoAdapter { backends: None }) => Err(RenderError::NoAdapter),
+        Err(OpenFailure::NoAdapter { backends: Some(b) }) => Err(RenderError::NoAdapterForBackends(b.clone())),
+        Err(OpenFailure::Unsupported { adapter, missing }) => Err(RenderError::Unsupported { adapter: adapter.clone(), missing: missing.clone() }),
         Err(OpenFailure::Device { adapter, reason }) => Err(RenderError::Device { adapter: adapter.clone(), reason: reason.clone() }),
     }
 }
@@ -54,7 +107,7 @@ pub(crate) fn devices(count: usize) -> Result<Vec<Arc<Gpu>>, RenderError> {
     let mut more = MORE.lock().unwrap_or_else(|e| e.into_inner());
     while more.len() + 1 < count {
         let same = |info: &wgpu::AdapterInfo| info.name == first.info.name && info.backend == first.info.backend && info.device_type == first.info.device_type;
-        match open(same) {
+        match open(same, None) {
             Ok(gpu) => more.push(Arc::new(gpu)),
             Err(_) => break,
         }
@@ -83,18 +136,86 @@ fn rank(kind: wgpu::DeviceType) -> u8 {
     }
 }
 
-/// A device on the best adapter that `accept` takes, from a new instance.
-fn open(accept: impl Fn(&wgpu::AdapterInfo) -> bool) -> Result<Gpu, OpenFailure> {
-    let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-    let mut adapters = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()));
+/// What the renderer needs from an adapter: storage buffers in the vertex stage (the
+/// per-view and per-mesh tables), render targets of the color, id and z formats, and a
+/// filterable sRGB texture array. Returns the depth target format, or what is missing.
+fn capabilities(adapter: &wgpu::Adapter) -> Result<wgpu::TextureFormat, String> {
+    use wgpu::TextureUsages as U;
+    let mut missing = Vec::new();
+    let downlevel = adapter.get_downlevel_capabilities();
+    if !downlevel.flags.contains(wgpu::DownlevelFlags::VERTEX_STORAGE) || adapter.limits().max_storage_buffers_per_shader_stage < 2 {
+        missing.push("storage buffers in vertex shaders".to_string());
+    }
+    let has = |format: wgpu::TextureFormat, usages: U| adapter.get_texture_format_features(format).allowed_usages.contains(usages);
+    let target = U::RENDER_ATTACHMENT | U::COPY_SRC;
+    for format in [COLOR_FORMAT, ID_FORMAT] {
+        if !has(format, target) {
+            missing.push(format!("rendering to {format:?}"));
+        }
+    }
+    if !has(Z_FORMAT, U::RENDER_ATTACHMENT) {
+        missing.push(format!("a {Z_FORMAT:?} depth buffer"));
+    }
+    let texture = adapter.get_texture_format_features(wgpu::TextureFormat::Rgba8UnormSrgb);
+    if !texture.allowed_usages.contains(U::TEXTURE_BINDING | U::COPY_DST) || !texture.flags.contains(wgpu::TextureFormatFeatureFlags::FILTERABLE) {
+        missing.push("filterable Rgba8UnormSrgb textures".to_string());
+    }
+    if !missing.is_empty() {
+        return Err(missing.join(", "));
+    }
+    // Same values either way: the shader writes `bitcast<u32>(depth)` to the fallback.
+    Ok(if has(DEPTH_OUT_FORMAT, target) { DEPTH_OUT_FORMAT } else { ID_FORMAT })
+}
+
+/// The adapters of `backends` that `accept` takes, each with what it lacks to run the
+/// renderer, best first ([`sort_adapters`]).
+fn ranked_adapters(backends: wgpu::Backends, accept: &impl Fn(&wgpu::AdapterInfo) -> bool) -> Vec<(Result<wgpu::TextureFormat, String>, wgpu::Adapter)> {
+    if backends.is_empty() {
+        return Vec::new();
+    }
+    let mut descriptor = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+    descriptor.backends &= backends;
+    let instance = wgpu::Instance::new(descriptor);
+    let mut adapters = pollster::block_on(instance.enumerate_adapters(backends));
     adapters.retain(|a| accept(&a.get_info()));
-    // Stable choice: best device type, then Vulkan before other backends, then by name.
-    adapters.sort_by_key(|a| {
+    let mut ranked: Vec<_> = adapters.into_iter().map(|a| (capabilities(&a), a)).collect();
+    sort_adapters(&mut ranked);
+    ranked
+}
+
+/// Stable choice: usable first, then best device type, then Vulkan before other
+/// backends, then by name.
+fn sort_adapters(ranked: &mut [(Result<wgpu::TextureFormat, String>, wgpu::Adapter)]) {
+    ranked.sort_by_key(|(usable, a)| {
         let info = a.get_info();
-        (rank(info.device_type), info.backend != wgpu::Backend::Vulkan, info.name.clone())
+        (usable.is_err(), rank(info.device_type), info.backend != wgpu::Backend::Vulkan, info.name.clone())
     });
-    let adapter = adapters.into_iter().next().ok_or(OpenFailure::NoAdapter)?;
+}
+
+/// A device on the best adapter that `accept` takes and that can run the renderer, from
+/// a new instance; `depth_override` replaces the depth target format chosen (tests of
+/// the `R32Uint` fallback on adapters that do not need it).
+fn open(accept: impl Fn(&wgpu::AdapterInfo) -> bool, depth_override: Option<wgpu::TextureFormat>) -> Result<Gpu, OpenFailure> {
+    // `WGPU_BACKEND` (e.g. `gl`, `vulkan`) narrows the backends; the instance descriptor
+    // reads it too, and the adapters are enumerated for the same set.
+    let from_env = wgpu::Backends::from_env();
+    let backends = from_env.unwrap_or(wgpu::Backends::all());
+    // OpenGL only when no other backend has an adapter that can run the renderer:
+    // initializing it makes Mesa's EGL load its GL driver RTLD_GLOBAL, which puts the
+    // system LLVM in the process's global symbol scope, where a host's own LLVM (triton,
+    // loaded by PyTorch) then binds to it and crashes (docs/architecture.md § Hardening).
+    let mut ranked = ranked_adapters(backends & !wgpu::Backends::GL, &accept);
+    if ranked.first().is_none_or(|(usable, _)| usable.is_err()) && backends.contains(wgpu::Backends::GL) {
+        ranked.extend(ranked_adapters(wgpu::Backends::GL, &accept));
+        sort_adapters(&mut ranked);
+    }
+    if ranked.is_empty() {
+        return Err(OpenFailure::NoAdapter { backends: from_env.map(|_| std::env::var("WGPU_BACKEND").unwrap_or_default()) });
+    }
+    let (usable, adapter) = ranked.into_iter().next().ok_or(OpenFailure::NoAdapter { backends: None })?;
     let info = adapter.get_info();
+    let depth_format = usable.map_err(|missing| OpenFailure::Unsupported { adapter: label(&info), missing })?;
+    let depth_format = depth_override.unwrap_or(depth_format);
     let limits = adapter.limits();
     let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
         label: Some("gait-render"),
@@ -104,7 +225,25 @@ fn open(accept: impl Fn(&wgpu::AdapterInfo) -> bool) -> Result<Gpu, OpenFailure>
         memory_hints: wgpu::MemoryHints::Performance,
         trace: wgpu::Trace::Off,
     }))
-    .map_err(|e| OpenFailure::Device { adapter: info.name.clone(), reason: e.to_string() })?;
-    let pipelines = Pipelines::new(&device);
-    Ok(Gpu { device, queue, info, limits, pipelines })
+    .map_err(|e| OpenFailure::Device { adapter: label(&info), reason: e.to_string() })?;
+    // wgpu's default handler panics on an error raised outside an error scope; keep the
+    // first one instead, for the next render call to return.
+    let uncaptured: Arc<Mutex<Option<String>>> = Arc::default();
+    let sink = uncaptured.clone();
+    device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+        let mut slot = sink.lock().unwrap_or_else(|p| p.into_inner());
+        slot.get_or_insert_with(|| error_text(&e));
+    }));
+    let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let pipelines = Pipelines::new(&device, depth_format);
+    if let Some(e) = pollster::block_on(scope.pop()) {
+        return Err(OpenFailure::Device { adapter: label(&info), reason: error_text(&e) });
+    }
+    Ok(Gpu { device, queue, info, limits, pipelines, depth_format, uncaptured })
+}
+
+/// A device of its own (not the shared one) whose depth target has `format`.
+#[cfg(test)]
+pub(crate) fn open_with_depth_format(format: wgpu::TextureFormat) -> Option<Gpu> {
+    open(|_| true, Some(format)).ok()
 }

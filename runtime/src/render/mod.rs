@@ -24,7 +24,10 @@
 //! pixels on one adapter.
 //!
 //! Device: a GPU when present, else Mesa's lavapipe (Vulkan on the CPU), opened once per
-//! process on first use ([`adapter_name`]). On a CPU adapter a renderer splits each
+//! process on first use ([`adapter_name`]); `WGPU_BACKEND` narrows the backends tried.
+//! wgpu errors (validation, out of memory) are caught in error scopes and returned as
+//! [`RenderError`]s; an adapter that cannot run the renderer (e.g. OpenGL ES without
+//! float render targets and without a fallback) is refused when the device is opened. On a CPU adapter a renderer splits each
 //! batch between several devices by default ([`RendererOptions::devices`]), since one
 //! lavapipe device does its vertex work and triangle setup on a single thread. The
 //! renderer is `Send + Sync`; calls from several threads share its devices and are
@@ -79,6 +82,27 @@ pub enum RenderError {
     /// No graphics adapter at all (no GPU driver and no software Vulkan).
     #[error("no graphics adapter found: install a GPU driver, or Mesa's software Vulkan driver lavapipe (Debian/Ubuntu: `apt-get install mesa-vulkan-drivers`)")]
     NoAdapter,
+    /// `WGPU_BACKEND` names backends none of whose adapters could be found.
+    #[error("no graphics adapter found for WGPU_BACKEND={0:?}: unset it to try every backend, or install the driver of that backend (software Vulkan on Debian/Ubuntu: `apt-get install mesa-vulkan-drivers`)")]
+    NoAdapterForBackends(String),
+    /// The only adapters found lack something the renderer needs (typically an OpenGL
+    /// adapter, found because no Vulkan driver is installed).
+    #[error("the graphics adapter {adapter} cannot run the renderer: it lacks {missing}; install a Vulkan driver: a GPU's, or Mesa's software one (Debian/Ubuntu: `apt-get install mesa-vulkan-drivers`)")]
+    Unsupported {
+        /// Adapter name, backend and device type, e.g. `llvmpipe (Gl, Cpu)`.
+        adapter: String,
+        /// What it lacks.
+        missing: String,
+    },
+    /// wgpu reported a validation or out-of-memory error while rendering (caught in an
+    /// error scope, not a panic).
+    #[error("the graphics adapter {adapter} failed: {message}; if this is not a Vulkan adapter, install a Vulkan driver (Debian/Ubuntu: `apt-get install mesa-vulkan-drivers`)")]
+    Gpu {
+        /// Adapter name, backend and device type.
+        adapter: String,
+        /// What wgpu said, on one line.
+        message: String,
+    },
     /// The adapter refused to open a device.
     #[error("cannot open a device on adapter {adapter}: {reason}")]
     Device {
@@ -270,8 +294,7 @@ pub struct Renderer {
 /// Name and backend of the adapter the process renders with, e.g.
 /// `"llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan, Cpu)"`; opens the device if needed.
 pub fn adapter_name() -> Result<String, RenderError> {
-    let g = gpu::shared()?;
-    Ok(format!("{} ({:?}, {:?})", g.info.name, g.info.backend, g.info.device_type))
+    Ok(gpu::shared()?.label())
 }
 
 /// `v` cut into `parts` consecutive slices of `per` elements (the last ones shorter or
@@ -300,7 +323,7 @@ impl Renderer {
             },
         };
         let prepared = PreparedScene::new(scene, options.max_texture_size.min(first.limits.max_texture_dimension_2d));
-        let shards: Vec<Shard> = gpu::devices(count)?.into_iter().map(|gpu| Shard::new(gpu, &prepared)).collect();
+        let shards: Vec<Shard> = gpu::devices(count)?.into_iter().map(|gpu| Shard::new(gpu, &prepared)).collect::<Result<_, _>>()?;
         shards.iter().for_each(Shard::wait_idle);
         Ok(Self { shards, texture_layer_size: prepared.texture_layer_size, upload_seconds: t0.elapsed().as_secs_f64() })
     }
@@ -397,5 +420,95 @@ mod tests {
     fn renderer_is_send_and_sync() {
         fn check<T: Send + Sync>() {}
         check::<Renderer>();
+    }
+
+    /// wgpu validation errors, inside an error scope or not, come back as
+    /// [`RenderError::Gpu`] on one line, naming the adapter; wgpu's default handler would
+    /// panic.
+    #[test]
+    fn wgpu_validation_errors_are_errors_not_panics() {
+        let Some(gpu) = gpu::open_with_depth_format(DEPTH_OUT_FORMAT) else {
+            eprintln!("skipped: no adapter");
+            return;
+        };
+        let bad = wgpu::TextureDescriptor {
+            label: Some("zero-sized"),
+            size: wgpu::Extent3d { width: 0, height: 4, depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: COLOR_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+            view_formats: &[],
+        };
+        let check = |r: Result<(), RenderError>| match r {
+            Err(RenderError::Gpu { adapter, message }) => {
+                assert_eq!(adapter, gpu.label());
+                assert!(!message.is_empty() && !message.contains('\n'), "{message:?}");
+                let text = RenderError::Gpu { adapter, message }.to_string();
+                assert!(text.contains("mesa-vulkan-drivers"), "{text}");
+            }
+            other => panic!("expected a Gpu error, got {other:?}"),
+        };
+        check(gpu.checked(|| {
+            let _ = gpu.device.create_texture(&bad);
+            Ok(())
+        }));
+        // Outside a scope the handler keeps the error for the next checked call.
+        let _ = gpu.device.create_texture(&bad);
+        check(gpu.checked(|| Ok(())));
+        assert_eq!(gpu.checked(|| Ok(())), Ok(()), "reported once");
+    }
+
+    /// A floor and a wall at known places; views see both and the sky.
+    fn corner_scene() -> Scene {
+        use crate::scene::{Material, Mesh, SceneMetadata};
+        use glam::Vec3;
+        let mut scene = Scene::new(SceneMetadata { name: "corner".into(), source: "test".into(), unit_scale: 1.0, warnings: vec![] });
+        let quad = |name: &str, id: u32, corners: [Vec3; 4]| {
+            let mut m = Mesh {
+                name: name.into(),
+                label: name.into(),
+                instance_id: id,
+                positions: corners.to_vec(),
+                normals: vec![],
+                uvs: vec![],
+                indices: vec![0, 1, 2, 0, 2, 3],
+                material: Material { double_sided: true, ..Material::from_color([0.6, 0.5, 0.4]) },
+            };
+            m.compute_normals();
+            m
+        };
+        scene.meshes.push(quad("floor", 1, [Vec3::new(-3.0, 0.0, 1.0), Vec3::new(3.0, 0.0, 1.0), Vec3::new(3.0, 0.0, -5.0), Vec3::new(-3.0, 0.0, -5.0)]));
+        scene.meshes.push(quad("wall", 2, [Vec3::new(-1.0, 0.0, -3.0), Vec3::new(1.0, 0.0, -3.0), Vec3::new(1.0, 1.5, -3.0), Vec3::new(-1.0, 1.5, -3.0)]));
+        scene
+    }
+
+    /// Depth written as f32 bits into an R32Uint target (the fallback for adapters that
+    /// cannot render to R32Float, e.g. OpenGL ES without EXT_color_buffer_float) reads
+    /// back bit for bit as the R32Float target's, sky (infinity) included.
+    #[test]
+    fn depth_as_bits_matches_float_depth_bit_for_bit() {
+        let (Some(float), Some(bits)) = (gpu::open_with_depth_format(DEPTH_OUT_FORMAT), gpu::open_with_depth_format(ID_FORMAT)) else {
+            eprintln!("skipped: no adapter");
+            return;
+        };
+        let scene = corner_scene();
+        let prepared = PreparedScene::new(&scene, 64);
+        let settings = RenderSettings { width: 40, height: 30, outputs: Outputs { color: true, depth: true, ids: true }, camera: Camera::default() };
+        let poses = [Pose5::new(glam::Vec3::new(0.0, 1.0, 0.5), 0.0, -0.3), Pose5::new(glam::Vec3::new(0.5, 0.6, -1.0), 0.4, 0.2)];
+        let render = |gpu: gpu::Gpu| {
+            assert!(gpu.depth_as_bits() == (gpu.depth_format == ID_FORMAT));
+            let shard = Shard::new(std::sync::Arc::new(gpu), &prepared).unwrap();
+            let pixels = 40 * 30 * poses.len();
+            let (mut rgb, mut depth, mut ids) = (vec![0u8; pixels * 3], vec![0f32; pixels], vec![0u32; pixels]);
+            shard.render(&poses, &settings, &mut ViewSlices { rgb: &mut rgb, depth: &mut depth, ids: &mut ids }, &mut RenderTimings::default()).unwrap();
+            (rgb, depth, ids)
+        };
+        let (rgb_f, depth_f, ids_f) = render(float);
+        let (rgb_b, depth_b, ids_b) = render(bits);
+        assert!(depth_f.iter().any(|d| d.is_infinite()) && depth_f.iter().any(|d| d.is_finite() && *d > 0.0), "the views see the sky and the scene");
+        assert_eq!(depth_f.iter().map(|d| d.to_bits()).collect::<Vec<_>>(), depth_b.iter().map(|d| d.to_bits()).collect::<Vec<_>>());
+        assert_eq!((rgb_f, ids_f), (rgb_b, ids_b));
     }
 }

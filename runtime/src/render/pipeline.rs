@@ -32,6 +32,8 @@ pub(crate) struct Pipelines {
     /// Bindings of the scene shader: views, mesh table, base-color texture, sampler.
     pub layout: wgpu::BindGroupLayout,
     pipeline_layout: wgpu::PipelineLayout,
+    /// Format of the linear-depth target ([`super::gpu::Gpu::depth_format`]).
+    depth_format: wgpu::TextureFormat,
     scene: Mutex<HashMap<(Outputs, bool, bool), wgpu::RenderPipeline>>,
 }
 
@@ -42,8 +44,9 @@ fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
 }
 
 impl Pipelines {
-    /// The layouts on `device`; pipelines come later, on first use.
-    pub fn new(device: &wgpu::Device) -> Self {
+    /// The layouts on `device`; pipelines come later, on first use, writing linear depth
+    /// to a `depth_format` target (`R32Uint`: as the f32's bits).
+    pub fn new(device: &wgpu::Device, depth_format: wgpu::TextureFormat) -> Self {
         let storage = |binding, visibility| wgpu::BindGroupLayoutEntry {
             binding,
             visibility,
@@ -65,7 +68,7 @@ impl Pipelines {
             ],
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("gait render"), bind_group_layouts: &[Some(&layout)], immediate_size: 0 });
-        Self { layout, pipeline_layout, scene: Mutex::new(HashMap::new()) }
+        Self { layout, pipeline_layout, depth_format, scene: Mutex::new(HashMap::new()) }
     }
 
     /// The scene pipeline for `outputs`, faces culled unless `double_sided`, sampling the
@@ -74,9 +77,9 @@ impl Pipelines {
         lock(&self.scene)
             .entry((outputs, double_sided, textured))
             .or_insert_with(|| {
-                let module = device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some("gait render"), source: wgpu::ShaderSource::Wgsl(shader::source(outputs, textured).into()) });
+                let module = device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some("gait render"), source: wgpu::ShaderSource::Wgsl(shader::source(outputs, textured, self.depth_format != DEPTH_OUT_FORMAT).into()) });
                 let mut targets = Vec::new();
-                for (on, format) in [(outputs.color, COLOR_FORMAT), (outputs.depth, DEPTH_OUT_FORMAT), (outputs.ids, ID_FORMAT)] {
+                for (on, format) in [(outputs.color, COLOR_FORMAT), (outputs.depth, self.depth_format), (outputs.ids, ID_FORMAT)] {
                     if on {
                         targets.push(Some(wgpu::ColorTargetState { format, blend: None, write_mask: wgpu::ColorWrites::ALL }));
                     }

@@ -15,12 +15,14 @@ struct Varying {
 }
 
 /// The full shader module source for `outputs` (at least one output set), for meshes
-/// with a base-color texture when `textured`.
+/// with a base-color texture when `textured`; with `depth_as_bits` the depth output is
+/// the `u32` bit pattern of the f32 depth (for adapters that cannot render to
+/// `R32Float`: the values read back are the same).
 ///
 /// The vertex stage passes on only what the fragment stage of these outputs reads: on a
 /// CPU rasterizer every varying costs triangle setup work, which is most of the cost of
 /// small views.
-pub(crate) fn source(outputs: Outputs, textured: bool) -> String {
+pub(crate) fn source(outputs: Outputs, textured: bool, depth_as_bits: bool) -> String {
     let mut varyings = Vec::new();
     let mut fields = String::new();
     let mut writes = String::new();
@@ -44,8 +46,13 @@ pub(crate) fn source(outputs: Outputs, textured: bool) -> String {
     }
     if outputs.depth {
         varyings.push(Varying { name: "view_depth", ty: "f32", flat: false, value: "-dot(cam.view_z, p)" });
-        fields.push_str(&format!("    @location({location}) depth: f32,\n"));
-        writes.push_str("    out.depth = in.view_depth;\n");
+        if depth_as_bits {
+            fields.push_str(&format!("    @location({location}) depth: u32,\n"));
+            writes.push_str("    out.depth = bitcast<u32>(in.view_depth);\n");
+        } else {
+            fields.push_str(&format!("    @location({location}) depth: f32,\n"));
+            writes.push_str("    out.depth = in.view_depth;\n");
+        }
         location += 1;
     }
     if outputs.ids {

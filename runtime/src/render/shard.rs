@@ -10,7 +10,7 @@ use glam::Vec3;
 use super::cull::{self, Frustum};
 use super::gpu::Gpu;
 use super::gpu_scene::{self, GpuScene, PreparedScene};
-use super::{Outputs, RenderError, RenderSettings, RenderTimings, COLOR_FORMAT, DEPTH_OUT_FORMAT, ID_FORMAT, NEAR_PLANE, Z_FORMAT};
+use super::{Outputs, RenderError, RenderSettings, RenderTimings, COLOR_FORMAT, ID_FORMAT, NEAR_PLANE, Z_FORMAT};
 use crate::camera::Pose5;
 
 /// The output slices of the views one shard renders, view-major (empty when that output
@@ -79,10 +79,11 @@ pub(crate) struct Shard {
 }
 
 impl Shard {
-    /// Uploads `scene` to `gpu`.
-    pub fn new(gpu: Arc<Gpu>, scene: &PreparedScene) -> Self {
-        let scene = GpuScene::upload(&gpu, scene);
-        Self { gpu, scene, state: Mutex::new(State::default()) }
+    /// Uploads `scene` to `gpu`; a wgpu error on the way (e.g. out of memory) is an
+    /// error, not a panic.
+    pub fn new(gpu: Arc<Gpu>, scene: &PreparedScene) -> Result<Self, RenderError> {
+        let scene = gpu.checked(|| Ok(GpuScene::upload(&gpu, scene)))?;
+        Ok(Self { gpu, scene, state: Mutex::new(State::default()) })
     }
 
     /// True while another call renders on this shard.
@@ -102,7 +103,9 @@ impl Shard {
         let mut state = self.state.lock().map_err(|_| RenderError::Readback("renderer state was poisoned by an earlier panic".into()))?;
         let chunk = (self.gpu.limits.max_texture_array_layers.max(1) as usize).min(poses.len().max(1));
         for (c, group) in poses.chunks(chunk).enumerate() {
-            self.render_chunk(&mut state, group, c * chunk, settings, out, timings)?;
+            // Validation errors (a format or limit this adapter lacks) come back as
+            // errors from the scope, where wgpu's default would panic.
+            self.gpu.checked(|| self.render_chunk(&mut state, group, c * chunk, settings, out, timings))?;
         }
         Ok(())
     }
@@ -157,7 +160,7 @@ impl Shard {
                 key,
                 views,
                 color: make(outputs.color, COLOR_FORMAT, "gait color"),
-                depth: make(outputs.depth, DEPTH_OUT_FORMAT, "gait depth"),
+                depth: make(outputs.depth, self.gpu.depth_format, "gait depth"),
                 ids: make(outputs.ids, ID_FORMAT, "gait ids"),
                 z_view: z.create_view(&Default::default()),
                 padded_row,
@@ -260,8 +263,10 @@ impl Shard {
 
         let device = &self.gpu.device;
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("gait render") });
-        // Background: black, infinite depth, id 0.
-        let clear_values = [wgpu::Color::BLACK, wgpu::Color { r: f64::INFINITY, g: 0.0, b: 0.0, a: 0.0 }, wgpu::Color::TRANSPARENT];
+        // Background: black, infinite depth, id 0. An R32Uint depth target holds the
+        // f32's bits, so it is cleared to the bits of infinity.
+        let infinity = if self.gpu.depth_as_bits() { f64::from(f32::INFINITY.to_bits()) } else { f64::INFINITY };
+        let clear_values = [wgpu::Color::BLACK, wgpu::Color { r: infinity, g: 0.0, b: 0.0, a: 0.0 }, wgpu::Color::TRANSPARENT];
         let outputs_on = [&targets.color, &targets.depth, &targets.ids];
         for (v, view_ranges) in ranges.iter().enumerate() {
             let color_attachments: Vec<_> = outputs_on

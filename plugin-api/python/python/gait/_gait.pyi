@@ -37,13 +37,36 @@ class Scene:
     `add_exclusion` fill)."""
 
     @staticmethod
-    def load(spec: str, *, aesthetic_size: Optional[int] = None, camera_domain: Optional[Corners] = None, roles: Optional[dict[str, str]] = None) -> "Scene":
+    def load(
+        spec: str,
+        *,
+        aesthetic_size: Optional[int] = None,
+        camera_domain: Optional[Corners] = None,
+        roles: Optional[dict[str, str]] = None,
+        max_file_bytes: Optional[int] = None,
+        max_triangles: Optional[int] = None,
+        max_instances: Optional[int] = None,
+        max_texture_bytes: Optional[int] = None,
+        max_nesting_depth: Optional[int] = None,
+        allow_outside_assets: bool = False,
+    ) -> "Scene":
         """A .gltf/.glb/.usd/.usda/.usdc/.usdz path or `builtin:NAME[?seed=N]`.
         `aesthetic_size`: side in pixels of the judge's views, 16..4096 (None: 240).
         `camera_domain` ((x0, y0, z0), (x1, y1, z1)), meters, world space (+Y up), is the
         box the camera may occupy; default: the scene bounds shrunk by 0.25 m.
         `roles` {selector: "structure" | "subject"} overrides the inferred roles of the
-        meshes whose name, label or `id:N` is the selector."""
+        meshes whose name, label or `id:N` is the selector.
+
+        Load limits (docs/architecture.md § Hardening), each None for the host default,
+        the same as the CLI's `--max-*` flags: `max_file_bytes` (the scene file or any
+        file it references, one usdz entry; default 2 GiB), `max_triangles` (after
+        instancing; 50 million), `max_instances` (meshes, instances included; 1
+        million), `max_texture_bytes` (decoded RGBA8; 4 GiB), `max_nesting_depth`
+        (hierarchies, instancers, references; 256). A file's assets (buffers, images,
+        layers, references, textures) must lie under its own folder unless
+        `allow_outside_assets=True`. A load past a limit or naming an asset outside
+        raises GaitError naming the file, the limit or asset and the cause; nothing
+        reaches the renderer. Built-in scenes ignore these options."""
     @staticmethod
     def from_arrays(
         positions: npt.ArrayLike,

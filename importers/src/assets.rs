@@ -1,0 +1,164 @@
+//! Asset resolution inside a root (docs/architecture.md § Hardening).
+//!
+//! A scene file names other files: glTF buffers and images, USD sublayers, references,
+//! payloads and textures. By default a scene may read only regular files under its own
+//! folder (the *asset root*); absolute paths, `file://` URIs and `..` that leave the root
+//! are refused unless the host allows them ([`AssetAccess::Anywhere`]). Reads never take
+//! more bytes than the caller expects, so `/dev/zero` or a growing file cannot exhaust
+//! memory.
+
+use std::io::Read;
+use std::path::{Component, Path, PathBuf};
+
+/// Which files a scene may read besides itself.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum AssetAccess {
+    /// Only regular files under the scene file's folder (default).
+    #[default]
+    InsideRoot,
+    /// Any regular file the process can read (the host trusts the scene).
+    Anywhere,
+}
+
+/// Why an asset a scene names may not be read.
+#[derive(Debug, thiserror::Error)]
+pub enum AssetError {
+    /// The asset lies outside the scene's folder and the host did not allow that.
+    #[error("{}: asset {asset:?} is outside the scene's folder {} (allow it with --allow-outside-assets / allow_outside_assets)", scene.display(), root.display())]
+    OutsideRoot {
+        /// The scene file that names the asset.
+        scene: PathBuf,
+        /// The asset as named.
+        asset: String,
+        /// The folder the scene may read.
+        root: PathBuf,
+    },
+    /// The asset is not a regular file (a device, a folder, a FIFO...).
+    #[error("{}: asset {} is not a regular file", scene.display(), asset.display())]
+    NotRegularFile {
+        /// The scene file that names the asset.
+        scene: PathBuf,
+        /// The resolved asset path.
+        asset: PathBuf,
+    },
+    /// The asset is larger than expected (the format's declared size or the file limit).
+    #[error("{}: asset {} holds more than the {max} bytes expected", scene.display(), asset.display())]
+    TooLarge {
+        /// The scene file that names the asset.
+        scene: PathBuf,
+        /// The resolved asset path.
+        asset: PathBuf,
+        /// The most bytes the reader accepts.
+        max: u64,
+    },
+    /// The asset cannot be read.
+    #[error("{}: cannot read asset {}: {source}", scene.display(), asset.display())]
+    Io {
+        /// The scene file that names the asset.
+        scene: PathBuf,
+        /// The resolved asset path.
+        asset: PathBuf,
+        /// The OS error.
+        source: std::io::Error,
+    },
+}
+
+/// The folder a scene's assets must lie in, and whether that is enforced.
+#[derive(Clone, Debug)]
+pub struct AssetRoot {
+    /// The scene file (for error messages).
+    scene: PathBuf,
+    /// The canonical root folder.
+    root: PathBuf,
+    access: AssetAccess,
+}
+
+impl AssetRoot {
+    /// The root of `scene_file`: its folder, canonicalized.
+    pub fn for_scene(scene_file: &Path, access: AssetAccess) -> Result<Self, AssetError> {
+        let folder = match scene_file.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        let root = folder.canonicalize().map_err(|source| AssetError::Io { scene: scene_file.to_path_buf(), asset: folder.to_path_buf(), source })?;
+        Ok(Self { scene: scene_file.to_path_buf(), root, access })
+    }
+
+    /// The canonical root folder.
+    pub fn root(&self) -> &Path {
+        &self.root
+    }
+
+    /// The access policy.
+    pub fn access(&self) -> AssetAccess {
+        self.access
+    }
+
+    /// Resolves `asset` (a path already decoded from its URI; relative paths are taken
+    /// against `base`, the folder of the file that names it) to a canonical path of a
+    /// regular file the scene may read.
+    pub fn resolve(&self, base: &Path, asset: &str) -> Result<PathBuf, AssetError> {
+        let named = Path::new(asset);
+        let joined = if named.is_absolute() { named.to_path_buf() } else { base.join(named) };
+        let outside = || AssetError::OutsideRoot { scene: self.scene.clone(), asset: asset.to_string(), root: self.root.clone() };
+        if self.access == AssetAccess::InsideRoot && (named.is_absolute() || named.components().any(|c| matches!(c, Component::Prefix(_)))) {
+            return Err(outside());
+        }
+        let canonical = joined.canonicalize().map_err(|source| AssetError::Io { scene: self.scene.clone(), asset: joined.clone(), source })?;
+        // Checked after canonicalizing, so `..` and symlinks that leave the root are caught.
+        if self.access == AssetAccess::InsideRoot && !canonical.starts_with(&self.root) {
+            return Err(outside());
+        }
+        let meta = std::fs::metadata(&canonical).map_err(|source| AssetError::Io { scene: self.scene.clone(), asset: canonical.clone(), source })?;
+        if !meta.is_file() {
+            return Err(AssetError::NotRegularFile { scene: self.scene.clone(), asset: canonical });
+        }
+        Ok(canonical)
+    }
+
+    /// Reads `path` (from [`AssetRoot::resolve`]), refusing more than `max` bytes.
+    pub fn read(&self, path: &Path, max: u64) -> Result<Vec<u8>, AssetError> {
+        let io = |source| AssetError::Io { scene: self.scene.clone(), asset: path.to_path_buf(), source };
+        let file = std::fs::File::open(path).map_err(io)?;
+        let meta = file.metadata().map_err(io)?;
+        if !meta.is_file() {
+            return Err(AssetError::NotRegularFile { scene: self.scene.clone(), asset: path.to_path_buf() });
+        }
+        if meta.len() > max {
+            return Err(AssetError::TooLarge { scene: self.scene.clone(), asset: path.to_path_buf(), max });
+        }
+        let mut bytes = Vec::with_capacity(meta.len() as usize);
+        // `take` bounds the read even if the file grows after the size check.
+        file.take(max.saturating_add(1)).read_to_end(&mut bytes).map_err(io)?;
+        if bytes.len() as u64 > max {
+            return Err(AssetError::TooLarge { scene: self.scene.clone(), asset: path.to_path_buf(), max });
+        }
+        Ok(bytes)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn refuses_escapes_and_non_files_but_reads_inside() {
+        let dir = std::env::temp_dir().join(format!("gait-assets-{}", std::process::id()));
+        std::fs::create_dir_all(dir.join("scene/tex")).unwrap();
+        std::fs::write(dir.join("scene/tex/a.bin"), [1u8, 2, 3]).unwrap();
+        std::fs::write(dir.join("secret.bin"), [9u8]).unwrap();
+        let scene = dir.join("scene/s.gltf");
+        let root = AssetRoot::for_scene(&scene, AssetAccess::InsideRoot).unwrap();
+        let base = dir.join("scene");
+        let inside = root.resolve(&base, "tex/a.bin").unwrap();
+        assert_eq!(root.read(&inside, 3).unwrap(), [1, 2, 3]);
+        assert!(matches!(root.read(&inside, 2), Err(AssetError::TooLarge { .. })));
+        assert!(matches!(root.resolve(&base, "../secret.bin"), Err(AssetError::OutsideRoot { .. })));
+        assert!(matches!(root.resolve(&base, "/etc/passwd"), Err(AssetError::OutsideRoot { .. })));
+        assert!(matches!(root.resolve(&base, "tex"), Err(AssetError::NotRegularFile { .. })));
+        let anywhere = AssetRoot::for_scene(&scene, AssetAccess::Anywhere).unwrap();
+        assert!(anywhere.resolve(&base, "../secret.bin").is_ok());
+        assert!(matches!(anywhere.resolve(&base, "/dev/zero"), Err(AssetError::NotRegularFile { .. })));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
