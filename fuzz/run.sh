@@ -27,8 +27,9 @@ fi
 
 shared="../../shared"
 seeds="$cache/fuzz/seeds"
-if [ ! -d "$seeds/usdc_import" ] && [ -n "${GAIT_PYTHON:-}" ]; then
-  "$GAIT_PYTHON" make_seeds.py "$seeds" "$shared/usd-wg"
+if [ ! -d "$seeds/policy_manifest" ]; then
+  # usd-core warns about every unresolved reference of the working group's cases.
+  "${GAIT_PYTHON:-python3}" make_seeds.py "$seeds" "$shared/usd-wg" 2>/dev/null
 fi
 
 # Seed folders of each target: committed, derived, and from the shared data.
@@ -39,7 +40,6 @@ seed_dirs() {
   case "$t" in
     usda_import) echo "$shared/usd-wg/test_assets" ;;
     gltf_import) echo "$shared/scenes" ;;
-    policy_manifest) echo "../policies" ;;
   esac
   return 0
 }

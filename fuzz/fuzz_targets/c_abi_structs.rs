@@ -3,8 +3,9 @@
 //! any `struct_size` the bytes claim up to that is readable). Runtime configs and scene
 //! descriptions go through the real entry points; tour and shot requests are read and
 //! checked as `gait_suggest_tour` / `gait_suggest_shots` read them, without planning.
-//! A panic crossing the boundary, a read past `struct_size` (ASan) or any status other
-//! than a documented one is a bug.
+//! Pointer fields are kept NULL or valid, as the header requires of a caller. A panic
+//! crossing the boundary (`GAIT_STATUS_INTERNAL`) or a read past `struct_size` (ASan) is
+//! a bug.
 #![no_main]
 
 use std::mem::size_of;
@@ -44,7 +45,12 @@ fuzz_target!(|data: &[u8]| {
             let mut runtime: *mut GaitRuntime = std::ptr::null_mut();
             // SAFETY: NULL config asks for the defaults.
             assert_eq!(unsafe { gait::gait_runtime_create(std::ptr::null(), &mut runtime) }, GaitStatus::Ok);
-            let storage = as_struct::<GaitSceneDesc>(bytes);
+            let mut storage = as_struct::<GaitSceneDesc>(bytes);
+            // The header's contract: `name` is NULL or a C string. Arbitrary bytes there
+            // would be the caller's bug, not the library's, so keep it a valid one.
+            let desc = storage.as_mut_ptr().cast::<GaitSceneDesc>();
+            // SAFETY: `storage` is 8-aligned and at least `sizeof(GaitSceneDesc)` long.
+            unsafe { (*desc).name = if (*desc).name.is_null() { std::ptr::null() } else { c"fuzz scene".as_ptr() } };
             let mut builder: *mut GaitSceneBuilder = std::ptr::null_mut();
             // SAFETY: `storage` holds `struct_size` readable bytes.
             let status = unsafe { gait::gait_scene_begin(runtime, storage.as_ptr().cast(), &mut builder) };

@@ -7,6 +7,7 @@
 //! more bytes than the caller expects, so `/dev/zero` or a growing file cannot exhaust
 //! memory.
 
+use std::fs::File;
 use std::io::Read;
 use std::path::{Component, Path, PathBuf};
 
@@ -118,23 +119,39 @@ impl AssetRoot {
 
     /// Reads `path` (from [`AssetRoot::resolve`]), refusing more than `max` bytes.
     pub fn read(&self, path: &Path, max: u64) -> Result<Vec<u8>, AssetError> {
-        let io = |source| AssetError::Io { scene: self.scene.clone(), asset: path.to_path_buf(), source };
-        let file = std::fs::File::open(path).map_err(io)?;
-        let meta = file.metadata().map_err(io)?;
-        if !meta.is_file() {
-            return Err(AssetError::NotRegularFile { scene: self.scene.clone(), asset: path.to_path_buf() });
+        let too_large = || AssetError::TooLarge { scene: self.scene.clone(), asset: path.to_path_buf(), max };
+        let (file, size) = open_regular(&self.scene, path)?;
+        if size > max {
+            return Err(too_large());
         }
-        if meta.len() > max {
-            return Err(AssetError::TooLarge { scene: self.scene.clone(), asset: path.to_path_buf(), max });
-        }
-        let mut bytes = Vec::with_capacity(meta.len() as usize);
-        // `take` bounds the read even if the file grows after the size check.
-        file.take(max.saturating_add(1)).read_to_end(&mut bytes).map_err(io)?;
-        if bytes.len() as u64 > max {
-            return Err(AssetError::TooLarge { scene: self.scene.clone(), asset: path.to_path_buf(), max });
-        }
-        Ok(bytes)
+        read_at_most(file, size, max).map_err(|source| AssetError::Io { scene: self.scene.clone(), asset: path.to_path_buf(), source })?.ok_or_else(too_large)
     }
+}
+
+/// Opens `file` after checking that it is a regular file, and returns it with its size.
+/// The check runs before opening (opening a FIFO would block) and again on the open
+/// handle (the path may have been replaced in between). `scene` names the scene file in
+/// errors.
+pub(crate) fn open_regular(scene: &Path, file: &Path) -> Result<(File, u64), AssetError> {
+    let io = |source| AssetError::Io { scene: scene.to_path_buf(), asset: file.to_path_buf(), source };
+    let not_regular = || AssetError::NotRegularFile { scene: scene.to_path_buf(), asset: file.to_path_buf() };
+    if !std::fs::metadata(file).map_err(io)?.is_file() {
+        return Err(not_regular());
+    }
+    let handle = File::open(file).map_err(io)?;
+    let meta = handle.metadata().map_err(io)?;
+    if !meta.is_file() {
+        return Err(not_regular());
+    }
+    Ok((handle, meta.len()))
+}
+
+/// Reads at most `max` bytes of `handle` (opened by [`open_regular`]); `None` when it
+/// holds more. `take` bounds the read even if the file grows after its size was checked.
+pub(crate) fn read_at_most(handle: File, size_hint: u64, max: u64) -> std::io::Result<Option<Vec<u8>>> {
+    let mut bytes = Vec::with_capacity(size_hint.min(max) as usize);
+    handle.take(max.saturating_add(1)).read_to_end(&mut bytes)?;
+    Ok((bytes.len() as u64 <= max).then_some(bytes))
 }
 
 #[cfg(test)]

@@ -84,13 +84,13 @@ pub fn load_from_slice(bytes: &[u8], base_dir: Option<&Path>, name: &str) -> Res
 /// through a bounded reader (a device or a growing file cannot exhaust memory).
 pub(crate) fn read_scene_file(path: &Path, budget: &LoadBudget) -> Result<Vec<u8>, GltfError> {
     let max = budget.limits().max_file_bytes;
-    let (handle, size) = uri::open_regular(path, path).map_err(|e| match e {
+    let (handle, size) = crate::assets::open_regular(path, path).map_err(|e| match e {
         AssetError::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound => GltfError::MissingFile { path: path.to_path_buf() },
         AssetError::Io { source, .. } => GltfError::Io { path: path.to_path_buf(), source },
         _ => GltfError::NotRegularFile { path: path.to_path_buf() },
     })?;
     budget.check_file_bytes(path, size)?;
-    match uri::read_at_most(handle, size, max) {
+    match crate::assets::read_at_most(handle, size, max) {
         Ok(Some(bytes)) => Ok(bytes),
         Ok(None) => Err(LimitError { file: path.to_path_buf(), limit: Limit::FileBytes, needed: max.saturating_add(1), max }.into()),
         Err(source) => Err(GltfError::Io { path: path.to_path_buf(), source }),
@@ -301,7 +301,7 @@ enum PrefixError {
 
 /// The first `len` bytes of regular file `file`; never reads more.
 fn read_prefix(scene: &Path, file: &Path, len: usize) -> Result<Vec<u8>, PrefixError> {
-    let (handle, size) = uri::open_regular(scene, file).map_err(PrefixError::Asset)?;
+    let (handle, size) = crate::assets::open_regular(scene, file).map_err(PrefixError::Asset)?;
     if size < len as u64 {
         return Err(PrefixError::Short(size));
     }

@@ -169,7 +169,7 @@ fn job_bytes<'b>(path: &Path, buffers: &'b Buffers, job: &'b Job) -> Result<Byte
 
 /// Opens an image file the asset root allowed, refusing more than `max_file_bytes`.
 fn open_image(path: &Path, file: &Path, max_file_bytes: u64) -> Result<(std::fs::File, u64), GltfError> {
-    let (handle, size) = uri::open_regular(path, file)?;
+    let (handle, size) = crate::assets::open_regular(path, file)?;
     if size > max_file_bytes {
         return Err(AssetError::TooLarge { scene: path.to_path_buf(), asset: file.to_path_buf(), max: max_file_bytes }.into());
     }
@@ -206,7 +206,7 @@ fn decode_job(path: &Path, buffers: &Buffers, job: &Job, width: u32, height: u32
         Bytes::Embedded(bytes) => bytes,
         Bytes::File(file) => {
             let (handle, size) = open_image(path, file, max_file_bytes)?;
-            let read = uri::read_at_most(handle, size, max_file_bytes).map_err(|e| GltfError::ImageSource {
+            let read = crate::assets::read_at_most(handle, size, max_file_bytes).map_err(|e| GltfError::ImageSource {
                 path: path.to_path_buf(),
                 image: job.image,
                 cause: format!("cannot read {}: {e}", file.display()),

@@ -1,13 +1,11 @@
-//! glTF URIs: `data:` URIs (base64) and file references, and the bounded reads of the
-//! files they name.
+//! glTF URIs: `data:` URIs (base64) and file references (the bounded reads of the files
+//! they name are in [`crate::assets`]).
 //!
 //! The `gltf` crate's own resolver panics on malformed percent-encoding, so URIs are
 //! parsed here. A file reference is only a name: [`Files::resolve`] decides through the
 //! scene's [`AssetRoot`] whether it may be read (docs/architecture.md § Hardening).
 
-use std::fs::File;
-use std::io::Read;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use crate::{AssetError, AssetRoot};
 
@@ -68,31 +66,6 @@ impl Files<'_> {
             other => ResolveError::Asset(other),
         })
     }
-}
-
-/// Opens `file` after checking that it is a regular file, and returns it with its size.
-/// The check runs before opening (opening a FIFO would block) and again on the open
-/// handle (the path may have been replaced in between). `scene` names the glTF in errors.
-pub(crate) fn open_regular(scene: &Path, file: &Path) -> Result<(File, u64), AssetError> {
-    let io = |source| AssetError::Io { scene: scene.to_path_buf(), asset: file.to_path_buf(), source };
-    let not_regular = || AssetError::NotRegularFile { scene: scene.to_path_buf(), asset: file.to_path_buf() };
-    if !std::fs::metadata(file).map_err(io)?.is_file() {
-        return Err(not_regular());
-    }
-    let handle = File::open(file).map_err(io)?;
-    let meta = handle.metadata().map_err(io)?;
-    if !meta.is_file() {
-        return Err(not_regular());
-    }
-    Ok((handle, meta.len()))
-}
-
-/// Reads at most `max` bytes of `handle` (opened by [`open_regular`]); `None` when it
-/// holds more. `take` bounds the read even if the file grows after its size was checked.
-pub(crate) fn read_at_most(handle: File, size_hint: u64, max: u64) -> std::io::Result<Option<Vec<u8>>> {
-    let mut bytes = Vec::with_capacity(size_hint.min(max) as usize);
-    handle.take(max.saturating_add(1)).read_to_end(&mut bytes)?;
-    Ok((bytes.len() as u64 <= max).then_some(bytes))
 }
 
 /// True when `uri` starts with `scheme:` (RFC 3986: a letter, then letters, digits, `+-.`).

@@ -61,20 +61,16 @@ pub(crate) fn poses_arg(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> P
     };
     let ro = arr.readonly();
     let data = ro.as_slice().map_err(|e| gait_msg(format!("{what}: {e}")))?;
-    let poses: Vec<Pose5> = (0..rows).map(|i| Pose5::from_array([data[i * 5], data[i * 5 + 1], data[i * 5 + 2], data[i * 5 + 3], data[i * 5 + 4]])).collect();
-    if let Some((i, p)) = poses.iter().enumerate().find(|(_, p)| !p.to_array().iter().all(|v| v.is_finite())) {
-        return Err(gait_msg(format!("{what}: pose {i} {:?} is not finite", p.to_array())));
-    }
-    Ok(poses)
+    // Each row by the host layer's pose rule, the error naming the row.
+    (0..rows)
+        .map(|i| gait_host::HostScene::pose_arg("pose", [data[i * 5], data[i * 5 + 1], data[i * 5 + 2], data[i * 5 + 3], data[i * 5 + 4]]).map_err(|e| gait_msg(format!("{what}: row {i}: {}", gait_host::error_chain(&e)))))
+        .collect()
 }
 
-/// A pose tuple argument.
-pub(crate) fn pose_tuple(p: (f32, f32, f32, f32, f32), what: &str) -> PyResult<Pose5> {
-    let pose = Pose5::from_array([p.0, p.1, p.2, p.3, p.4]);
-    if !pose.to_array().iter().all(|v| v.is_finite()) {
-        return Err(gait_msg(format!("{what}: pose {:?} is not finite", pose.to_array())));
-    }
-    Ok(pose)
+/// A pose tuple argument, checked by the host layer's pose rule (finite, |pitch| ≤ 89°,
+/// refused rather than clamped).
+pub(crate) fn pose_tuple(p: (f32, f32, f32, f32, f32), what: &'static str) -> PyResult<Pose5> {
+    gait_host::HostScene::pose_arg(what, [p.0, p.1, p.2, p.3, p.4]).map_err(gait_err)
 }
 
 /// A serializable value as Python objects (through JSON: dicts, lists, floats, str).

@@ -281,8 +281,7 @@ impl Scene {
 
     /// Adds an exclusion; returns its id.
     fn add_exclusion(&self, pose: (f32, f32, f32, f32, f32), radius: f32) -> PyResult<u64> {
-        let p = pose_tuple(pose, "pose")?;
-        Ok(self.session().add(p, radius).map_err(gait_err)?.0)
+        Ok(self.host.add_exclusion([pose.0, pose.1, pose.2, pose.3, pose.4], radius).map_err(gait_err)?.0)
     }
 
     fn remove_exclusion(&self, id: u64) -> PyResult<()> {
