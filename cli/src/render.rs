@@ -6,7 +6,6 @@ use anyhow::{bail, Context};
 use clap::Args;
 use gait_runtime::render::{depth_to_gray, ids_to_false_color, Outputs, RenderSettings, Renderer};
 use gait_runtime::Pose5;
-use glam::Vec3;
 
 /// Arguments of `gait render`.
 #[derive(Args)]
@@ -100,6 +99,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::Vec3;
 
     #[test]
     fn poses_are_parsed_in_degrees() {

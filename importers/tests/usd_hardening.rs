@@ -498,3 +498,26 @@ fn assets_outside_the_root_are_refused_unless_allowed() {
     }
     let _ = std::fs::remove_dir_all(&base);
 }
+
+/// A fuzz finding (usda_import): `xformOpOrder` naming `xformOp:}ranslate:scalePivot`
+/// made openusd's path walk spin forever when the attribute was looked up. Entries that
+/// are no property names are skipped with a warning before openusd sees them.
+#[test]
+fn malformed_xform_op_names_are_skipped_not_looked_up() {
+    let dir = temp_dir("xform-op-name");
+    let file = write(
+        &dir,
+        "op.usda",
+        "#usda 1.0\ndef Mesh \"mesh\"\n{\n    int[] faceVertexCounts = [3]\n    int[] faceVertexIndices = [0, 1, 2]\n    point3f[] points = [(0, 0, 0), (1, 0, 0), (0, 1, 0)]\n    double3 xformOp:translate = (1, 2, 3)\n    uniform token[] xformOpOrder = [\"xformOp:}ranslate:scalePivot\", \"xformOp:translate\", \"xformOp:a b\"]\n}\n",
+    );
+    let started = Instant::now();
+    let scene = usd::load(&file).expect("the mesh loads");
+    assert!(started.elapsed() < Duration::from_secs(20), "took {:?}", started.elapsed());
+    assert_eq!(scene.meshes.len(), 1);
+    let warned: Vec<_> = scene.metadata.warnings.iter().filter(|w| w.contains("is not a property name")).collect();
+    assert_eq!(warned.len(), 2, "{:?}", scene.metadata.warnings);
+    // The valid op still applies: the triangle moved by (1, 2, 3) stage units
+    // (centimeters, USD's default), so its least x is 0.01 m.
+    let min_x = scene.meshes[0].positions.iter().map(|p| p.x).fold(f32::INFINITY, f32::min);
+    assert!((min_x - 0.01).abs() < 1e-6, "{min_x}");
+}

@@ -5,9 +5,24 @@ use glam::{DQuat, DVec2, DVec3, DVec4};
 use openusd::sdf::Value;
 use openusd::usd::Prim;
 
-/// The composed default-time value of `prim.name`, or `None` when unauthored or blocked.
+/// True when `name` is a USD property name: identifiers (a letter or `_`, then letters,
+/// digits or `_`) joined by `:` namespaces.
+pub fn is_property_name(name: &str) -> bool {
+    !name.is_empty()
+        && name.split(':').all(|segment| {
+            let mut chars = segment.chars();
+            matches!(chars.next(), Some(c) if c.is_alphabetic() || c == '_') && chars.all(|c| c.is_alphanumeric() || c == '_')
+        })
+}
+
+/// The composed default-time value of `prim.name`, or `None` when unauthored or blocked,
+/// or when `name` is no property name (file data such as `xformOpOrder` entries name
+/// properties; openusd's path walk never ends on some malformed ones, a fuzz finding).
 /// Time samples are not consulted: USD's default time code reads the default value.
 pub fn attr(prim: &Prim, name: &str) -> Option<Value> {
+    if !is_property_name(name) {
+        return None;
+    }
     match prim.attribute(name).get::<Value>() {
         Ok(Some(Value::ValueBlock)) | Ok(None) | Err(_) => None,
         Ok(Some(v)) => Some(v),

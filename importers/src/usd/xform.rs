@@ -36,6 +36,11 @@ pub fn local_xform(prim: &Prim, warnings: &mut Vec<String>) -> LocalXform {
             Some(rest) => (true, rest),
             None => (false, entry.as_str()),
         };
+        // Checked before openusd is asked about it (docs/architecture.md § Hardening).
+        if !value::is_property_name(name) {
+            warnings.push(format!("{}: xform op {entry:?} is not a property name; treated as identity", prim.path().as_str()));
+            continue;
+        }
         match op_matrix(prim, name) {
             Some(m) => {
                 let m = if inverse { m.inverse() } else { m };

@@ -14,6 +14,8 @@
 //! missing something else is refused with a [`RenderError::Unsupported`] naming it and
 //! the Vulkan driver to install, never a wgpu panic (docs/architecture.md § Hardening).
 
+use std::cell::RefCell;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, OnceLock};
 
 use super::pipeline::Pipelines;
@@ -32,9 +34,12 @@ pub(crate) struct Gpu {
     /// Format of the linear-depth target: `R32Float`, or `R32Uint` holding the f32's
     /// bits where the adapter cannot render to `R32Float`.
     pub depth_format: wgpu::TextureFormat,
-    /// wgpu errors raised outside an error scope (the device's uncaptured-error handler
-    /// stores the first here instead of panicking); taken by the next render call.
+    /// wgpu errors raised outside any [`Gpu::checked`] call (the device's
+    /// uncaptured-error handler stores the first here instead of panicking); taken by the
+    /// next checked call.
     uncaptured: Arc<Mutex<Option<String>>>,
+    /// Tells this device's errors apart in [`SCOPES`].
+    key: u64,
 }
 
 impl Gpu {
@@ -48,19 +53,73 @@ impl Gpu {
         self.depth_format != DEPTH_OUT_FORMAT
     }
 
-    /// Runs `work` inside validation and out-of-memory error scopes and turns whatever
-    /// wgpu reported (there, or earlier outside any scope) into [`RenderError::Gpu`].
+    /// Runs `work` and turns whatever wgpu reported on this thread meanwhile (or earlier,
+    /// outside any checked call) into [`RenderError::Gpu`].
     pub fn checked<T>(&self, work: impl FnOnce() -> Result<T, RenderError>) -> Result<T, RenderError> {
-        let memory = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
-        let validation = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let result = work();
-        let validation = pollster::block_on(validation.pop());
-        let memory = pollster::block_on(memory.pop());
+        let (result, caught) = capture(self.key, work);
         let earlier = self.uncaptured.lock().unwrap_or_else(|e| e.into_inner()).take();
-        if let Some(message) = earlier.or(validation.map(|e| error_text(&e))).or(memory.map(|e| error_text(&e))) {
+        if let Some(message) = earlier.or(caught) {
             return Err(RenderError::Gpu { adapter: self.label(), message });
         }
         result
+    }
+}
+
+thread_local! {
+    /// The [`Gpu::checked`] calls this thread is inside, innermost last: the device's key
+    /// and the first error it raised on this thread meanwhile.
+    ///
+    /// This stands in for wgpu's error scopes, which wgpu keeps per thread in a map keyed
+    /// by thread id and never shrinks: every thread that ever pushed a scope leaves an
+    /// entry behind (about 250 bytes), and renders run on fresh threads (one per extra
+    /// device per batch, and whatever threads the host calls from), so a long-lived host
+    /// grew by ~25 KiB per small tour (docs/architecture.md § Hardening). wgpu hands an
+    /// error to the uncaptured-error handler on the thread that raised it, so the handler
+    /// can file it here; a thread's list goes when the thread does.
+    static SCOPES: RefCell<Vec<(u64, Option<String>)>> = const { RefCell::new(Vec::new()) };
+}
+
+/// Distinct keys for the devices opened by this process.
+static NEXT_KEY: AtomicU64 = AtomicU64::new(0);
+
+/// Runs `work` with a scope of device `key` open on this thread; returns its value and
+/// the first error the device raised on this thread meanwhile. The scope is closed even
+/// when `work` panics.
+fn capture<T>(key: u64, work: impl FnOnce() -> T) -> (T, Option<String>) {
+    struct Close(usize);
+    impl Drop for Close {
+        fn drop(&mut self) {
+            let _ = SCOPES.try_with(|s| s.borrow_mut().truncate(self.0));
+        }
+    }
+    let depth = SCOPES.with(|s| {
+        let mut s = s.borrow_mut();
+        s.push((key, None));
+        s.len() - 1
+    });
+    let _close = Close(depth);
+    let value = work();
+    let error = SCOPES.with(|s| s.borrow_mut().get_mut(depth).and_then(|(_, e)| e.take()));
+    (value, error)
+}
+
+/// The uncaptured-error handler of device `key`: files `e` with this thread's innermost
+/// open scope of that device, or in `sink` when there is none (the first error wins in
+/// either place).
+fn file_error(key: u64, sink: &Mutex<Option<String>>, e: &wgpu::Error) {
+    let in_scope = SCOPES
+        .try_with(|s| {
+            let mut s = s.borrow_mut();
+            let scope = s.iter_mut().rev().find(|(k, _)| *k == key)?;
+            scope.1.get_or_insert_with(|| error_text(e));
+            Some(())
+        })
+        .ok()
+        .flatten()
+        .is_some();
+    if !in_scope {
+        let mut slot = sink.lock().unwrap_or_else(|p| p.into_inner());
+        slot.get_or_insert_with(|| error_text(e));
     }
 }
 
@@ -226,24 +285,85 @@ fn open(accept: impl Fn(&wgpu::AdapterInfo) -> bool, depth_override: Option<wgpu
         trace: wgpu::Trace::Off,
     }))
     .map_err(|e| OpenFailure::Device { adapter: label(&info), reason: e.to_string() })?;
-    // wgpu's default handler panics on an error raised outside an error scope; keep the
-    // first one instead, for the next render call to return.
+    // wgpu's default handler panics on an error raised outside an error scope; file it
+    // instead, with the checked call that raised it or for the next one to return. No
+    // wgpu error scope is ever pushed (see `SCOPES`).
     let uncaptured: Arc<Mutex<Option<String>>> = Arc::default();
     let sink = uncaptured.clone();
-    device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
-        let mut slot = sink.lock().unwrap_or_else(|p| p.into_inner());
-        slot.get_or_insert_with(|| error_text(&e));
-    }));
-    let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-    let pipelines = Pipelines::new(&device, depth_format);
-    if let Some(e) = pollster::block_on(scope.pop()) {
-        return Err(OpenFailure::Device { adapter: label(&info), reason: error_text(&e) });
+    let key = NEXT_KEY.fetch_add(1, Ordering::Relaxed);
+    device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| file_error(key, &sink, &e)));
+    let (pipelines, error) = capture(key, || Pipelines::new(&device, depth_format));
+    if let Some(reason) = error {
+        return Err(OpenFailure::Device { adapter: label(&info), reason });
     }
-    Ok(Gpu { device, queue, info, limits, pipelines, depth_format, uncaptured })
+    Ok(Gpu { device, queue, info, limits, pipelines, depth_format, uncaptured, key })
 }
 
 /// A device of its own (not the shared one) whose depth target has `format`.
 #[cfg(test)]
 pub(crate) fn open_with_depth_format(format: wgpu::TextureFormat) -> Option<Gpu> {
     open(|_| true, Some(format)).ok()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn bad_texture() -> wgpu::TextureDescriptor<'static> {
+        wgpu::TextureDescriptor {
+            label: Some("zero-sized"),
+            size: wgpu::Extent3d { width: 0, height: 4, depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: COLOR_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+            view_formats: &[],
+        }
+    }
+
+    /// An error goes to the checked call of the thread that raised it: a call on another
+    /// thread that overlaps it stays clean, and the error is reported once.
+    #[test]
+    fn errors_belong_to_the_thread_and_call_that_raised_them() {
+        let Some(gpu) = open_with_depth_format(DEPTH_OUT_FORMAT) else {
+            eprintln!("skipped: no adapter");
+            return;
+        };
+        let (raised, checked) = (std::sync::Barrier::new(2), std::sync::Barrier::new(2));
+        let (failing, clean) = std::thread::scope(|s| {
+            let failing = s.spawn(|| {
+                gpu.checked(|| {
+                    let _ = gpu.device.create_texture(&bad_texture());
+                    raised.wait();
+                    checked.wait();
+                    Ok(())
+                })
+            });
+            raised.wait();
+            let clean = gpu.checked(|| Ok(()));
+            checked.wait();
+            (failing.join().expect("thread"), clean)
+        });
+        assert_eq!(clean, Ok(()), "the other thread's error leaked into this call");
+        assert!(matches!(failing, Err(RenderError::Gpu { .. })), "{failing:?}");
+        assert_eq!(gpu.checked(|| Ok(())), Ok(()), "reported once");
+        assert_eq!(SCOPES.with(|s| s.borrow().len()), 0);
+    }
+
+    /// A panic inside a checked call closes its scope: a later error outside any checked
+    /// call is kept for the next one, not filed with the dead scope.
+    #[test]
+    fn a_panicking_call_closes_its_scope() {
+        let Some(gpu) = open_with_depth_format(DEPTH_OUT_FORMAT) else {
+            eprintln!("skipped: no adapter");
+            return;
+        };
+        let panicked = crate::panic::quietly(|| gpu.checked::<()>(|| panic!("inside a checked call")));
+        assert!(panicked.is_err());
+        assert_eq!(SCOPES.with(|s| s.borrow().len()), 0);
+        let _ = gpu.device.create_texture(&bad_texture());
+        assert!(matches!(gpu.checked(|| Ok(())), Err(RenderError::Gpu { .. })));
+        assert_eq!(gpu.checked(|| Ok(())), Ok(()), "reported once");
+    }
 }

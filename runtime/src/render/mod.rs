@@ -25,7 +25,8 @@
 //!
 //! Device: a GPU when present, else Mesa's lavapipe (Vulkan on the CPU), opened once per
 //! process on first use ([`adapter_name`]); `WGPU_BACKEND` narrows the backends tried.
-//! wgpu errors (validation, out of memory) are caught in error scopes and returned as
+//! wgpu errors (validation, out of memory) are caught by the device's error handler, per
+//! thread and call (`gpu::Gpu::checked`), and returned as
 //! [`RenderError`]s; an adapter that cannot run the renderer (e.g. OpenGL ES without
 //! float render targets and without a fallback) is refused when the device is opened. On a CPU adapter a renderer splits each
 //! batch between several devices by default ([`RendererOptions::devices`]), since one
@@ -94,8 +95,8 @@ pub enum RenderError {
         /// What it lacks.
         missing: String,
     },
-    /// wgpu reported a validation or out-of-memory error while rendering (caught in an
-    /// error scope, not a panic).
+    /// wgpu reported a validation or out-of-memory error while rendering (caught by the
+    /// device's error handler, not a panic).
     #[error("the graphics adapter {adapter} failed: {message}; if this is not a Vulkan adapter, install a Vulkan driver (Debian/Ubuntu: `apt-get install mesa-vulkan-drivers`)")]
     Gpu {
         /// Adapter name, backend and device type.

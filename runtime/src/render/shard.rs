@@ -104,7 +104,7 @@ impl Shard {
         let chunk = (self.gpu.limits.max_texture_array_layers.max(1) as usize).min(poses.len().max(1));
         for (c, group) in poses.chunks(chunk).enumerate() {
             // Validation errors (a format or limit this adapter lacks) come back as
-            // errors from the scope, where wgpu's default would panic.
+            // errors of this call, where wgpu's default would panic.
             self.gpu.checked(|| self.render_chunk(&mut state, group, c * chunk, settings, out, timings))?;
         }
         Ok(())
