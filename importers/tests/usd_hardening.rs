@@ -521,3 +521,22 @@ fn malformed_xform_op_names_are_skipped_not_looked_up() {
     let min_x = scene.meshes[0].positions.iter().map(|p| p.x).fold(f32::INFINITY, f32::min);
     assert!((min_x - 0.01).abs() < 1e-6, "{min_x}");
 }
+
+/// A fuzz finding (usdc_import): a prim reached through an inherit arc that inherits
+/// itself made openusd recurse until the stack overflowed (an abort, whatever the reader
+/// thread's stack). Cycles of inherit and specialize arcs are refused before composing.
+#[test]
+fn inherit_cycles_are_refused_before_composition() {
+    let dir = temp_dir("inherit-cycle");
+    for (name, body) in [
+        ("reached.usda", "def Scope \"W\" { def Xform \"b\" ( inherits = [</W/c>] ) {} def Xform \"c\" ( inherits = [</W/c>] ) {} }"),
+        ("ring.usda", "def Xform \"A\" ( specializes = </B> ) { def Xform \"C\" ( inherits = </A> ) {} }\ndef Xform \"B\" ( inherits = </A/C> ) {}"),
+    ] {
+        let file = write(&dir, name, format!("#usda 1.0\n{body}\n"));
+        let (_, text) = load_err(&file, &LoadOptions::default());
+        assert!(text.contains(name) && text.contains("form a cycle"), "{text}");
+    }
+    // Arcs without a cycle still compose.
+    let file = write(&dir, "fine.usda", "#usda 1.0\nclass \"K\" { double3 xformOp:translate = (1, 0, 0)\n uniform token[] xformOpOrder = [\"xformOp:translate\"] }\ndef Cube \"a\" ( inherits = </K> ) {}\ndef Cube \"b\" ( inherits = </a> ) {}\n");
+    assert_eq!(usd::load(&file).expect("no cycle").meshes.len(), 2);
+}

@@ -181,6 +181,9 @@ fn load_unguarded(path: &Path, options: &LoadOptions) -> Result<Scene, UsdError>
         return Err(e);
     }
     let stage = stage?;
+    if let Some(cycle) = stage::inherit_cycle(&stage) {
+        return Err(UsdError::Open { path: path.to_path_buf(), cause: format!("inherit/specialize arcs form a cycle ({cycle}), which the USD reader cannot compose") });
+    }
     let units = stage::units(&stage, path)?;
     let name = path.file_stem().and_then(|s| s.to_str()).unwrap_or("usd").to_string();
     let mut scene = Scene::new(SceneMetadata {

@@ -79,3 +79,68 @@ pub fn units(stage: &Stage, path: &Path) -> Result<StageUnits, UsdError> {
     }
     Ok(StageUnits { meters_per_unit, z_up, warnings })
 }
+
+/// The first cycle of inherit and specialize arcs authored in the stage's layers, as the
+/// prim paths along it (`/W/b -> /W/c -> /W/c`), or `None`. openusd recurses through
+/// these arcs while it composes and some cycles (a prim reached by one arc that inherits
+/// itself) never end: a stack overflow no thread size stops. So a stage with one is
+/// refused before anything is composed (a fuzz finding; docs/architecture.md §
+/// Hardening). Layers loaded later (references, payloads) are not seen here.
+pub fn inherit_cycle(stage: &Stage) -> Option<String> {
+    use std::collections::BTreeMap;
+    use openusd::sdf::{Path as SdfPath, SpecType, Value};
+    let mut arcs: BTreeMap<SdfPath, Vec<SdfPath>> = BTreeMap::new();
+    for id in stage.layer_identifiers() {
+        let Some(layer) = stage.layer(&id) else { continue };
+        let data = layer.data();
+        for path in data.spec_paths() {
+            if data.spec_type(&path) != Some(SpecType::Prim) {
+                continue;
+            }
+            for field in ["inheritPaths", "specializes"] {
+                if let Ok(Some(value)) = data.try_field(&path, field) {
+                    if let Value::PathListOp(list) = value.as_ref() {
+                        let targets = arcs.entry(path.clone()).or_default();
+                        targets.extend(list.flatten().iter().map(|t| path.make_absolute(t)));
+                    }
+                }
+            }
+        }
+    }
+    // Iterative depth-first search: 1 = on the current path, 2 = done.
+    let mut state: BTreeMap<&SdfPath, u8> = BTreeMap::new();
+    for start in arcs.keys() {
+        if state.contains_key(start) {
+            continue;
+        }
+        let mut stack: Vec<(&SdfPath, usize)> = vec![(start, 0)];
+        state.insert(start, 1);
+        while let Some((node, next)) = stack.last_mut() {
+            let targets = arcs.get(*node).map(Vec::as_slice).unwrap_or_default();
+            let Some(target) = targets.get(*next) else {
+                state.insert(*node, 2);
+                stack.pop();
+                continue;
+            };
+            *next += 1;
+            match state.get(target) {
+                Some(1) => {
+                    let from = stack.iter().position(|(n, _)| *n == target).unwrap_or(0);
+                    let mut cycle: Vec<&str> = stack[from..].iter().map(|(n, _)| n.as_str()).collect();
+                    cycle.push(target.as_str());
+                    return Some(cycle.join(" -> "));
+                }
+                Some(_) => {}
+                None => {
+                    // A target with no arcs of its own ends the path.
+                    if let Some((key, _)) = arcs.get_key_value(target) {
+                        state.insert(key, 1);
+                        stack.push((key, 0));
+                    }
+                }
+            }
+        }
+    }
+    None
+}
+
