@@ -540,3 +540,17 @@ fn inherit_cycles_are_refused_before_composition() {
     let file = write(&dir, "fine.usda", "#usda 1.0\nclass \"K\" { double3 xformOp:translate = (1, 0, 0)\n uniform token[] xformOpOrder = [\"xformOp:translate\"] }\ndef Cube \"a\" ( inherits = </K> ) {}\ndef Cube \"b\" ( inherits = </a> ) {}\n");
     assert_eq!(usd::load(&file).expect("no cycle").meshes.len(), 2);
 }
+
+/// A fuzz finding (usda_import): openusd's text reader took a quoted prim name holding a
+/// newline and a `}`, and its instancing walk over that path recursed until the stack
+/// overflowed. Spec paths that are not made of identifiers are refused.
+#[test]
+fn spec_paths_that_are_not_identifiers_are_refused() {
+    let dir = temp_dir("spec-path");
+    let file = write(&dir, "names.usda", "#usda 1.0\ndef Scope \"W\"\n{\n    def Cube \"a\" {}\n    def Xform \"b \n}\nc\" ( references = </W/a> ) {}\n}\n");
+    let (_, text) = load_err(&file, &LoadOptions::default());
+    assert!(text.contains("not made of USD identifiers"), "{text}");
+    // Variant selections and namespaced properties are identifiers.
+    let file = write(&dir, "fine.usda", "#usda 1.0\ndef Xform \"A\" ( variants = { string look = \"red-1\" } prepend variantSets = \"look\" )\n{\n    variantSet \"look\" = { \"red-1\" { def Cube \"C\" { color3f[] primvars:displayColor = [(1, 0, 0)] } } }\n}\n");
+    assert_eq!(usd::load(&file).expect("identifiers only").meshes.len(), 1);
+}

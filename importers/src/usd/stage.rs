@@ -80,6 +80,68 @@ pub fn units(stage: &Stage, path: &Path) -> Result<StageUnits, UsdError> {
     Ok(StageUnits { meters_per_unit, z_up, warnings })
 }
 
+/// The first prim or property spec in the stage's layers whose path is not made of USD
+/// identifiers (prim names, `{set=selection}` variant selections, a namespaced property
+/// name after the `.`), or `None`. openusd's text reader accepts some such names (a
+/// quoted prim name holding a newline and a `}`) and its path operations then recurse
+/// without end (a fuzz finding; docs/architecture.md § Hardening).
+pub fn malformed_spec_path(stage: &Stage) -> Option<String> {
+    use openusd::sdf::SpecType;
+    for id in stage.layer_identifiers() {
+        let Some(layer) = stage.layer(&id) else { continue };
+        let data = layer.data();
+        for path in data.spec_paths() {
+            let text = path.as_str();
+            let well_formed = match data.spec_type(&path) {
+                Some(SpecType::Prim) => is_prim_path(text),
+                Some(SpecType::Attribute | SpecType::Relationship) => {
+                    text.rsplit_once('.').is_some_and(|(prim, name)| is_prim_path(prim) && super::value::is_property_name(name))
+                }
+                _ => true,
+            };
+            if !well_formed {
+                return Some(format!("{text:?} in layer {id}"));
+            }
+        }
+    }
+    None
+}
+
+/// True for `/A/B{v=sel}C`: absolute, identifiers between `/`, variant selections of
+/// identifier-like names.
+fn is_prim_path(text: &str) -> bool {
+    let identifier = |s: &str| {
+        let mut chars = s.chars();
+        matches!(chars.next(), Some(c) if c.is_alphabetic() || c == '_') && chars.all(|c| c.is_alphanumeric() || c == '_')
+    };
+    let selection = |s: &str| s.split_once('=').is_some_and(|(set, sel)| identifier(set) && sel.chars().all(|c| c.is_alphanumeric() || matches!(c, '_' | '-' | '|' | '.')));
+    let Some(mut rest) = text.strip_prefix('/') else { return false };
+    while !rest.is_empty() {
+        let end = rest.find(['/', '{']).unwrap_or(rest.len());
+        if !identifier(&rest[..end]) {
+            return false;
+        }
+        rest = &rest[end..];
+        while let Some(inner) = rest.strip_prefix('{') {
+            let Some(close) = inner.find('}') else { return false };
+            if !selection(&inner[..close]) {
+                return false;
+            }
+            rest = &inner[close + 1..];
+        }
+        if let Some(next) = rest.strip_prefix('/') {
+            if next.is_empty() {
+                return false;
+            }
+            rest = next;
+        } else if !rest.is_empty() && !rest.starts_with('{') {
+            // After a selection a child name attaches directly (`{v=s}C`).
+            continue;
+        }
+    }
+    true
+}
+
 /// The first cycle of inherit and specialize arcs authored in the stage's layers, as the
 /// prim paths along it (`/W/b -> /W/c -> /W/c`), or `None`. openusd recurses through
 /// these arcs while it composes and some cycles (a prim reached by one arc that inherits
