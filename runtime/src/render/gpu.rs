@@ -305,22 +305,24 @@ pub(crate) fn open_with_depth_format(format: wgpu::TextureFormat) -> Option<Gpu>
     open(|_| true, Some(format)).ok()
 }
 
+/// A texture wgpu refuses (zero width): what the error-handling tests raise.
+#[cfg(test)]
+pub(crate) fn invalid_texture() -> wgpu::TextureDescriptor<'static> {
+    wgpu::TextureDescriptor {
+        label: Some("zero-sized"),
+        size: wgpu::Extent3d { width: 0, height: 4, depth_or_array_layers: 1 },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: COLOR_FORMAT,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+        view_formats: &[],
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn bad_texture() -> wgpu::TextureDescriptor<'static> {
-        wgpu::TextureDescriptor {
-            label: Some("zero-sized"),
-            size: wgpu::Extent3d { width: 0, height: 4, depth_or_array_layers: 1 },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: COLOR_FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
-            view_formats: &[],
-        }
-    }
 
     /// An error goes to the checked call of the thread that raised it: a call on another
     /// thread that overlaps it stays clean, and the error is reported once.
@@ -334,7 +336,7 @@ mod tests {
         let (failing, clean) = std::thread::scope(|s| {
             let failing = s.spawn(|| {
                 gpu.checked(|| {
-                    let _ = gpu.device.create_texture(&bad_texture());
+                    let _ = gpu.device.create_texture(&invalid_texture());
                     raised.wait();
                     checked.wait();
                     Ok(())
@@ -362,7 +364,7 @@ mod tests {
         let panicked = crate::panic::quietly(|| gpu.checked::<()>(|| panic!("inside a checked call")));
         assert!(panicked.is_err());
         assert_eq!(SCOPES.with(|s| s.borrow().len()), 0);
-        let _ = gpu.device.create_texture(&bad_texture());
+        let _ = gpu.device.create_texture(&invalid_texture());
         assert!(matches!(gpu.checked(|| Ok(())), Err(RenderError::Gpu { .. })));
         assert_eq!(gpu.checked(|| Ok(())), Ok(()), "reported once");
     }

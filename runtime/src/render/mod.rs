@@ -432,16 +432,7 @@ mod tests {
             eprintln!("skipped: no adapter");
             return;
         };
-        let bad = wgpu::TextureDescriptor {
-            label: Some("zero-sized"),
-            size: wgpu::Extent3d { width: 0, height: 4, depth_or_array_layers: 1 },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: COLOR_FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
-            view_formats: &[],
-        };
+        let bad = gpu::invalid_texture();
         let check = |r: Result<(), RenderError>| match r {
             Err(RenderError::Gpu { adapter, message }) => {
                 assert_eq!(adapter, gpu.label());
