@@ -554,3 +554,32 @@ fn spec_paths_that_are_not_identifiers_are_refused() {
     let file = write(&dir, "fine.usda", "#usda 1.0\ndef Xform \"A\" ( variants = { string look = \"red-1\" } prepend variantSets = \"look\" )\n{\n    variantSet \"look\" = { \"red-1\" { def Cube \"C\" { color3f[] primvars:displayColor = [(1, 0, 0)] } } }\n}\n");
     assert_eq!(usd::load(&file).expect("identifiers only").meshes.len(), 1);
 }
+
+/// A fuzz finding (usda_import): a reference target that ran over NULs and parentheses
+/// to the next `>` made openusd's relocation check walk parent paths forever (a hang of
+/// minutes). Arc and relationship targets that are not made of identifiers are refused;
+/// relative ones are not.
+#[test]
+fn arc_targets_that_are_not_identifiers_are_refused_and_relative_ones_load() {
+    let dir = temp_dir("arc-target");
+    let cube = "def Cube \"a\" {}\n";
+    for (name, arc) in [
+        ("nul.usda", "references = </W/a\0\0 (5, 6), (9, \0f[] x = [(0.8, 0)]\n    double3 y = (3, 0, 0)\n}\n    def \"d\" ( references = </W/a>"),
+        ("payload.usda", "payload = </W/a b>"),
+        ("inherit.usda", "inherits = </W/a (x)>"),
+    ] {
+        let file = write(&dir, name, format!("#usda 1.0\ndef Scope \"W\"\n{{\n    {cube}    def \"c\" (\n        {arc}\n    )\n    {{\n    }}\n}}\n"));
+        let started = Instant::now();
+        let (_, text) = load_err(&file, &LoadOptions::default());
+        assert!(started.elapsed() < Duration::from_secs(20), "took {:?}", started.elapsed());
+        assert!(text.contains(name) && text.contains("not made of USD identifiers"), "{text}");
+    }
+    let file = write(
+        &dir,
+        "relative.usda",
+        "#usda 1.0\ndef Scope \"W\"\n{\n    def Cube \"a\" {}\n    class \"K\" {}\n    def \"b\" ( references = <../a> inherits = <../K> ) { rel material:binding = <../M> }\n    def Material \"M\" {}\n}\n",
+    );
+    // Refused neither by the check nor by openusd (which, unlike Pixar's USD, composes no
+    // relative reference target in prim metadata: "b" stays empty).
+    assert!(!usd::load(&file).expect("relative targets pass the check").meshes.is_empty());
+}

@@ -181,8 +181,8 @@ fn load_unguarded(path: &Path, options: &LoadOptions) -> Result<Scene, UsdError>
         return Err(e);
     }
     let stage = stage?;
-    if let Some(spec) = stage::malformed_spec_path(&stage) {
-        return Err(UsdError::Open { path: path.to_path_buf(), cause: format!("the spec path {spec} is not made of USD identifiers") });
+    if let Some(what) = stage::malformed_path(&stage) {
+        return Err(UsdError::Open { path: path.to_path_buf(), cause: format!("{what} is not made of USD identifiers") });
     }
     if let Some(cycle) = stage::inherit_cycle(&stage) {
         return Err(UsdError::Open { path: path.to_path_buf(), cause: format!("inherit/specialize arcs form a cycle ({cycle}), which the USD reader cannot compose") });

@@ -80,13 +80,19 @@ pub fn units(stage: &Stage, path: &Path) -> Result<StageUnits, UsdError> {
     Ok(StageUnits { meters_per_unit, z_up, warnings })
 }
 
-/// The first prim or property spec in the stage's layers whose path is not made of USD
-/// identifiers (prim names, `{set=selection}` variant selections, a namespaced property
-/// name after the `.`), or `None`. openusd's text reader accepts some such names (a
-/// quoted prim name holding a newline and a `}`) and its path operations then recurse
-/// without end (a fuzz finding; docs/architecture.md § Hardening).
-pub fn malformed_spec_path(stage: &Stage) -> Option<String> {
-    use openusd::sdf::SpecType;
+/// The first path in the stage's layers that is not made of USD identifiers, or `None`:
+/// a prim or property spec's own path (prim names, `{set=selection}` variant
+/// selections, a namespaced property name after the `.`), or a path a spec points at
+/// (references, payloads, inherits, specializes, relationship targets, attribute
+/// connections; relative `../` forms allowed). openusd's text reader accepts some such
+/// paths (a quoted prim name holding a newline and a `}`, a reference target running
+/// over NULs and parentheses to the next `>`) and its path operations then never end:
+/// recursion until the stack overflows, or a parent walk that never reaches the root
+/// (fuzz findings; docs/architecture.md § Hardening).
+pub fn malformed_path(stage: &Stage) -> Option<String> {
+    use openusd::sdf::{SpecType, Value};
+    /// Fields whose values are paths that composition or our walk follows.
+    const TARGET_FIELDS: [&str; 6] = ["references", "payload", "inheritPaths", "specializes", "targetPaths", "connectionPaths"];
     for id in stage.layer_identifiers() {
         let Some(layer) = stage.layer(&id) else { continue };
         let data = layer.data();
@@ -94,17 +100,35 @@ pub fn malformed_spec_path(stage: &Stage) -> Option<String> {
             let text = path.as_str();
             let well_formed = match data.spec_type(&path) {
                 Some(SpecType::Prim) => is_prim_path(text),
-                Some(SpecType::Attribute | SpecType::Relationship) => {
-                    text.rsplit_once('.').is_some_and(|(prim, name)| is_prim_path(prim) && super::value::is_property_name(name))
-                }
+                Some(SpecType::Attribute | SpecType::Relationship) => is_property_path(text),
                 _ => true,
             };
             if !well_formed {
-                return Some(format!("{text:?} in layer {id}"));
+                return Some(format!("the spec path {text:?} in layer {id}"));
+            }
+            for field in TARGET_FIELDS {
+                let Ok(Some(value)) = data.try_field(&path, field) else { continue };
+                let mut targets: Vec<&str> = Vec::new();
+                match value.as_ref() {
+                    Value::PathListOp(list) => targets.extend(list_items(list).map(|p| p.as_str())),
+                    Value::PathVec(paths) => targets.extend(paths.iter().map(|p| p.as_str())),
+                    Value::ReferenceListOp(list) => targets.extend(list_items(list).map(|r| r.prim_path.as_str())),
+                    Value::PayloadListOp(list) => targets.extend(list_items(list).map(|p| p.prim_path.as_str())),
+                    _ => {}
+                }
+                if let Some(bad) = targets.into_iter().find(|t| !is_target_path(t)) {
+                    return Some(format!("the {field} target {bad:?} of {text} in layer {id}"));
+                }
             }
         }
     }
     None
+}
+
+/// Every item of a list op, deleted and reordered ones included: openusd composes
+/// each bucket.
+fn list_items<T: Default + Clone + PartialEq>(list: &openusd::sdf::ListOp<T>) -> impl Iterator<Item = &T> {
+    list.explicit_items.iter().chain(&list.added_items).chain(&list.prepended_items).chain(&list.appended_items).chain(&list.deleted_items).chain(&list.ordered_items)
 }
 
 /// True for `/A/B{v=sel}C`: absolute, identifiers between `/`, variant selections of
@@ -140,6 +164,33 @@ fn is_prim_path(text: &str) -> bool {
         }
     }
     true
+}
+
+/// True for `/A/B.name:space`: a prim path, a `.`, a namespaced property name.
+fn is_property_path(text: &str) -> bool {
+    text.rsplit_once('.').is_some_and(|(prim, name)| is_prim_path(prim) && super::value::is_property_name(name))
+}
+
+/// True for what a spec may point at: empty (a reference to another layer's default
+/// prim), an absolute prim or property path, or one relative to the spec (`../B`, `C`,
+/// `.prop`).
+fn is_target_path(text: &str) -> bool {
+    if text.is_empty() || is_prim_path(text) || is_property_path(text) {
+        return true;
+    }
+    // Relative: `../` steps, then names below (`../B/C`), a property (`.p`, `../B.p`).
+    let mut rest = text;
+    while let Some(next) = rest.strip_prefix("../") {
+        rest = next;
+    }
+    match rest {
+        ".." => true,
+        _ if rest.starts_with('.') => super::value::is_property_name(&rest[1..]),
+        _ => {
+            let absolute = format!("/{rest}");
+            is_prim_path(&absolute) || is_property_path(&absolute)
+        }
+    }
 }
 
 /// The first cycle of inherit and specialize arcs authored in the stage's layers, as the
