@@ -290,7 +290,7 @@ impl HostScene {
         in_range("width", width, 1..=Self::MAX_VIEW_SIDE, " pixels")?;
         in_range("height", height, 1..=Self::MAX_VIEW_SIDE, " pixels")?;
         in_range("vertical_fov", vertical_fov, Self::VERTICAL_FOV_RANGE, " rad")?;
-        Ok(RenderSettings { width, height, outputs: Outputs::COLOR, camera: Camera { vertical_fov } })
+        Ok(RenderSettings { width, height, camera: Camera { vertical_fov }, ..RenderSettings::square(1, Outputs::COLOR) })
     }
 
     /// Adds an exclusion at `pose` (checked like [`HostScene::pose_arg`]) with `radius` in

@@ -205,7 +205,7 @@ fn render_view_fills_the_callers_buffer_like_the_renderer() {
     // The same pixels as the runtime's renderer gives.
     let direct = gait_importers::load_scene("builtin:room").unwrap();
     let renderer = gait_runtime::Renderer::new(&direct).unwrap();
-    let settings = gait_runtime::RenderSettings { width: w, height: h, outputs: gait_runtime::Outputs::COLOR, camera: Default::default() };
+    let settings = gait_runtime::RenderSettings { width: w, height: h, ..gait_runtime::RenderSettings::square(1, gait_runtime::Outputs::COLOR) };
     let views = renderer.render(&[pose.to_pose("pose").unwrap()], &settings).unwrap();
     let rgb: Vec<u8> = rgba.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect();
     assert_eq!(rgb, views.rgb_of(0).unwrap());

@@ -20,7 +20,7 @@ fn poses(n: usize) -> Vec<Pose5> {
 #[test]
 fn a_batch_equals_its_views_rendered_one_by_one() {
     let r = Renderer::new(&many_meshes()).unwrap();
-    let s = RenderSettings { width: 40, height: 30, outputs: Outputs::ALL, camera: Default::default() };
+    let s = RenderSettings { width: 40, height: 30, ..RenderSettings::square(1, Outputs::ALL) };
     let ps = poses(24);
     let batch = r.render(&ps, &s).unwrap();
     assert_eq!(batch.count, 24);
@@ -41,7 +41,7 @@ fn splitting_a_batch_between_devices_gives_the_same_bytes() {
     let on = |devices| Renderer::with_options(&scene, RendererOptions { devices: Some(devices), ..Default::default() }).unwrap();
     let one = on(1);
     assert_eq!(one.device_count(), 1);
-    let s = RenderSettings { width: 36, height: 28, outputs: Outputs::ALL, camera: Default::default() };
+    let s = RenderSettings { width: 36, height: 28, ..RenderSettings::square(1, Outputs::ALL) };
     // 7 views over 3 devices: parts of 3, 3 and 1; also fewer views than devices.
     for n in [7, 2] {
         let ps = poses(n);

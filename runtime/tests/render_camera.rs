@@ -60,7 +60,7 @@ fn image_rows_go_top_to_bottom_and_columns_left_to_right() {
 #[test]
 fn wide_images_keep_the_vertical_field_of_view() {
     let r = Renderer::new(&colored_box()).unwrap();
-    let s = RenderSettings { width: 96, height: 32, outputs: Outputs::ALL, camera: Default::default() };
+    let s = RenderSettings { width: 96, height: 32, ..RenderSettings::square(1, Outputs::ALL) };
     let v = r.render(&[Pose5::new(Vec3::new(0.0, 1.5, 0.0), 0.0, 0.0)], &s).unwrap();
     assert_eq!(v.rgb.len(), 96 * 32 * 3);
     let depth = v.depth_of(0).unwrap();

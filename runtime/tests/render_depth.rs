@@ -12,7 +12,7 @@ use render_support::*;
 fn depth_of_a_plane_at_known_distance_is_right_to_a_millimeter() {
     for distance in [0.5f32, 2.5, 7.25] {
         let r = Renderer::new(&plane_at(distance)).unwrap();
-        let s = RenderSettings { width: 48, height: 40, outputs: Outputs { color: false, depth: true, ids: false }, camera: Default::default() };
+        let s = RenderSettings { width: 48, height: 40, ..RenderSettings::square(1, Outputs { color: false, depth: true, ids: false }) };
         // Camera at the origin looking along -Z: every pixel's axial depth equals the distance.
         let v = r.render(&[Pose5::new(Vec3::ZERO, 0.0, 0.0)], &s).unwrap();
         assert!(v.rgb.is_empty() && v.ids.is_empty());

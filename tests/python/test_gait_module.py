@@ -240,6 +240,21 @@ def test_tour_env_reset_options(room):
         env.reset(options={"begin": start})
 
 
+def test_observation_levels_of_detail_can_be_switched_off():
+    scene = gait.Scene.load(str(LIVING_ROOM), aesthetic_size=32)
+    start = scene.sample_pose(3)
+    images = {}
+    for px in (None, 0.0):
+        env = gait.TourEnv(scene, aesthetic_size=32, observation_lod_error_px=px)
+        assert env._core.observation_lod_error_px == (0.5 if px is None else 0.0)
+        obs, _ = env.reset(seed=0, options={"start": start})
+        images[px] = obs["image"].astype(np.int16)
+    # Half a pixel of error: the same view, a few pixels apart at most.
+    assert np.abs(images[None] - images[0.0]).mean() < 1.0
+    with pytest.raises(ValueError, match="observation_lod_error_px"):
+        gait.TourEnv(scene, aesthetic_size=32, observation_lod_error_px=-1.0)
+
+
 def rollout(env, seed, steps=20):
     obs, _ = env.reset(seed=seed)
     rng = np.random.default_rng(seed)

@@ -90,14 +90,17 @@ pub struct VecEnvCore {
 #[pymethods]
 impl VecEnvCore {
     #[new]
-    #[pyo3(signature = (scene, num_envs, *, observation_size = 84, aesthetic_size = 240, training_exclusions = false, clearance = None))]
-    fn new(scene: &Scene, num_envs: usize, observation_size: u32, aesthetic_size: u32, training_exclusions: bool, clearance: Option<f32>) -> PyResult<Self> {
+    #[pyo3(signature = (scene, num_envs, *, observation_size = 84, aesthetic_size = 240, training_exclusions = false, clearance = None, observation_lod_error_px = None))]
+    fn new(scene: &Scene, num_envs: usize, observation_size: u32, aesthetic_size: u32, training_exclusions: bool, clearance: Option<f32>, observation_lod_error_px: Option<f32>) -> PyResult<Self> {
         if num_envs == 0 {
             return Err(gait_msg("num_envs must be at least 1"));
         }
         let mut config = EnvConfig { observation_size, aesthetic_size, training_exclusions, ..EnvConfig::default() };
         if let Some(c) = clearance {
             config.clearance = c;
+        }
+        if let Some(px) = observation_lod_error_px {
+            config.observation_lod_error_px = px;
         }
         let env = VecTourEnv::with_scene(scene.env().clone(), num_envs, config).map_err(gait_err)?;
         Ok(Self { env, side: observation_size as usize })
@@ -123,6 +126,12 @@ impl VecEnvCore {
     #[getter]
     fn observation_size(&self) -> usize {
         self.side
+    }
+
+    /// Level-of-detail error bound of the observation renders, pixels (0: full detail).
+    #[getter]
+    fn observation_lod_error_px(&self) -> f32 {
+        self.env.config().observation_lod_error_px
     }
 
     /// Resets the environments `indices`; per index an optional seed, start pose (world)

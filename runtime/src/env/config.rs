@@ -2,7 +2,7 @@
 
 use crate::aesthetics::AestheticsError;
 use crate::collide::{CollideError, Invalid};
-use crate::render::RenderError;
+use crate::render::{RenderError, DEFAULT_OBSERVATION_LOD_ERROR_PX};
 use crate::reward;
 
 /// Exclusion slots in an observation.
@@ -36,15 +36,25 @@ pub struct EnvConfig {
     /// nothing. Default [`reward::DEFAULT_MIN_MOTION`] (0.2); 0 turns the term off.
     #[serde(default = "default_min_motion")]
     pub min_motion: f32,
+    /// Level-of-detail error bound of observation renders in pixels
+    /// ([`RenderSettings::lod_error_px`](crate::render::RenderSettings::lod_error_px)).
+    /// Default [`DEFAULT_OBSERVATION_LOD_ERROR_PX`] (0.5); 0 renders observations at full
+    /// detail. Aesthetic views are always rendered at full detail.
+    #[serde(default = "default_observation_lod_error_px")]
+    pub observation_lod_error_px: f32,
 }
 
 fn default_min_motion() -> f32 {
     reward::DEFAULT_MIN_MOTION
 }
 
+fn default_observation_lod_error_px() -> f32 {
+    DEFAULT_OBSERVATION_LOD_ERROR_PX
+}
+
 impl Default for EnvConfig {
     fn default() -> Self {
-        Self { steps: 15, action_scale: [0.25; 5], observation_size: 84, aesthetic_size: 240, clearance: crate::collide::DEFAULT_CLEARANCE_M, training_exclusions: false, exclusion_radius: [0.3, 1.3], min_motion: reward::DEFAULT_MIN_MOTION }
+        Self { steps: 15, action_scale: [0.25; 5], observation_size: 84, aesthetic_size: 240, clearance: crate::collide::DEFAULT_CLEARANCE_M, training_exclusions: false, exclusion_radius: [0.3, 1.3], min_motion: reward::DEFAULT_MIN_MOTION, observation_lod_error_px: DEFAULT_OBSERVATION_LOD_ERROR_PX }
     }
 }
 

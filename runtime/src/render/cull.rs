@@ -10,6 +10,7 @@
 use glam::{Mat4, Vec2, Vec3, Vec4};
 
 use super::gpu_scene::{Chunk, SceneGeometry};
+use super::lod::LodChoice;
 use crate::aabb::Aabb;
 
 /// How far behind a single-sided triangle's plane (meters) the eye must be for the
@@ -97,14 +98,24 @@ impl Frustum {
     }
 }
 
-/// Appends to `out` the vertex indices of the triangles of `chunks` (one draw list of
-/// `geometry`) that may be visible from `eye` through `frustum`: chunks nearest first, so
-/// the depth test spares the shading of what they hide (stable: equal distances keep the
-/// scene's order), triangles in the scene's order within a chunk. Back faces are dropped
-/// unless `double_sided`. `seen` is scratch space reused between calls.
-pub(crate) fn append_visible<'g>(geometry: &'g SceneGeometry, chunks: &'g [Chunk], double_sided: bool, frustum: &Frustum, eye: Vec3, seen: &mut Vec<(f32, bool, &'g Chunk)>, out: &mut Vec<u32>) {
+/// Appends to `out` the vertex indices of the triangles of draw list `list` of
+/// `geometry` that may be visible from `eye` through `frustum`: per mesh the level `lod`
+/// chooses (full detail without one), chunks nearest first, so the depth test spares the
+/// shading of what they hide (stable: equal distances keep the scene's order), triangles
+/// in the scene's order within a chunk. Back faces are dropped unless `double_sided`.
+/// `seen` is scratch space reused between calls.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn append_visible<'g>(geometry: &'g SceneGeometry, list: usize, double_sided: bool, frustum: &Frustum, eye: Vec3, lod: Option<&LodChoice>, seen: &mut Vec<(f32, bool, &'g Chunk)>, out: &mut Vec<u32>) {
     seen.clear();
-    seen.extend(chunks.iter().filter(|c| frustum.intersects(&c.bounds)).map(|c| (eye.clamp(c.bounds.min, c.bounds.max).distance_squared(eye), frustum.contains(&c.bounds), c)));
+    let (Some(groups), Some(chunks)) = (geometry.groups.get(list), geometry.chunks.get(list)) else { return };
+    for group in groups.iter().filter(|g| frustum.intersects(&g.bounds)) {
+        let level = match lod {
+            Some(choice) => choice.level(group, eye),
+            None => group.levels.first(),
+        };
+        let level_chunks = level.and_then(|l| chunks.get(l.chunks.clone())).unwrap_or(&[]);
+        seen.extend(level_chunks.iter().filter(|c| frustum.intersects(&c.bounds)).map(|c| (eye.clamp(c.bounds.min, c.bounds.max).distance_squared(eye), frustum.contains(&c.bounds), c)));
+    }
     seen.sort_by(|a, b| a.0.total_cmp(&b.0));
     for &(_, inside, chunk) in seen.iter() {
         for t in geometry.triangles.get(chunk.triangles.clone()).unwrap_or(&[]) {
@@ -122,6 +133,7 @@ pub(crate) fn append_visible<'g>(geometry: &'g SceneGeometry, chunks: &'g [Chunk
 #[cfg(test)]
 mod tests {
     use super::super::gpu_scene::CullTriangle;
+    use super::super::lod::{LodGroup, LodLevel};
     use super::*;
 
     #[test]
@@ -184,8 +196,9 @@ mod tests {
                 triangles.push(CullTriangle { indices: [first, first + 1, first + 2], corners, plane: n.extend(-n.dot(corners[0])) });
             }
         }
-        let chunks = (0..triangles.len()).step_by(6).map(|s| Chunk { triangles: s..(s + 6).min(triangles.len()), bounds: Aabb::from_points(triangles[s..(s + 6).min(triangles.len())].iter().flat_map(|t| t.corners)) }).collect();
-        SceneGeometry { bounds: Aabb::from_points(triangles.iter().flat_map(|t| t.corners)), chunks: [chunks, Vec::new(), Vec::new(), Vec::new()], triangles }
+        let chunks: Vec<Chunk> = (0..triangles.len()).step_by(6).map(|s| Chunk { triangles: s..(s + 6).min(triangles.len()), bounds: Aabb::from_points(triangles[s..(s + 6).min(triangles.len())].iter().flat_map(|t| t.corners)) }).collect();
+        let groups = chunks.iter().enumerate().map(|(i, c): (usize, &Chunk)| LodGroup { bounds: c.bounds, levels: vec![LodLevel { error_m: 0.0, chunks: i..i + 1 }] }).collect();
+        SceneGeometry { bounds: Aabb::from_points(triangles.iter().flat_map(|t| t.corners)), chunks: [chunks, Vec::new(), Vec::new(), Vec::new()], groups: [groups, Vec::new(), Vec::new(), Vec::new()], triangles }
     }
 
     #[test]
@@ -196,7 +209,7 @@ mod tests {
         let f = Frustum::new(view_proj, 48, 48);
         for double_sided in [false, true] {
             let (mut seen, mut out) = (Vec::new(), Vec::new());
-            append_visible(&g, &g.chunks[0], double_sided, &f, eye, &mut seen, &mut out);
+            append_visible(&g, 0, double_sided, &f, eye, None, &mut seen, &mut out);
             let kept: Vec<usize> = out.chunks_exact(3).map(|t| t[0] as usize / 3).collect();
             for (i, t) in g.triangles.iter().enumerate() {
                 let back = t.plane.truncate().dot(eye) + t.plane.w < 0.0;

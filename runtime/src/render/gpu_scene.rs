@@ -1,8 +1,9 @@
 //! A [`Scene`] prepared once on the CPU ([`PreparedScene`]: all meshes merged into one
 //! vertex buffer; their triangles in chunks with boxes and planes for per-view culling,
-//! single-sided meshes first, then double-sided; a per-mesh table of material and
-//! instance id; the base-color texture layers) and uploaded to each device that renders
-//! it ([`GpuScene`]). The index lists are built per call from what each view can see.
+//! single-sided meshes first, then double-sided, each mesh with its levels of detail
+//! (`lod`); a per-mesh table of material and instance id; the base-color texture layers)
+//! and uploaded to each device that renders it ([`GpuScene`]). The index lists are built
+//! per call from what each view can see.
 
 use std::sync::Arc;
 
@@ -11,6 +12,7 @@ use glam::{Vec3, Vec4};
 use wgpu::util::DeviceExt;
 
 use super::gpu::Gpu;
+use super::lod::{self, LodGroup, LodLevel};
 use super::pipeline::Vertex;
 use super::texture_array;
 use crate::scene::{Aabb, Scene};
@@ -49,8 +51,10 @@ pub(crate) struct CullTriangle {
 
 /// The geometry per-view culling reads, shared by every device's copy of a scene.
 pub(crate) struct SceneGeometry {
-    /// Chunks of the four lists of [`DRAW_LISTS`].
+    /// Chunks of the four lists of [`DRAW_LISTS`], every level of every mesh.
     pub chunks: [Vec<Chunk>; 4],
+    /// Per list, one group per mesh: its levels of detail as ranges of the list's chunks.
+    pub groups: [Vec<LodGroup>; 4],
     /// Every triangle, chunk after chunk.
     pub triangles: Vec<CullTriangle>,
     pub bounds: Aabb,
@@ -104,6 +108,7 @@ impl PreparedScene {
         let mut cull: Vec<CullTriangle> = Vec::with_capacity(scene.triangle_count());
         let mut table = Vec::with_capacity(scene.meshes.len().max(1));
         let mut chunks: [Vec<Chunk>; 4] = Default::default();
+        let mut groups: [Vec<LodGroup>; 4] = Default::default();
         // Single-sided first, then double-sided; within each, meshes in Morton order of
         // their box centers so that the meshes one view sees lie close together in the
         // triangle list.
@@ -128,34 +133,42 @@ impl PreparedScene {
                 vertices.push(Vertex { position: p.to_array(), normal: [snorm8(n.x), snorm8(n.y), snorm8(n.z), 0], uv: uv.to_array(), mesh: table_index });
             }
             // Large meshes go in chunks of nearby triangles (Morton order of their
-            // centroids), each with its own box, so that culling drops what a view misses.
+            // centroids), each with its own box, so that culling drops what a view
+            // misses; so does each simplified level.
             let mesh_bounds = mesh.bounds();
             let corner = |i: u32| mesh.positions.get(i as usize).copied().unwrap_or(glam::Vec3::ZERO);
-            let mut triangles: Vec<(u64, [u32; 3])> = mesh
-                .indices
-                .chunks_exact(3)
-                .map(|t| {
-                    let c = (corner(t[0]) + corner(t[1]) + corner(t[2])) / 3.0;
-                    (morton(&mesh_bounds, c), [t[0], t[1], t[2]])
-                })
-                .collect();
-            if triangles.len() > CHUNK_TRIANGLES {
-                // Stable: ties keep the mesh's own triangle order.
-                triangles.sort_by_key(|t| t.0);
-            }
-            for chunk in triangles.chunks(CHUNK_TRIANGLES) {
-                let first = cull.len();
-                let mut bounds = Aabb::EMPTY;
-                for &(_, t) in chunk {
-                    let corners = t.map(corner);
-                    corners.iter().for_each(|&c| bounds = bounds.including(c));
-                    let n = (corners[1] - corners[0]).cross(corners[2] - corners[0]).normalize_or_zero();
-                    cull.push(CullTriangle { indices: t.map(|i| base + i), corners, plane: n.extend(-n.dot(corners[0])) });
+            let list_chunks = &mut chunks[list];
+            let mut push_level = |indices: &[u32], error_m: f32| {
+                let mut triangles: Vec<(u64, [u32; 3])> = indices
+                    .chunks_exact(3)
+                    .map(|t| {
+                        let c = (corner(t[0]) + corner(t[1]) + corner(t[2])) / 3.0;
+                        (morton(&mesh_bounds, c), [t[0], t[1], t[2]])
+                    })
+                    .collect();
+                if triangles.len() > CHUNK_TRIANGLES {
+                    // Stable: ties keep the mesh's own triangle order.
+                    triangles.sort_by_key(|t| t.0);
                 }
-                if let Some(c) = chunks.get_mut(list) {
-                    c.push(Chunk { triangles: first..cull.len(), bounds });
+                let first_chunk = list_chunks.len();
+                for chunk in triangles.chunks(CHUNK_TRIANGLES) {
+                    let first = cull.len();
+                    let mut bounds = Aabb::EMPTY;
+                    for &(_, t) in chunk {
+                        let corners = t.map(corner);
+                        corners.iter().for_each(|&c| bounds = bounds.including(c));
+                        let n = (corners[1] - corners[0]).cross(corners[2] - corners[0]).normalize_or_zero();
+                        cull.push(CullTriangle { indices: t.map(|i| base + i), corners, plane: n.extend(-n.dot(corners[0])) });
+                    }
+                    list_chunks.push(Chunk { triangles: first..cull.len(), bounds });
                 }
+                LodLevel { error_m, chunks: first_chunk..list_chunks.len() }
+            };
+            let mut levels = vec![push_level(&mesh.indices, 0.0)];
+            for (error_m, indices) in lod::simplified_levels(&mesh.positions, &mesh.indices) {
+                levels.push(push_level(&indices, error_m));
             }
+            groups[list].push(LodGroup { bounds: mesh_bounds, levels });
         }
         if table.is_empty() {
             table.push(MeshInfo::zeroed());
@@ -166,7 +179,7 @@ impl PreparedScene {
         }
         let size = texture_array::layer_size(&scene.textures, max_texture_size);
         let layers = texture_array::build_layers(&scene.textures, size);
-        Self { vertices, table, geometry: Arc::new(SceneGeometry { chunks, triangles: cull, bounds }), texture_layer_size: size, layers }
+        Self { vertices, table, geometry: Arc::new(SceneGeometry { chunks, groups, triangles: cull, bounds }), texture_layer_size: size, layers }
     }
 }
 

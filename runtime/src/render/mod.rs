@@ -38,6 +38,7 @@ mod cull;
 mod false_color;
 mod gpu;
 mod gpu_scene;
+mod lod;
 mod pipeline;
 mod shader;
 mod shard;
@@ -190,7 +191,7 @@ impl Camera {
     }
 }
 
-/// What one call renders: image size, outputs and camera.
+/// What one call renders: image size, outputs, camera and detail.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RenderSettings {
     /// Image width in pixels.
@@ -201,12 +202,23 @@ pub struct RenderSettings {
     pub outputs: Outputs,
     /// Intrinsics.
     pub camera: Camera,
+    /// Largest screen-space error, in pixels at this call's resolution, of the simplified
+    /// level of detail drawn for each mesh: a mesh is drawn at the coarsest level whose
+    /// geometric error, seen from the nearest point of the mesh's box, spans at most this
+    /// many pixels anywhere in the image. 0 (the default) draws every mesh at full
+    /// detail. Observations use [`DEFAULT_OBSERVATION_LOD_ERROR_PX`].
+    pub lod_error_px: f32,
 }
 
+/// Level-of-detail error bound of policy observations by default, pixels
+/// ([`RenderSettings::lod_error_px`]): half a pixel moves no edge past a pixel center.
+pub const DEFAULT_OBSERVATION_LOD_ERROR_PX: f32 = 0.5;
+
 impl RenderSettings {
-    /// A square `size`×`size` render of `outputs` with the default camera.
+    /// A square `size`×`size` render of `outputs` with the default camera, at full
+    /// detail.
     pub fn square(size: u32, outputs: Outputs) -> Self {
-        Self { width: size, height: size, outputs, camera: Camera::default() }
+        Self { width: size, height: size, outputs, camera: Camera::default(), lod_error_px: 0.0 }
     }
 }
 
@@ -263,6 +275,9 @@ pub struct RenderTimings {
     pub draw: f64,
     /// Mapping the readback buffers and unpacking rows into [`Views`].
     pub readback: f64,
+    /// Triangles drawn, summed over the views: what culling and the level-of-detail
+    /// choice kept.
+    pub triangles: usize,
 }
 
 /// Options fixed when a scene is uploaded.
@@ -408,7 +423,7 @@ impl Renderer {
         });
         results.into_iter().try_fold(RenderTimings::default(), |acc, r| {
             let t = r?;
-            Ok(RenderTimings { upload: acc.upload.max(t.upload), draw: acc.draw.max(t.draw), readback: acc.readback.max(t.readback) })
+            Ok(RenderTimings { upload: acc.upload.max(t.upload), draw: acc.draw.max(t.draw), readback: acc.readback.max(t.readback), triangles: acc.triangles + t.triangles })
         })
     }
 }
@@ -487,7 +502,7 @@ mod tests {
         };
         let scene = corner_scene();
         let prepared = PreparedScene::new(&scene, 64);
-        let settings = RenderSettings { width: 40, height: 30, outputs: Outputs { color: true, depth: true, ids: true }, camera: Camera::default() };
+        let settings = RenderSettings { width: 40, height: 30, ..RenderSettings::square(1, Outputs::ALL) };
         let poses = [Pose5::new(glam::Vec3::new(0.0, 1.0, 0.5), 0.0, -0.3), Pose5::new(glam::Vec3::new(0.5, 0.6, -1.0), 0.4, 0.2)];
         let render = |gpu: gpu::Gpu| {
             assert!(gpu.depth_as_bits() == (gpu.depth_format == ID_FORMAT));

@@ -10,6 +10,7 @@ use glam::Vec3;
 use super::cull::{self, Frustum};
 use super::gpu::Gpu;
 use super::gpu_scene::{self, GpuScene, PreparedScene};
+use super::lod::LodChoice;
 use super::{Outputs, RenderError, RenderSettings, RenderTimings, COLOR_FORMAT, ID_FORMAT, NEAR_PLANE, Z_FORMAT};
 use crate::camera::Pose5;
 
@@ -235,19 +236,21 @@ impl Shard {
         let geometry = &*self.scene.geometry;
         let mut ranges: Vec<[(u32, u32); 4]> = Vec::with_capacity(poses.len());
         let mut seen = Vec::new();
+        let lod = LodChoice::new(h, settings.camera.vertical_fov, aspect, settings.lod_error_px);
         for pose in poses {
             let view = pose.view_matrix();
             let view_proj = settings.camera.projection(aspect, self.far_plane(pose.position)) * view;
             uniforms.push(ViewUniform { view_proj: view_proj.to_cols_array_2d(), view_z: view.row(2).to_array() });
             let frustum = Frustum::new(view_proj, w, h);
             let mut view_ranges = [(0u32, 0u32); 4];
-            for ((chunks, &(double_sided, _)), range) in geometry.chunks.iter().zip(&gpu_scene::DRAW_LISTS).zip(&mut view_ranges) {
+            for (list, (&(double_sided, _), range)) in gpu_scene::DRAW_LISTS.iter().zip(&mut view_ranges).enumerate() {
                 let start = indices.len();
-                cull::append_visible(geometry, chunks, double_sided, &frustum, pose.position, &mut seen, &mut indices);
+                cull::append_visible(geometry, list, double_sided, &frustum, pose.position, lod.as_ref(), &mut seen, &mut indices);
                 *range = (start as u32, (indices.len() - start) as u32);
             }
             ranges.push(view_ranges);
         }
+        timings.triangles += indices.len() / 3;
         let index_buffer = self.index_buffer(cache, indices.len());
         if !indices.is_empty() {
             self.gpu.queue.write_buffer(&index_buffer, 0, bytemuck::cast_slice(&indices));

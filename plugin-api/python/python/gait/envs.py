@@ -18,6 +18,10 @@ the camera's "world_pose" (meters, radians).
 
 Reset options: {"start": (x, y, z, yaw, pitch) world pose, "exclusions": [(normalized
 pose (5 floats), radius), ...] at most 4}.
+
+Observations are rendered with simplified levels of detail whose error spans at most
+`observation_lod_error_px` pixels (None: the runtime's default, half a pixel; 0: full
+detail); aesthetic views always at full detail.
 """
 
 from typing import Any, Optional
@@ -99,11 +103,11 @@ class TourEnv(gym.Env):
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
 
-    def __init__(self, scene="builtin:room", *, observation_size: int = 84, aesthetic_size: int = 240, training_exclusions: bool = False, render_mode: Optional[str] = None, render_size: int = 240):
+    def __init__(self, scene="builtin:room", *, observation_size: int = 84, aesthetic_size: int = 240, training_exclusions: bool = False, render_mode: Optional[str] = None, render_size: int = 240, observation_lod_error_px: Optional[float] = None):
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode {render_mode!r}: only 'rgb_array' is supported")
         self.scene = _scene(scene, aesthetic_size)
-        self._core = VecEnvCore(self.scene, 1, observation_size=observation_size, aesthetic_size=aesthetic_size, training_exclusions=training_exclusions)
+        self._core = VecEnvCore(self.scene, 1, observation_size=observation_size, aesthetic_size=aesthetic_size, training_exclusions=training_exclusions, observation_lod_error_px=observation_lod_error_px)
         self.observation_space = observation_space(observation_size)
         self.action_space = action_space()
         self.render_mode = render_mode
@@ -137,9 +141,9 @@ class VecTourEnv(VectorEnv):
 
     metadata = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": []}
 
-    def __init__(self, scene="builtin:room", num_envs: int = 8, *, observation_size: int = 84, aesthetic_size: int = 240, training_exclusions: bool = False):
+    def __init__(self, scene="builtin:room", num_envs: int = 8, *, observation_size: int = 84, aesthetic_size: int = 240, training_exclusions: bool = False, observation_lod_error_px: Optional[float] = None):
         self.scene = _scene(scene, aesthetic_size)
-        self._core = VecEnvCore(self.scene, num_envs, observation_size=observation_size, aesthetic_size=aesthetic_size, training_exclusions=training_exclusions)
+        self._core = VecEnvCore(self.scene, num_envs, observation_size=observation_size, aesthetic_size=aesthetic_size, training_exclusions=training_exclusions, observation_lod_error_px=observation_lod_error_px)
         self.num_envs = num_envs
         self.single_observation_space = observation_space(observation_size)
         self.single_action_space = action_space()
