@@ -33,20 +33,32 @@ pub struct BuiltinPolicy {
     pub label: String,
 }
 
+impl BundledPolicy {
+    fn open(&self) -> Result<BuiltinPolicy, PolicyError> {
+        let onnx = Path::new(self.folder).join("policy.onnx");
+        let json = Path::new(self.folder).join("policy.json");
+        let manifest = parse_manifest(self.manifest, &json)?;
+        let label = format!("built-in policy for {} ({}, {} training steps)", self.scene, manifest.algorithm, manifest.training.steps);
+        Ok(BuiltinPolicy { policy: Arc::new(Policy::from_bytes(self.onnx, self.manifest, &onnx, &json)?), label })
+    }
+}
+
 /// The built-in policy trained on the scene with `fingerprint` on this runtime's reward
 /// ([`REWARD_VERSION`]), if there is one.
 pub fn policy_for(fingerprint: &str) -> Result<Option<BuiltinPolicy>, PolicyError> {
     for b in BUNDLED {
-        let onnx = Path::new(b.folder).join("policy.onnx");
-        let json = Path::new(b.folder).join("policy.json");
-        let manifest = parse_manifest(b.manifest, &json)?;
+        let manifest = parse_manifest(b.manifest, &Path::new(b.folder).join("policy.json"))?;
         if manifest.scene_fingerprint.eq_ignore_ascii_case(fingerprint) && manifest.reward_version == REWARD_VERSION {
-            let label = format!("built-in policy for {} ({}, {} training steps)", b.scene, manifest.algorithm, manifest.training.steps);
-            let policy = Arc::new(Policy::from_bytes(b.onnx, b.manifest, &onnx, &json)?);
-            return Ok(Some(BuiltinPolicy { policy, label }));
+            return b.open().map(Some);
         }
     }
     Ok(None)
+}
+
+/// Every built-in policy with the scene it was trained on (a `builtin:` name), in the
+/// order they ship.
+pub fn all() -> Result<Vec<(&'static str, BuiltinPolicy)>, PolicyError> {
+    BUNDLED.iter().map(|b| Ok((b.scene, b.open()?))).collect()
 }
 
 #[cfg(test)]
@@ -61,5 +73,7 @@ mod tests {
         assert_eq!(b.policy.manifest().scene_fingerprint, room.fingerprint());
         let office = gait_importers::load_scene("builtin:office").unwrap();
         assert!(policy_for(&office.fingerprint()).unwrap().is_none());
+        let shipped = all().unwrap();
+        assert!(shipped.iter().any(|(scene, p)| *scene == "builtin:room" && p.label == b.label), "{:?}", shipped.iter().map(|(s, _)| s).collect::<Vec<_>>());
     }
 }

@@ -240,6 +240,16 @@ def test_tour_env_reset_options(room):
         env.reset(options={"begin": start})
 
 
+def test_geometry_arrays_are_the_scenes_triangles(room):
+    g = room.geometry()
+    assert g["indices"].shape == (room.triangle_count, 3) and g["indices"].dtype == np.uint32
+    v = len(g["positions"])
+    assert g["indices"].max() < v and g["normals"].shape == (v, 3) and g["base_color"].shape == (v, 4) and g["instance_id"].shape == (v,)
+    lo, hi = room.bounds
+    assert np.allclose(g["positions"].min(0), lo, atol=1e-5) and np.allclose(g["positions"].max(0), hi, atol=1e-5)
+    assert np.allclose(np.linalg.norm(g["normals"], axis=1), 1.0, atol=1e-3)
+
+
 def test_observation_levels_of_detail_can_be_switched_off():
     scene = gait.Scene.load(str(LIVING_ROOM), aesthetic_size=32)
     start = scene.sample_pose(3)
@@ -251,7 +261,7 @@ def test_observation_levels_of_detail_can_be_switched_off():
         images[px] = obs["image"].astype(np.int16)
     # Half a pixel of error: the same view, a few pixels apart at most.
     assert np.abs(images[None] - images[0.0]).mean() < 1.0
-    with pytest.raises(ValueError, match="observation_lod_error_px"):
+    with pytest.raises(gait.GaitError, match="observation_lod_error_px"):
         gait.TourEnv(scene, aesthetic_size=32, observation_lod_error_px=-1.0)
 
 

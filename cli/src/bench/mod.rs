@@ -35,9 +35,9 @@ enum BenchWhat {
     /// The composition score at lower aesthetic resolutions against 240×240: time per view
     /// and rank agreement (Spearman ρ) over random valid poses.
     Aesthetics(AestheticsBenchArgs),
-    /// Latency of `suggest_tour` with a trained policy: p50 / p95 over N requests, each
-    /// a 15-step rollout with one observation render, one aesthetic render and one
-    /// policy forward per step, plus the dense path.
+    /// Latency of `suggest_tour` with the shipped policies (or a given one): p50 / p95
+    /// over N requests, each a 15-step rollout with one observation render, one
+    /// aesthetic render and one policy forward per step, plus the dense path.
     Tour(TourBenchArgs),
     /// The judge against views labelled by eye: pairwise agreement and Spearman ρ per
     /// split (tuning scenes, held-out scenes) and on the top-scored half.
@@ -54,10 +54,11 @@ enum BenchWhat {
 /// Arguments of `gait bench tour`.
 #[derive(Args)]
 struct TourBenchArgs {
-    /// The policy: a folder with policy.onnx + policy.json.
+    /// A policy folder (policy.onnx + policy.json) to time on `--scene`; without it,
+    /// every shipped policy on the scene it was trained on.
     #[arg(long)]
-    policy: std::path::PathBuf,
-    /// Scene to plan on.
+    policy: Option<std::path::PathBuf>,
+    /// Scene to plan on with `--policy`.
     #[arg(long, default_value = "builtin:room")]
     scene: String,
     /// Requests timed (after 3 untimed warm-up requests).
@@ -346,19 +347,31 @@ fn quantile(sorted: &[f64], q: f64) -> f64 {
 }
 
 fn run_tour(args: TourBenchArgs) -> anyhow::Result<()> {
-    use gait_runtime::plan::{suggest_tour, Actor, TourRequest};
     anyhow::ensure!(args.requests > 0, "--requests must be at least 1");
-    let scene = gait_importers::load_scene(&args.scene).with_context(|| format!("cannot load scene {}", args.scene))?;
-    let policy = gait_runtime::Policy::open(&args.policy)?;
     anyhow::ensure!(args.aesthetic_size > 0, "--aesthetic-size must be positive");
+    println!("adapter: {}", gait_runtime::render::adapter_name()?);
+    match &args.policy {
+        Some(folder) => time_policy_tours(&args, &gait_runtime::Policy::open(folder)?, &folder.display().to_string(), &args.scene),
+        None => {
+            for (scene, shipped) in gait_host::bundled::all()? {
+                time_policy_tours(&args, &shipped.policy, &shipped.label, scene)?;
+            }
+            Ok(())
+        }
+    }
+}
+
+/// The latency table and per-step split of `policy` (called `label`) on `scene_name`.
+fn time_policy_tours(args: &TourBenchArgs, policy: &gait_runtime::Policy, label: &str, scene_name: &str) -> anyhow::Result<()> {
+    use gait_runtime::plan::{suggest_tour, Actor, TourRequest};
+    let scene = gait_importers::load_scene(scene_name).with_context(|| format!("cannot load scene {scene_name}"))?;
     let base = EnvConfig { aesthetic_size: args.aesthetic_size, ..EnvConfig::default() };
-    let config = policy.tour_config(&base, &scene.fingerprint()).with_context(|| format!("policy {} does not fit scene {}", args.policy.display(), args.scene))?;
+    let config = policy.tour_config(&base, &scene.fingerprint()).with_context(|| format!("policy {label} does not fit scene {scene_name}"))?;
     let env_scene = std::sync::Arc::new(EnvScene::new(&scene, &config, None).with_context(|| format!("cannot set up the environment on {}", args.scene))?);
     let starts: Vec<Pose5> = (0..args.requests as u64 + 3).filter_map(|i| env_scene.collision().sample_start_pose(i)).collect();
-    anyhow::ensure!(!starts.is_empty(), "no valid start pose in {}", args.scene);
-    println!("adapter: {}", gait_runtime::render::adapter_name()?);
+    anyhow::ensure!(!starts.is_empty(), "no valid start pose in {scene_name}");
     println!();
-    println!("policy {} on {}: observation {2}×{2}, aesthetic {3}×{3}", args.policy.display(), args.scene, config.observation_size, config.aesthetic_size);
+    println!("{label} on {scene_name}: observation {0}×{0} (level-of-detail error {1} px), aesthetic {2}×{2}", config.observation_size, config.observation_lod_error_px, config.aesthetic_size);
     println!();
     println!("| start | requests | p50 ms | p95 ms | mean ms | min ms | max ms |");
     println!("| --- | ---: | ---: | ---: | ---: | ---: | ---: |");
@@ -372,7 +385,7 @@ fn run_tour(args: TourBenchArgs) -> anyhow::Result<()> {
                 ..TourRequest::default()
             };
             let t0 = Instant::now();
-            suggest_tour(&env_scene, &config, &request, Some(&policy as &dyn Actor))?;
+            suggest_tour(&env_scene, &config, &request, Some(policy as &dyn Actor))?;
             if i >= 3 {
                 times.push(t0.elapsed().as_secs_f64() * 1e3);
             }

@@ -116,5 +116,6 @@ fn _gait(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(scene::suggest_shots, m)?)?;
     m.add_function(wrap_pyfunction!(scene::camera_matrices, m)?)?;
     m.add_function(wrap_pyfunction!(scene::focal_length, m)?)?;
+    m.add_function(wrap_pyfunction!(scene::adapter_name, m)?)?;
     Ok(())
 }

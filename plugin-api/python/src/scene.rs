@@ -229,11 +229,16 @@ impl Scene {
         self.host.scene().metadata.warnings.clone()
     }
 
-    /// Renders poses (B, 5) in one batch into numpy arrays.
-    #[pyo3(signature = (poses, size = 84, *, depth = false, ids = false))]
-    fn render<'py>(&self, py: Python<'py>, poses: &Bound<'py, PyAny>, size: u32, depth: bool, ids: bool) -> PyResult<Bound<'py, PyDict>> {
+    /// Renders poses (B, 5) in one batch into numpy arrays. `lod_error_px` bounds the
+    /// screen-space error of simplified levels of detail (0: full detail, as default;
+    /// observations use 0.5).
+    #[pyo3(signature = (poses, size = 84, *, depth = false, ids = false, lod_error_px = 0.0))]
+    fn render<'py>(&self, py: Python<'py>, poses: &Bound<'py, PyAny>, size: u32, depth: bool, ids: bool, lod_error_px: f32) -> PyResult<Bound<'py, PyDict>> {
         let poses = poses_arg(py, poses, "poses")?;
-        let settings = RenderSettings::square(size, Outputs { color: true, depth, ids });
+        if !(lod_error_px.is_finite() && lod_error_px >= 0.0) {
+            return Err(gait_msg(format!("lod_error_px must be finite and >= 0 (pixels), got {lod_error_px}")));
+        }
+        let settings = RenderSettings { lod_error_px, ..RenderSettings::square(size, Outputs { color: true, depth, ids }) };
         let views = py.detach(|| self.env().renderer().render(&poses, &settings)).map_err(gait_err)?;
         let (b, s) = (views.count, size as usize);
         let out = PyDict::new(py);
@@ -244,6 +249,31 @@ impl Scene {
         if ids {
             out.set_item("ids", PyArray1::from_vec(py, views.ids).reshape([b, s, s])?)?;
         }
+        Ok(out)
+    }
+
+    /// Every mesh merged, as numpy arrays in meters, +Y up: "positions" (V, 3) float32,
+    /// "normals" (V, 3) float32, "indices" (T, 3) uint32, "base_color" (V, 4) float32
+    /// linear RGBA (the material's factor; textures not applied) and "instance_id" (V,)
+    /// uint32. For tools that draw or measure the scene themselves.
+    fn geometry<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let scene = self.host.scene();
+        let (mut positions, mut normals, mut colors, mut ids, mut indices) = (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        for mesh in &scene.meshes {
+            let base = (positions.len() / 3) as u32;
+            positions.extend(mesh.positions.iter().flat_map(|p| p.to_array()));
+            normals.extend((0..mesh.positions.len()).flat_map(|i| mesh.normals.get(i).copied().unwrap_or(Vec3::Y).to_array()));
+            colors.extend(std::iter::repeat_n(mesh.material.base_color, mesh.positions.len()).flatten());
+            ids.extend(std::iter::repeat_n(mesh.instance_id, mesh.positions.len()));
+            indices.extend(mesh.indices.iter().map(|i| base + i));
+        }
+        let (v, t) = (ids.len(), indices.len() / 3);
+        let out = PyDict::new(py);
+        out.set_item("positions", PyArray1::from_vec(py, positions).reshape([v, 3])?)?;
+        out.set_item("normals", PyArray1::from_vec(py, normals).reshape([v, 3])?)?;
+        out.set_item("indices", PyArray1::from_vec(py, indices).reshape([t, 3])?)?;
+        out.set_item("base_color", PyArray1::from_vec(py, colors).reshape([v, 4])?)?;
+        out.set_item("instance_id", PyArray1::from_vec(py, ids))?;
         Ok(out)
     }
 
@@ -413,6 +443,14 @@ pub fn camera_matrices<'py>(py: Python<'py>, poses: &Bound<'py, PyAny>, z_up: bo
         flat.extend_from_slice(&stage_camera_matrix(p, &options).to_cols_array());
     }
     Ok(PyArray1::from_vec(py, flat).reshape([poses.len(), 4, 4])?.into_any())
+}
+
+/// Name and backend of the graphics adapter this process renders with, e.g.
+/// `"llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan, Cpu)"`; opens the device if needed.
+#[pyfunction]
+pub fn adapter_name(py: Python<'_>) -> PyResult<String> {
+    crate::prepare_renderer(py)?;
+    py.detach(gait_runtime::render::adapter_name).map_err(gait_err)
 }
 
 /// The focal length giving `vertical_fov` radians over `aperture` (USD lens units).

@@ -25,6 +25,7 @@ from ._gait import (
     Scene,
     VecEnvCore,
     __version__,
+    adapter_name,
     camera_matrices,
     focal_length,
 )
@@ -44,6 +45,7 @@ __all__ = [
     "VecTourEnv",
     "VecEnvCore",
     "__version__",
+    "adapter_name",
     "camera_matrices",
     "focal_length",
     "pose_tuple",

@@ -103,10 +103,16 @@ class Scene:
         "name", "geometry" or "default"."""
     @property
     def warnings(self) -> list[str]: ...
-    def render(self, poses: npt.ArrayLike, size: int = 84, *, depth: bool = False, ids: bool = False) -> dict[str, np.ndarray]:
+    def render(self, poses: npt.ArrayLike, size: int = 84, *, depth: bool = False, ids: bool = False, lod_error_px: float = 0.0) -> dict[str, np.ndarray]:
         """Renders poses (B, 5) in one batch: {"rgb": (B, size, size, 3) uint8, and
         optionally "depth": (B, size, size) float32 meters (inf for the void), "ids":
-        (B, size, size) uint32 instance ids (0 for the void)}."""
+        (B, size, size) uint32 instance ids (0 for the void)}. `lod_error_px` bounds the
+        screen-space error of simplified levels of detail in pixels (0: full detail;
+        observations use 0.5)."""
+    def geometry(self) -> dict[str, np.ndarray]:
+        """Every mesh merged, meters, +Y up: "positions" (V, 3) float32, "normals" (V, 3)
+        float32, "indices" (T, 3) uint32, "base_color" (V, 4) float32 linear RGBA (the
+        material's factor, textures not applied), "instance_id" (V,) uint32."""
     def score(self, poses: npt.ArrayLike, size: Optional[int] = None) -> np.ndarray:
         """Aesthetic scores in [0, 1] of poses (B, 5) at `size` pixels (default the
         scene's aesthetic size)."""
@@ -187,6 +193,9 @@ def camera_matrices(poses: npt.ArrayLike, *, z_up: bool = False, meters_per_unit
     """Camera-to-stage matrices (N, 4, 4) float64 of poses (N, 5) in USD's layout (row
     vectors: rows are the camera's x, y, z axes and its position), taken into a stage's
     up axis and units: what `UsdGeom.Xformable` wants as `xformOp:transform`."""
+
+def adapter_name() -> str:
+    """Name and backend of the graphics adapter this process renders with."""
 
 def focal_length(aperture: float = 20.955, vertical_fov: float = ...) -> float:
     """The focal length giving `vertical_fov` radians over `aperture` (USD units)."""
