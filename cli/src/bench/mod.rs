@@ -134,6 +134,11 @@ struct RenderBenchArgs {
     /// choice, one per core up to 4 on a CPU adapter, 1 on a GPU).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=64))]
     devices: Option<u32>,
+    /// Level-of-detail error bounds in pixels to measure the 84 px color rows at (0: full
+    /// detail; observations use 0.5). Other sizes render at full detail, as aesthetic
+    /// views do.
+    #[arg(long, value_delimiter = ',', default_value = "0.5,0")]
+    lod_error_px: Vec<f32>,
 }
 
 /// Deterministic poses spread over the camera domain (SplitMix64, fixed seed), eye level
@@ -170,17 +175,18 @@ fn process_cpu_seconds() -> Option<f64> {
 fn run_render(args: RenderBenchArgs) -> anyhow::Result<()> {
     println!("adapter: {}", gait_runtime::render::adapter_name()?);
     println!();
-    println!("| scene | triangles | size | outputs | devices | batch | views/s | ms/call | upload ms | draw ms | readback ms | CPU ms/call |");
-    println!("| --- | ---: | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
+    anyhow::ensure!(args.lod_error_px.iter().all(|p| p.is_finite() && *p >= 0.0), "--lod-error-px: each bound must be finite and >= 0 pixels");
+    println!("| scene | triangles | size | outputs | LOD px | devices | batch | views/s | triangles/view | ms/call | upload ms | draw ms | readback ms | CPU ms/call |");
+    println!("| --- | ---: | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
     for spec in &args.scene {
         let scene = gait_importers::load_scene(spec).with_context(|| format!("cannot load scene {spec}"))?;
         let options = RendererOptions { devices: args.devices.map(|d| d as usize), ..Default::default() };
         let renderer = Renderer::with_options(&scene, options).with_context(|| format!("cannot upload scene {spec}"))?;
         eprintln!("{spec}: scene upload {:.3} s to {} device(s)", renderer.upload_seconds(), renderer.device_count());
         for &size in &args.sizes {
-            let (outputs, label) = if size == 84 { (Outputs::COLOR, "rgb") } else { (Outputs::ALL, "rgb+depth+ids") };
-            let settings = RenderSettings::square(size, outputs);
-            for &batch in &args.batches {
+            let (outputs, label, bounds) = if size == 84 { (Outputs::COLOR, "rgb", args.lod_error_px.clone()) } else { (Outputs::ALL, "rgb+depth+ids", vec![0.0]) };
+            for (lod_error_px, &batch) in bounds.iter().flat_map(|&b| args.batches.iter().map(move |n| (b, n))) {
+                let settings = RenderSettings { lod_error_px, ..RenderSettings::square(size, outputs) };
                 let poses = bench_poses(&scene, batch.max(1));
                 let mut views = Views::default();
                 renderer.render_into(&poses, &settings, &mut views)?;
@@ -193,6 +199,7 @@ fn run_render(args: RenderBenchArgs) -> anyhow::Result<()> {
                     sum.upload += t.upload;
                     sum.draw += t.draw;
                     sum.readback += t.readback;
+                    sum.triangles += t.triangles;
                     calls += 1;
                 }
                 let per_call = t0.elapsed().as_secs_f64() / calls as f64;
@@ -202,10 +209,11 @@ fn run_render(args: RenderBenchArgs) -> anyhow::Result<()> {
                     _ => "n/a".into(),
                 };
                 println!(
-                    "| {spec} | {} | {size}×{size} | {label} | {} | {batch} | {:.0} | {:.2} | {:.2} | {:.2} | {:.2} | {cpu} |",
+                    "| {spec} | {} | {size}×{size} | {label} | {lod_error_px} | {} | {batch} | {:.0} | {:.0} | {:.2} | {:.2} | {:.2} | {:.2} | {cpu} |",
                     scene.triangle_count(),
                     renderer.device_count(),
                     poses.len() as f64 / per_call,
+                    sum.triangles as f64 / (c * poses.len() as f64),
                     per_call * 1e3,
                     sum.upload / c * 1e3,
                     sum.draw / c * 1e3,
