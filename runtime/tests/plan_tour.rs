@@ -182,6 +182,27 @@ fn an_actor_is_rolled_out_in_the_environment() {
     assert!(err.to_string().contains("script ran out"), "{err}");
 }
 
+/// A policy that looks ever further down: keyframes under the score floor are repaired by
+/// the local search (at the planner's smaller search size, kept only where they rank
+/// higher at the configured size), so fewer stay under it than without repairs.
+#[test]
+fn keyframes_under_the_floor_are_repaired() {
+    let scene = builtin_room();
+    let dive = || Scripted { actions: vec![[0.0, -0.3, 0.2, 0.0, -1.0]; 15], seen: Mutex::new(Vec::new()), extra: false };
+    let planner = PlannerOptions { aesthetic_size: Some(48), ..small_planner(PlannerMode::Greedy, 1) };
+    let request = TourRequest { start_candidates: 4, seed: 6, planner, ..TourRequest::default() };
+    let unrepaired = TourRequest { constraints: TourConstraints { repair: false, ..TourConstraints::default() }, ..request.clone() };
+    let with = suggest_tour(&scene, &config(), &request, Some(&dive())).unwrap();
+    let without = suggest_tour(&scene, &config(), &unrepaired, Some(&dive())).unwrap();
+    let floor = TourConstraints::default().score_floor;
+    let below = |t: &Tour| t.keyframes.iter().filter(|k| k.aesthetic < floor).count();
+    assert!(without.keyframes.iter().all(|k| !k.repaired));
+    assert!(below(&without) > 0, "the dive goes under the floor");
+    assert!(with.keyframes.iter().any(|k| k.repaired));
+    assert!(below(&with) < below(&without), "{} vs {} keyframes under the floor", below(&with), below(&without));
+    assert_tour_shape(&scene, &with);
+}
+
 #[test]
 fn bad_requests_are_clear_errors() {
     let scene = builtin_room();

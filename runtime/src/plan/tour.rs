@@ -62,7 +62,9 @@ impl Default for TourRequest {
 }
 
 /// Population, generations and step size (action units) of the local search that
-/// repairs a keyframe breaking the [`TourConstraints`] (96 views at the configured size).
+/// repairs a keyframe breaking the [`TourConstraints`] (96 views at the planner's search
+/// size, [`PlannerOptions::aesthetic_size`](crate::plan::PlannerOptions::aesthetic_size);
+/// the repair found is kept only if it ranks higher at the configured size).
 const REPAIR_POPSIZE: usize = 16;
 const REPAIR_GENERATIONS: u64 = 6;
 const REPAIR_SIGMA: f64 = 0.5;
@@ -226,8 +228,12 @@ fn choose_start(scene: &EnvScene, config: &EnvConfig, request: &TourRequest) -> 
 /// (or is refused) is replaced by the best step of a local CMA-ES around it when that
 /// one ranks higher ([`TourConstraints::ranked_reward`]).
 #[allow(clippy::too_many_arguments)]
-fn rollout(scene: &Arc<EnvScene>, config: &EnvConfig, start: Pose5, start_score: f32, exclusions: &[Exclusion], seed: u64, constraints: &TourConstraints, mut next: impl FnMut(usize, &Observation) -> Result<[f32; 5], PlanError>) -> Result<(Vec<Keyframe>, Vec<f32>), PlanError> {
+#[allow(clippy::too_many_arguments)]
+fn rollout(scene: &Arc<EnvScene>, config: &EnvConfig, search_size: Option<u32>, start: Pose5, start_score: f32, exclusions: &[Exclusion], seed: u64, constraints: &TourConstraints, mut next: impl FnMut(usize, &Observation) -> Result<[f32; 5], PlanError>) -> Result<(Vec<Keyframe>, Vec<f32>), PlanError> {
     let env_config = EnvConfig { training_exclusions: false, ..config.clone() };
+    let repair_config = EnvConfig { aesthetic_size: search_size.unwrap_or(config.aesthetic_size), ..env_config.clone() };
+    // A search at a smaller size aims above the floor, as the planners' do.
+    let repair_margin = if repair_config.aesthetic_size == config.aesthetic_size { 0.0 } else { constraints.planning_margin };
     let mut env = TourEnv::with_scene(scene.clone(), env_config.clone())?;
     let mut obs = env.reset(ResetOptions { start: Some(start), exclusions: Some(exclusions.to_vec()), seed: Some(seed) })?;
     let mut repair_env: Option<VecTourEnv> = None;
@@ -242,18 +248,24 @@ fn rollout(scene: &Arc<EnvScene>, config: &EnvConfig, start: Pose5, start_score:
         let ranked = constraints.ranked_reward(r.reward, &r.parts, 0.0);
         if constraints.repair && (ranked < r.reward || !r.parts.valid) {
             if repair_env.is_none() {
-                repair_env = Some(VecTourEnv::with_scene(scene.clone(), REPAIR_POPSIZE, env_config.clone())?);
+                repair_env = Some(VecTourEnv::with_scene(scene.clone(), REPAIR_POPSIZE, repair_config.clone())?);
             }
             let search = repair_env.as_mut().map(|re| {
-                let o = StepSearchOptions { sigma: REPAIR_SIGMA, max_generations: REPAIR_GENERATIONS, time_budget: None, seed: mix_seed(seed, 0x4E9A + t as u64), margin: 0.0 };
+                let o = StepSearchOptions { sigma: REPAIR_SIGMA, max_generations: REPAIR_GENERATIONS, time_budget: None, seed: mix_seed(seed, 0x4E9A + t as u64), margin: repair_margin };
                 planner::search_step(re, &before, &a.map(|v| v.clamp(-1.0, 1.0)), &o, constraints, &mut |_| {})
             });
             if let Some(found) = search.transpose()? {
+                // Found at the search size: replayed at the configured size, kept only
+                // if it ranks higher there.
                 if found.ranked > ranked {
+                    let unrepaired = env.snapshot();
                     env.restore(&before);
-                    a = found.action;
-                    r = env.step(a)?;
-                    repaired = true;
+                    let candidate = env.step(found.action)?;
+                    if constraints.ranked_reward(candidate.reward, &candidate.parts, 0.0) > ranked {
+                        (a, r, repaired) = (found.action, candidate, true);
+                    } else {
+                        env.restore(&unrepaired);
+                    }
                 }
             }
         }
@@ -303,7 +315,7 @@ pub fn suggest_tour_with_progress(scene: &Arc<EnvScene>, config: &EnvConfig, req
     let (keyframes, rewards, source, planning) = match actor {
         Some(actor) => {
             let total = config.steps as u64;
-            let (k, r) = rollout(scene, config, start, start_score, &request.exclusions, seed, &request.constraints, |step, obs| {
+            let (k, r) = rollout(scene, config, request.planner.aesthetic_size, start, start_score, &request.exclusions, seed, &request.constraints, |step, obs| {
                 progress(Progress { unit: "steps", done: step as u64, total });
                 let out = actor.act(std::slice::from_ref(obs)).map_err(|source| PlanError::Actor { step, source })?;
                 match out.as_slice() {
@@ -317,7 +329,7 @@ pub fn suggest_tour_with_progress(scene: &Arc<EnvScene>, config: &EnvConfig, req
         None => {
             let outcome = planner::plan_actions_with_progress(scene, config, start, &request.exclusions, &request.planner, &request.constraints, progress)?;
             let actions = outcome.actions.clone();
-            let (k, r) = rollout(scene, config, start, start_score, &request.exclusions, seed, &request.constraints, |step, _| Ok(actions.get(step).copied().unwrap_or([0.0; 5])))?;
+            let (k, r) = rollout(scene, config, request.planner.aesthetic_size, start, start_score, &request.exclusions, seed, &request.constraints, |step, _| Ok(actions.get(step).copied().unwrap_or([0.0; 5])))?;
             let source = match request.planner.mode {
                 PlannerMode::Sequence => TourSource::CmaEsSequence,
                 PlannerMode::Greedy => TourSource::CmaEsGreedy,
