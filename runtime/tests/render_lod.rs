@@ -69,3 +69,38 @@ fn levels_of_detail_draw_fewer_triangles_and_keep_the_pixels() {
     let (b, _) = render(&renderer, &poses[..4], 84, 0.0);
     assert_eq!(a, b);
 }
+
+/// The shipped policy (trained on full-detail observations) acts on the living room from
+/// 48 sampled starts: its actions on 0.5 px level-of-detail observations stay close to
+/// those on full-detail ones. The judge's views are full detail, so scores do not change.
+#[test]
+fn the_shipped_policy_acts_alike_on_level_of_detail_observations() {
+    use gait_runtime::env::{EnvConfig, EnvScene, ResetOptions, TourEnv};
+    use std::sync::Arc;
+    let scene = gait_importers::load_scene(LIVING_ROOM).expect("living room loads");
+    let mut policy = gait_runtime::Policy::open(std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../policies/builtin-room"))).expect("the shipped policy");
+    policy.set_allow_any_scene(true);
+    let config = policy.tour_config(&EnvConfig { aesthetic_size: 32, ..EnvConfig::default() }, &scene.fingerprint()).expect("fits");
+    assert_eq!(config.observation_lod_error_px, DEFAULT_OBSERVATION_LOD_ERROR_PX);
+    let stage = Arc::new(EnvScene::new(&scene, &config, None).expect("stage"));
+    let mut lod = TourEnv::with_scene(stage.clone(), config.clone()).expect("env");
+    let mut full = TourEnv::with_scene(stage.clone(), EnvConfig { observation_lod_error_px: 0.0, ..config.clone() }).expect("env");
+    let (mut sum, mut max, mut n, mut differing) = (0.0f32, 0.0f32, 0, 0);
+    for seed in 0..48u64 {
+        let Some(start) = stage.collision().sample_start_pose(seed) else { continue };
+        let options = || ResetOptions { start: Some(start), seed: Some(seed), ..Default::default() };
+        let (a, b) = (lod.reset(options()).expect("reset"), full.reset(options()).expect("reset"));
+        differing += usize::from(a.image != b.image);
+        let (x, y) = (policy.act(&[a]).expect("acts")[0], policy.act(&[b]).expect("acts")[0]);
+        for (p, q) in x.iter().zip(&y) {
+            sum += (p - q).abs();
+            max = max.max((p - q).abs());
+            n += 1;
+        }
+    }
+    let mean = sum / n as f32;
+    eprintln!("{} starts, {differing} observations differ; action components (in [-1, 1]) differ by {mean:.4} on average, {max:.4} at most", n / 5);
+    assert!(n >= 5 * 40, "{n}");
+    assert!(differing > 0, "level of detail changed no observation");
+    assert!(mean < 0.02 && max < 0.2, "mean {mean}, max {max}");
+}
