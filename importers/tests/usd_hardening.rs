@@ -531,10 +531,13 @@ fn inherit_cycles_are_refused_before_composition() {
     for (name, body) in [
         ("reached.usda", "def Scope \"W\" { def Xform \"b\" ( inherits = [</W/c>] ) {} def Xform \"c\" ( inherits = [</W/c>] ) {} }"),
         ("ring.usda", "def Xform \"A\" ( specializes = </B> ) { def Xform \"C\" ( inherits = </A> ) {} }\ndef Xform \"B\" ( inherits = </A/C> ) {}"),
+        // A fuzz finding (usda_import): a relative target naming the prim's own child.
+        ("descendant.usda", "def Scope \"W\" { def Xform \"r\" ( specializes = <x> ) { def \"x\" {} } }"),
+        ("ancestor.usda", "def Scope \"W\" { def Xform \"r\" { def \"x\" ( inherits = </W> ) {} } }"),
     ] {
         let file = write(&dir, name, format!("#usda 1.0\n{body}\n"));
         let (_, text) = load_err(&file, &LoadOptions::default());
-        assert!(text.contains(name) && text.contains("form a cycle"), "{text}");
+        assert!(text.contains(name) && text.contains("form a cycle"), "{name}: {text}");
     }
     // Arcs without a cycle still compose.
     let file = write(&dir, "fine.usda", "#usda 1.0\nclass \"K\" { double3 xformOp:translate = (1, 0, 0)\n uniform token[] xformOpOrder = [\"xformOp:translate\"] }\ndef Cube \"a\" ( inherits = </K> ) {}\ndef Cube \"b\" ( inherits = </a> ) {}\n");

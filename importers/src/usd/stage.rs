@@ -194,11 +194,13 @@ fn is_target_path(text: &str) -> bool {
 }
 
 /// The first cycle of inherit and specialize arcs authored in the stage's layers, as the
-/// prim paths along it (`/W/b -> /W/c -> /W/c`), or `None`. openusd recurses through
-/// these arcs while it composes and some cycles (a prim reached by one arc that inherits
-/// itself) never end: a stack overflow no thread size stops. So a stage with one is
-/// refused before anything is composed (a fuzz finding; docs/architecture.md §
-/// Hardening). Layers loaded later (references, payloads) are not seen here.
+/// prim paths along it (`/W/b -> /W/c -> /W/c`), or `None`. A prim's composition needs
+/// its arcs' targets and its parent's, so a cycle may run through namespace: an arc to
+/// the prim's own descendant (`/A` specializes `/A/x`, whose parent is `/A`) or to an
+/// ancestor is one too. openusd recurses through these while it composes and some never
+/// end: a stack overflow no thread size stops. So a stage with one is refused before
+/// anything is composed (fuzz findings; docs/architecture.md § Hardening). Layers loaded
+/// later (references, payloads) are not seen here.
 pub fn inherit_cycle(stage: &Stage) -> Option<String> {
     use std::collections::BTreeMap;
     use openusd::sdf::{Path as SdfPath, SpecType, Value};
@@ -220,36 +222,44 @@ pub fn inherit_cycle(stage: &Stage) -> Option<String> {
             }
         }
     }
+    for (source, targets) in &arcs {
+        if let Some(ancestor) = targets.iter().find(|t| source.has_prefix(t)) {
+            return Some(format!("{} -> {} (itself or an ancestor)", source.as_str(), ancestor.as_str()));
+        }
+    }
+    // What composing `node` needs: its arcs' targets and its parent.
+    let needs = |node: &SdfPath| -> Vec<SdfPath> {
+        let mut out = arcs.get(node).cloned().unwrap_or_default();
+        out.extend(node.parent().filter(|p| !p.is_abs_root() && !p.as_str().is_empty()));
+        out
+    };
     // Iterative depth-first search: 1 = on the current path, 2 = done.
-    let mut state: BTreeMap<&SdfPath, u8> = BTreeMap::new();
+    let mut state: BTreeMap<SdfPath, u8> = BTreeMap::new();
     for start in arcs.keys() {
         if state.contains_key(start) {
             continue;
         }
-        let mut stack: Vec<(&SdfPath, usize)> = vec![(start, 0)];
-        state.insert(start, 1);
-        while let Some((node, next)) = stack.last_mut() {
-            let targets = arcs.get(*node).map(Vec::as_slice).unwrap_or_default();
-            let Some(target) = targets.get(*next) else {
-                state.insert(*node, 2);
+        let mut stack: Vec<(SdfPath, Vec<SdfPath>, usize)> = vec![(start.clone(), needs(start), 0)];
+        state.insert(start.clone(), 1);
+        while let Some((node, successors, next)) = stack.last_mut() {
+            let Some(target) = successors.get(*next).cloned() else {
+                state.insert(node.clone(), 2);
                 stack.pop();
                 continue;
             };
             *next += 1;
-            match state.get(target) {
+            match state.get(&target) {
                 Some(1) => {
-                    let from = stack.iter().position(|(n, _)| *n == target).unwrap_or(0);
-                    let mut cycle: Vec<&str> = stack[from..].iter().map(|(n, _)| n.as_str()).collect();
+                    let from = stack.iter().position(|(n, ..)| *n == target).unwrap_or(0);
+                    let mut cycle: Vec<&str> = stack[from..].iter().map(|(n, ..)| n.as_str()).collect();
                     cycle.push(target.as_str());
                     return Some(cycle.join(" -> "));
                 }
                 Some(_) => {}
                 None => {
-                    // A target with no arcs of its own ends the path.
-                    if let Some((key, _)) = arcs.get_key_value(target) {
-                        state.insert(key, 1);
-                        stack.push((key, 0));
-                    }
+                    state.insert(target.clone(), 1);
+                    let successors = needs(&target);
+                    stack.push((target, successors, 0));
                 }
             }
         }
