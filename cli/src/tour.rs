@@ -58,6 +58,10 @@ pub struct TourArgs {
     /// CMA-ES generations (per step when greedy).
     #[arg(long, default_value_t = TourSpec::default().generations)]
     generations: u64,
+    /// Greedy: generations without improvement that end a step's search early (0: run
+    /// every generation).
+    #[arg(long, default_value_t = TourSpec::default().stagnation_generations)]
+    stagnation: u64,
     /// Wall-clock budget of the search in seconds (makes the result machine-dependent).
     #[arg(long)]
     budget_s: Option<f64>,
@@ -128,6 +132,7 @@ pub fn run(args: TourArgs) -> anyhow::Result<()> {
         popsize: args.popsize,
         sigma: args.sigma,
         generations: args.generations,
+        stagnation_generations: args.stagnation,
         time_budget_s: args.budget_s,
         plan_size: args.plan_size,
         interpolation: if args.smooth { Interpolation::Smooth } else { Interpolation::Linear },

@@ -232,8 +232,10 @@ fn the_render_device_count_comes_from_the_environment_when_not_given() {
     let devices_of = |out: &Output| -> String {
         assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
         let text = String::from_utf8_lossy(&out.stdout).into_owned();
+        let header = text.lines().find(|l| l.starts_with("| scene")).unwrap_or_else(|| panic!("no table header in {text}"));
+        let column = header.split('|').position(|c| c.trim() == "devices").expect("a devices column");
         let row = text.lines().find(|l| l.starts_with("| builtin:room")).unwrap_or_else(|| panic!("no table row in {text}")).to_string();
-        row.split('|').nth(5).unwrap_or_default().trim().to_string()
+        row.split('|').nth(column).unwrap_or_default().trim().to_string()
     };
     assert_eq!(devices_of(&bench(Some("1"), &[])), "1");
     // An explicit option wins over the variable.

@@ -109,6 +109,10 @@ pub struct TourSpec {
     pub sigma: f64,
     /// CMA-ES generations (per step when greedy), 1..=[`TourSpec::MAX_GENERATIONS`]. Default 20.
     pub generations: u64,
+    /// Greedy: generations without improvement (by 0.001 in reward) that end a step's
+    /// search early, 0..=[`TourSpec::MAX_GENERATIONS`]; 0 runs every generation. Default
+    /// 5.
+    pub stagnation_generations: u64,
     /// Wall-clock limit of the search in seconds, (0, [`TourSpec::MAX_TIME_BUDGET_S`]]
     /// (makes the result machine-dependent). Default none.
     pub time_budget_s: Option<f64>,
@@ -142,6 +146,7 @@ impl Default for TourSpec {
             popsize: planner.popsize,
             sigma: planner.sigma,
             generations: planner.max_generations,
+            stagnation_generations: planner.stagnation_generations.unwrap_or(0),
             time_budget_s: None,
             plan_size: planner.aesthetic_size.unwrap_or(0),
             interpolation: request.interpolation,
@@ -180,6 +185,7 @@ impl TourSpec {
         in_range("popsize", self.popsize, Self::MIN_POPSIZE..=Self::MAX_POPSIZE, "")?;
         positive_at_most("sigma", self.sigma, Self::MAX_SIGMA, " action units")?;
         in_range("generations", self.generations, 1..=Self::MAX_GENERATIONS, "")?;
+        in_range("stagnation_generations", self.stagnation_generations, 0..=Self::MAX_GENERATIONS, "")?;
         if self.plan_size != 0 {
             in_range("plan_size", self.plan_size, AESTHETIC_SIZE_RANGE, " pixels")?;
         }
@@ -195,6 +201,7 @@ impl TourSpec {
             time_budget,
             seed: self.seed,
             aesthetic_size: (self.plan_size > 0).then_some(self.plan_size),
+            stagnation_generations: (self.stagnation_generations > 0).then_some(self.stagnation_generations),
         };
         planner.validate().map_err(|e| match e {
             gait_runtime::plan::PlanError::BadOption { name, reason } => HostError::argument(name, reason),

@@ -21,7 +21,7 @@ fn config() -> EnvConfig {
 }
 
 fn small_planner(mode: PlannerMode, generations: u64) -> PlannerOptions {
-    PlannerOptions { mode, popsize: 8, sigma: 1.0, max_generations: generations, time_budget: None, seed: 3, aesthetic_size: None }
+    PlannerOptions { mode, popsize: 8, sigma: 1.0, max_generations: generations, time_budget: None, seed: 3, aesthetic_size: None, stagnation_generations: None }
 }
 
 fn builtin_room() -> Arc<EnvScene> {

@@ -33,6 +33,9 @@ pub struct QualityBenchArgs {
     /// CMA-ES generations (per step for greedy).
     #[arg(long, default_value_t = TourSpec::default().generations)]
     generations: u64,
+    /// Greedy: generations without improvement that end a step's search (0: off).
+    #[arg(long, default_value_t = TourSpec::default().stagnation_generations)]
+    stagnation: u64,
     /// Tour seed.
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -90,7 +93,7 @@ pub fn run(args: QualityBenchArgs) -> anyhow::Result<()> {
         args.scene.clone()
     };
     let floor = TourConstraints::default().score_floor;
-    println!("tour quality: {} generations, popsize {}, seed {}, score floor {floor}", args.generations, args.popsize, args.seed);
+    println!("tour quality: {} generations (greedy steps end after {} without improvement; 0: never), popsize {}, seed {}, score floor {floor}", args.generations, args.stagnation, args.popsize, args.seed);
     println!();
     println!("| scene | planner | return | mean A | min A | below floor | subject coverage | subjects | path m | jerk m/s³ | plan s | 2nd tour in exclusion |");
     println!("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
@@ -107,7 +110,7 @@ pub fn run(args: QualityBenchArgs) -> anyhow::Result<()> {
                 },
                 other => anyhow::bail!("--planners: unknown planner {other:?} (sequence, greedy, policy)"),
             };
-            let spec_of = |remember| TourSpec { seed: args.seed, policy: policy.clone(), planner: mode, popsize: args.popsize, generations: args.generations, remember, ..TourSpec::default() };
+            let spec_of = |remember| TourSpec { seed: args.seed, policy: policy.clone(), planner: mode, popsize: args.popsize, generations: args.generations, stagnation_generations: args.stagnation, remember, ..TourSpec::default() };
             host.exclusions().clear();
             let t0 = Instant::now();
             let tour = host.tour(&spec_of(!args.no_exclusion_tour)).with_context(|| format!("{planner} tour of {spec}"))?.tour;

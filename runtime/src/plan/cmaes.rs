@@ -65,6 +65,10 @@ pub struct CmaOptions {
     /// Stop when σ·max(√C_ii, |p_c,i|) < `tol_x` for every coordinate, i.e. the search
     /// distribution is this narrow (coordinate units, ≥ 0). Default 1e-12.
     pub tol_x: f64,
+    /// `Some((g, tol))`: stop when the best fitness found has improved by less than
+    /// `tol` (fitness units, ≥ 0) over the last `g` (≥ 1) generations — the search has
+    /// stopped paying for its evaluations. Default `None`.
+    pub stagnation: Option<(u64, f64)>,
 }
 
 impl Default for CmaOptions {
@@ -80,6 +84,7 @@ impl Default for CmaOptions {
             target_fitness: None,
             tol_fun: 1e-12,
             tol_x: 1e-12,
+            stagnation: None,
         }
     }
 }
@@ -97,6 +102,9 @@ pub enum StopReason {
     TimeBudget,
     /// The fitness values stagnated within [`CmaOptions::tol_fun`].
     TolFun,
+    /// The best fitness improved by less than [`CmaOptions::stagnation`]'s tolerance over
+    /// its generations.
+    Stagnation,
     /// The search distribution became narrower than [`CmaOptions::tol_x`].
     TolX,
     /// The condition number of C exceeded 1e14: further adaptation is numerically unsound.
@@ -295,6 +303,9 @@ pub struct CmaEs {
     best_f: f64,
     /// Best (penalized) fitness of each recent generation, oldest first, for TolFun.
     recent_best: Vec<f64>,
+    /// The generation and best fitness of the last improvement by more than the
+    /// stagnation tolerance.
+    last_improvement: (u64, f64),
     started: Instant,
     stop: Option<StopReason>,
 }
@@ -336,6 +347,14 @@ impl CmaEs {
         if options.tol_x.is_nan() || options.tol_x < 0.0 {
             return Err(CmaError::InvalidOption { name: "tol_x", value: options.tol_x });
         }
+        if let Some((generations, tol)) = options.stagnation {
+            if generations == 0 {
+                return Err(CmaError::InvalidOption { name: "stagnation generations", value: 0.0 });
+            }
+            if tol.is_nan() || tol < 0.0 {
+                return Err(CmaError::InvalidOption { name: "stagnation tolerance", value: tol });
+            }
+        }
         if let Some(target) = options.target_fitness {
             if target.is_nan() {
                 return Err(CmaError::InvalidOption { name: "target_fitness", value: target });
@@ -368,6 +387,7 @@ impl CmaEs {
             best_x,
             best_f: f64::INFINITY,
             recent_best: Vec::new(),
+            last_improvement: (0, f64::INFINITY),
             started: Instant::now(),
             stop: None,
             mean,
@@ -460,6 +480,10 @@ impl CmaEs {
         self.recent_best.push(generation_best);
         if self.recent_best.len() > history {
             self.recent_best.remove(0);
+        }
+        let tol = self.options.stagnation.map_or(0.0, |(_, tol)| tol);
+        if self.best_f < self.last_improvement.1 - tol {
+            self.last_improvement = (self.generation, self.best_f);
         }
         self.stop = self.check_stop(&ranked_fitness, history);
         Ok(())
@@ -579,6 +603,9 @@ impl CmaEs {
         let axes_ok = self.axis_lengths.iter().all(|d| d.is_finite() && *d > 0.0);
         if !sigma_ok || !axes_ok || self.mean.iter().any(|m| !m.is_finite()) {
             return Some(StopReason::Numerical);
+        }
+        if o.stagnation.is_some_and(|(g, _)| self.generation - self.last_improvement.0 >= g) {
+            return Some(StopReason::Stagnation);
         }
         if self.recent_best.len() >= history {
             let all = self.recent_best.iter().chain(ranked_fitness);
@@ -855,6 +882,22 @@ mod tests {
         assert!(matches!(r.stop_reason, StopReason::TolFun | StopReason::TolX), "{:?}", r.stop_reason);
         // TolFun 1e-12 holds once the generation's values are all below ~1e-12.
         assert!(r.best_f < 1e-12, "best {}", r.best_f);
+    }
+
+    #[test]
+    fn a_search_that_stops_improving_stops_on_stagnation() {
+        // A plateau: the first generation's best is never beaten.
+        let flat = |x: &[f64]| if x.iter().all(|v| v.abs() < 10.0) { 1.0 } else { 2.0 };
+        let options = CmaOptions { stagnation: Some((3, 1e-3)), max_generations: Some(50), ..CmaOptions::default() };
+        let r = minimize(batch(flat), vec![0.0; 5], 0.5, options.clone()).unwrap();
+        assert_eq!((r.stop_reason, r.generations), (StopReason::Stagnation, 4));
+        // A sphere keeps improving by more than the tolerance for a while: more generations.
+        let r = minimize(batch(sphere), vec![1.0; 5], 0.5, options.clone()).unwrap();
+        assert_eq!(r.stop_reason, StopReason::Stagnation);
+        assert!(r.generations > 4 && r.best_f < 1.0, "{} generations, best {}", r.generations, r.best_f);
+        let bad = |stagnation| CmaEs::new(vec![0.0], 1.0, CmaOptions { stagnation: Some(stagnation), ..CmaOptions::default() }).err();
+        assert!(matches!(bad((0, 1e-3)), Some(CmaError::InvalidOption { .. })));
+        assert!(matches!(bad((3, f64::NAN)), Some(CmaError::InvalidOption { .. })));
     }
 
     #[test]

@@ -76,11 +76,28 @@ pub struct PlannerOptions {
     /// Side in pixels of the aesthetic views during the search; `None` uses the
     /// environment's `aesthetic_size`. Default `Some(120)`.
     pub aesthetic_size: Option<u32>,
+    /// Greedy mode: a step's search ends once its best ranked reward has improved by
+    /// less than [`STAGNATION_TOLERANCE`] over this many generations (CMA-ES's
+    /// [`StopReason::Stagnation`](super::cmaes::StopReason::Stagnation)). `None` runs
+    /// every generation. Default `Some(`[`DEFAULT_STAGNATION_GENERATIONS`]`)`.
+    #[serde(default = "default_stagnation")]
+    pub stagnation_generations: Option<u64>,
+}
+
+/// Improvement of a greedy step's best ranked reward (reward units; r ∈ [0, 1] per step)
+/// below which generations count as stagnant.
+pub const STAGNATION_TOLERANCE: f64 = 1e-3;
+
+/// Generations without improvement that end a greedy step's search by default.
+pub const DEFAULT_STAGNATION_GENERATIONS: u64 = 5;
+
+fn default_stagnation() -> Option<u64> {
+    Some(DEFAULT_STAGNATION_GENERATIONS)
 }
 
 impl Default for PlannerOptions {
     fn default() -> Self {
-        Self { mode: PlannerMode::Greedy, popsize: 100, sigma: 1.0, max_generations: 20, time_budget: None, seed: 0, aesthetic_size: Some(120) }
+        Self { mode: PlannerMode::Greedy, popsize: 100, sigma: 1.0, max_generations: 20, time_budget: None, seed: 0, aesthetic_size: Some(120), stagnation_generations: default_stagnation() }
     }
 }
 
@@ -98,6 +115,9 @@ impl PlannerOptions {
         }
         if self.aesthetic_size == Some(0) {
             return Err(PlanError::BadOption { name: "aesthetic_size", reason: "must be positive".into() });
+        }
+        if self.stagnation_generations == Some(0) {
+            return Err(PlanError::BadOption { name: "stagnation_generations", reason: "must be at least 1 (None turns it off)".into() });
         }
         Ok(())
     }
@@ -242,6 +262,8 @@ pub(crate) struct StepSearchOptions {
     pub time_budget: Option<Duration>,
     pub seed: u64,
     pub margin: f32,
+    /// Generations without improvement that end the search, if any.
+    pub stagnation_generations: Option<u64>,
 }
 
 /// A CMA-ES over the 5-D action of one step from `state`, started at `mean`, ranking by
@@ -255,6 +277,8 @@ pub(crate) fn search_step(env: &mut VecTourEnv, state: &EpisodeSnapshot, mean: &
         bounds: Some((vec![-1.0; 5], vec![1.0; 5])),
         max_generations: Some(o.max_generations),
         time_budget: o.time_budget,
+        // Fitness is the negated ranked reward, so the tolerance is in reward units.
+        stagnation: o.stagnation_generations.map(|g| (g, STAGNATION_TOLERANCE)),
         ..CmaOptions::default()
     };
     let mut es = CmaEs::new(mean.iter().map(|&v| v as f64).collect(), o.sigma, cma)?;
@@ -294,7 +318,7 @@ fn plan_greedy(env: &mut VecTourEnv, start: Pose5, exclusions: &[Exclusion], opt
     let mut stop = None;
     let mut mean = [0.0f32; 5];
     for t in 0..steps {
-        let o = StepSearchOptions { sigma: options.sigma, max_generations: options.max_generations, time_budget: per_step_budget, seed: mix_seed(options.seed, t as u64), margin: constraints.planning_margin };
+        let o = StepSearchOptions { sigma: options.sigma, max_generations: options.max_generations, time_budget: per_step_budget, seed: mix_seed(options.seed, t as u64), margin: constraints.planning_margin, stagnation_generations: options.stagnation_generations };
         let total_generations = steps as u64 * options.max_generations;
         let found = search_step(env, &state, &mean, &o, constraints, &mut |g| progress(Progress { unit: "generations", done: t as u64 * options.max_generations + g, total: total_generations }))?;
         generations += found.generations;

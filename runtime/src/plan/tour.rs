@@ -251,7 +251,7 @@ fn rollout(scene: &Arc<EnvScene>, config: &EnvConfig, search_size: Option<u32>, 
                 repair_env = Some(VecTourEnv::with_scene(scene.clone(), REPAIR_POPSIZE, repair_config.clone())?);
             }
             let search = repair_env.as_mut().map(|re| {
-                let o = StepSearchOptions { sigma: REPAIR_SIGMA, max_generations: REPAIR_GENERATIONS, time_budget: None, seed: mix_seed(seed, 0x4E9A + t as u64), margin: repair_margin };
+                let o = StepSearchOptions { sigma: REPAIR_SIGMA, max_generations: REPAIR_GENERATIONS, time_budget: None, seed: mix_seed(seed, 0x4E9A + t as u64), margin: repair_margin, stagnation_generations: None };
                 planner::search_step(re, &before, &a.map(|v| v.clamp(-1.0, 1.0)), &o, constraints, &mut |_| {})
             });
             if let Some(found) = search.transpose()? {
