@@ -110,8 +110,8 @@ pub struct TourSpec {
     /// CMA-ES generations (per step when greedy), 1..=[`TourSpec::MAX_GENERATIONS`]. Default 20.
     pub generations: u64,
     /// Greedy: generations without improvement (by 0.001 in reward) that end a step's
-    /// search early, 0..=[`TourSpec::MAX_GENERATIONS`]; 0 runs every generation. Default
-    /// 5.
+    /// search early, 0..=[`TourSpec::MAX_GENERATIONS`] (faster, usually a lower return);
+    /// 0 runs every generation. Default 0.
     pub stagnation_generations: u64,
     /// Wall-clock limit of the search in seconds, (0, [`TourSpec::MAX_TIME_BUDGET_S`]]
     /// (makes the result machine-dependent). Default none.

@@ -78,9 +78,10 @@ pub struct PlannerOptions {
     pub aesthetic_size: Option<u32>,
     /// Greedy mode: a step's search ends once its best ranked reward has improved by
     /// less than [`STAGNATION_TOLERANCE`] over this many generations (CMA-ES's
-    /// [`StopReason::Stagnation`](super::cmaes::StopReason::Stagnation)). `None` runs
-    /// every generation. Default `Some(`[`DEFAULT_STAGNATION_GENERATIONS`]`)`.
-    #[serde(default = "default_stagnation")]
+    /// [`StopReason::Stagnation`](super::cmaes::StopReason::Stagnation)), trading tour
+    /// quality for time: each step's result steers every later one. Default `None`
+    /// (every generation runs).
+    #[serde(default)]
     pub stagnation_generations: Option<u64>,
 }
 
@@ -88,16 +89,9 @@ pub struct PlannerOptions {
 /// below which generations count as stagnant.
 pub const STAGNATION_TOLERANCE: f64 = 1e-3;
 
-/// Generations without improvement that end a greedy step's search by default.
-pub const DEFAULT_STAGNATION_GENERATIONS: u64 = 5;
-
-fn default_stagnation() -> Option<u64> {
-    Some(DEFAULT_STAGNATION_GENERATIONS)
-}
-
 impl Default for PlannerOptions {
     fn default() -> Self {
-        Self { mode: PlannerMode::Greedy, popsize: 100, sigma: 1.0, max_generations: 20, time_budget: None, seed: 0, aesthetic_size: Some(120), stagnation_generations: default_stagnation() }
+        Self { mode: PlannerMode::Greedy, popsize: 100, sigma: 1.0, max_generations: 20, time_budget: None, seed: 0, aesthetic_size: Some(120), stagnation_generations: None }
     }
 }
 
