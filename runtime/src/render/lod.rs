@@ -31,8 +31,10 @@ const MAX_LEVELS: usize = 8;
 const MIN_TARGET_TRIANGLES: usize = 8;
 
 /// The simplified levels of a mesh, coarser after coarser, as (error in meters, triangle
-/// indices into `positions`). The error is the simplifier's bound on the distance
-/// between the level's surface and the full mesh's. Empty for meshes under
+/// indices into `positions`). Each level is simplified from the one before (so the
+/// whole chain costs about two simplifications of the full mesh) and its error is the
+/// sum of the simplifier's bounds along the chain: a bound on the distance between the
+/// level's surface and the full mesh's. Empty for meshes under
 /// [`MIN_TRIANGLES`] and meshes the simplifier cannot reduce. `indices` must index
 /// `positions` (the scene was validated).
 pub(crate) fn simplified_levels(positions: &[Vec3], indices: &[u32]) -> Vec<(f32, Vec<u32>)> {
@@ -46,22 +48,19 @@ pub(crate) fn simplified_levels(positions: &[Vec3], indices: &[u32]) -> Vec<(f32
     // Errors are asked for in meters (absolute); the target error is never the limit.
     let extent = Aabb::from_points(positions.iter().copied()).size().length().max(f32::MIN_POSITIVE);
     let options = SimplifyOptions::LockBorder | SimplifyOptions::ErrorAbsolute;
-    let mut levels = Vec::new();
-    let (mut previous, mut target) = (triangles, triangles);
+    let mut levels: Vec<(f32, Vec<u32>)> = Vec::new();
     for _ in 0..MAX_LEVELS {
-        target = (target as f32 * REDUCTION) as usize;
-        if target < MIN_TARGET_TRIANGLES {
+        let (previous_error, previous) = levels.last().map_or((0.0, indices), |(e, l)| (*e, l.as_slice()));
+        let target = (previous.len() / 3) as f32 * REDUCTION;
+        if target < MIN_TARGET_TRIANGLES as f32 {
             break;
         }
         let mut error = 0.0f32;
-        // From the full mesh each time, so each error is against the full mesh.
-        let simplified = meshopt::simplify(indices, &vertices, target * 3, extent, options, Some(&mut error));
-        let count = simplified.len() / 3;
-        if count == 0 || count as f32 > previous as f32 * STALL || !error.is_finite() {
+        let simplified = meshopt::simplify(previous, &vertices, target as usize * 3, extent, options, Some(&mut error));
+        if simplified.is_empty() || simplified.len() as f32 > previous.len() as f32 * STALL || !error.is_finite() {
             break;
         }
-        levels.push((error, simplified));
-        previous = count;
+        levels.push((previous_error + error, simplified));
     }
     levels
 }
@@ -145,8 +144,9 @@ mod tests {
         let levels = simplified_levels(&positions, &indices);
         assert!(levels.len() >= 3, "{} levels", levels.len());
         let mut previous = (0.0, indices.len());
+        // Bounds summed along the chain: a few times the 5 cm bumps at most.
         for (error, level) in &levels {
-            assert!(level.len() < previous.1 && *error >= previous.0 && *error < 0.1, "{error} m, {} indices", level.len());
+            assert!(level.len() < previous.1 && *error >= previous.0 && *error < 0.25, "{error} m, {} indices", level.len());
             assert!(level.iter().all(|&i| (i as usize) < positions.len()));
             previous = (*error, level.len());
         }
