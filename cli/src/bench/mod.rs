@@ -70,6 +70,10 @@ struct TourBenchArgs {
     /// Side in pixels of the views the keyframes are scored at (GAIT: 240).
     #[arg(long, default_value_t = 240)]
     aesthetic_size: u32,
+    /// Also time the tours without the repair of keyframes that break the constraints
+    /// (the score floor, exclusions), to show what the repairs cost.
+    #[arg(long)]
+    without_repair: bool,
 }
 
 /// Arguments of `gait bench aesthetics`.
@@ -381,27 +385,32 @@ fn time_policy_tours(args: &TourBenchArgs, policy: &gait_runtime::Policy, label:
     println!();
     println!("{label} on {scene_name}: observation {0}×{0} (level-of-detail error {1} px), aesthetic {2}×{2}", config.observation_size, config.observation_lod_error_px, config.aesthetic_size);
     println!();
-    println!("| start | requests | p50 ms | p95 ms | mean ms | min ms | max ms |");
-    println!("| --- | ---: | ---: | ---: | ---: | ---: | ---: |");
-    for &candidates in &args.start_candidates {
+    println!("| start | repairs | requests | p50 ms | p95 ms | mean ms | min ms | max ms | repaired keyframes per tour |");
+    println!("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
+    let repairs: &[bool] = if args.without_repair { &[true, false] } else { &[true] };
+    for (&candidates, &repair) in args.start_candidates.iter().flat_map(|c| repairs.iter().map(move |r| (c, r))) {
         let mut times = Vec::with_capacity(args.requests);
+        let mut repaired = 0usize;
         for i in 0..args.requests + 3 {
             let request = TourRequest {
                 start: (candidates == 0).then(|| starts[i % starts.len()]),
                 start_candidates: candidates.max(1),
                 seed: i as u64,
+                constraints: gait_runtime::plan::TourConstraints { repair, ..Default::default() },
                 ..TourRequest::default()
             };
             let t0 = Instant::now();
-            suggest_tour(&env_scene, &config, &request, Some(policy as &dyn Actor))?;
+            let tour = suggest_tour(&env_scene, &config, &request, Some(policy as &dyn Actor))?;
             if i >= 3 {
                 times.push(t0.elapsed().as_secs_f64() * 1e3);
+                repaired += tour.keyframes.iter().filter(|k| k.repaired).count();
             }
         }
         times.sort_by(f64::total_cmp);
         let mean = times.iter().sum::<f64>() / times.len().max(1) as f64;
         let label = if candidates == 0 { "given".to_string() } else { format!("best of {candidates} sampled") };
-        println!("| {label} | {} | {:.1} | {:.1} | {mean:.1} | {:.1} | {:.1} |", times.len(), quantile(&times, 0.5), quantile(&times, 0.95), times[0], times[times.len() - 1]);
+        let n = times.len();
+        println!("| {label} | {} | {n} | {:.1} | {:.1} | {mean:.1} | {:.1} | {:.1} | {:.1} |", if repair { "on" } else { "off" }, quantile(&times, 0.5), quantile(&times, 0.95), times[0], times[n - 1], repaired as f64 / n as f64);
     }
     // Where a rollout's time goes: the same episodes stepped by hand.
     let (mut act, mut step, mut n) = (0.0f64, 0.0f64, 0usize);
