@@ -228,7 +228,6 @@ fn choose_start(scene: &EnvScene, config: &EnvConfig, request: &TourRequest) -> 
 /// (or is refused) is replaced by the best step of a local CMA-ES around it when that
 /// one ranks higher ([`TourConstraints::ranked_reward`]).
 #[allow(clippy::too_many_arguments)]
-#[allow(clippy::too_many_arguments)]
 fn rollout(scene: &Arc<EnvScene>, config: &EnvConfig, search_size: Option<u32>, start: Pose5, start_score: f32, exclusions: &[Exclusion], seed: u64, constraints: &TourConstraints, mut next: impl FnMut(usize, &Observation) -> Result<[f32; 5], PlanError>) -> Result<(Vec<Keyframe>, Vec<f32>), PlanError> {
     let env_config = EnvConfig { training_exclusions: false, ..config.clone() };
     let repair_config = EnvConfig { aesthetic_size: search_size.unwrap_or(config.aesthetic_size), ..env_config.clone() };
