@@ -45,9 +45,10 @@ fn roles_json(scene: &Scene) -> serde_json::Value {
 }
 
 /// Statistics of a loaded scene, as `gait info --json` prints them.
-fn report(scene: &Scene, load_seconds: f64) -> serde_json::Value {
+fn report(scene: &Scene, load_seconds: f64) -> anyhow::Result<serde_json::Value> {
+    let kind = gait_runtime::scene_kind::detect(scene)?;
     let textured = scene.meshes.iter().filter(|m| m.material.base_color_texture.is_some()).count();
-    json!({
+    Ok(json!({
         "name": scene.metadata.name,
         "source": scene.metadata.source,
         "unit_scale": scene.metadata.unit_scale,
@@ -64,7 +65,8 @@ fn report(scene: &Scene, load_seconds: f64) -> serde_json::Value {
         "load_seconds": load_seconds,
         "warnings": scene.metadata.warnings,
         "roles": roles_json(scene),
-    })
+        "kind": { "kind": kind.kind.name(), "enclosure": kind.enclosure, "ground": kind.ground, "probe_points": kind.points },
+    }))
 }
 
 pub fn run(args: InfoArgs) -> anyhow::Result<()> {
@@ -72,7 +74,7 @@ pub fn run(args: InfoArgs) -> anyhow::Result<()> {
     // Importer errors name the file and the cause already.
     let scene = crate::scene::load(&args.scene, &args.load, args.roles.as_deref())?;
     let load_seconds = t0.elapsed().as_secs_f64();
-    let r = report(&scene, load_seconds);
+    let r = report(&scene, load_seconds)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&r)?);
         return Ok(());
@@ -92,6 +94,8 @@ pub fn run(args: InfoArgs) -> anyhow::Result<()> {
     println!("start poses {}", scene.start_poses.len());
     println!("unit scale  {}", scene.metadata.unit_scale);
     println!("fingerprint {}", r["fingerprint"].as_str().unwrap_or(""));
+    let k = &r["kind"];
+    println!("kind        {} (rays blocked around free points {:.2}, ground seen from above {:.2})", k["kind"].as_str().unwrap_or(""), k["enclosure"].as_f64().unwrap_or(0.0), k["ground"].as_f64().unwrap_or(0.0));
     println!("load time   {:.3} s", load_seconds);
     let roles = r["roles"].as_array().cloned().unwrap_or_default();
     let count = |role: &str| roles.iter().filter(|x| x["role"] == role).count();

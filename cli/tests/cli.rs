@@ -206,6 +206,13 @@ fn tour_of_the_room_rolls_out_the_built_in_policy_unless_told_otherwise() {
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("(Policy,") && text.contains("rolled out the built-in policy for builtin:room"), "{text}");
     assert!(!text.contains("planned with CMA-ES"), "{text}");
+    // Any other interior: the interior policy, and `gait info` says what kind it found.
+    let out = gait(&["tour", "--scene", "builtin:apartment?seed=900001", "--start-candidates", "2", "--aesthetic-size", "64", "--seed", "1"]);
+    assert!(out.status.success(), "gait tour failed: {}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("(Policy,") && text.contains("rolled out the built-in policy for interior scenes"), "{text}");
+    let out = gait(&["info", "--scene", "builtin:apartment?seed=900001"]);
+    assert!(String::from_utf8_lossy(&out.stdout).contains("kind        interior"), "{}", String::from_utf8_lossy(&out.stdout));
 
     let mut args = vec!["tour"];
     args.extend(SMALL_TOUR);

@@ -5,10 +5,11 @@
 use std::path::Path;
 use std::sync::Arc;
 
-use gait_runtime::policy::{parse_manifest, Policy, PolicyError};
+use gait_runtime::policy::{parse_manifest, Policy, PolicyError, PolicyManifest, SceneIdentity};
 use gait_runtime::reward::REWARD_VERSION;
 
-/// One built-in policy: the scene it was trained on and its two files.
+/// One built-in policy: what it serves (a `builtin:` scene, or "interior scenes") and
+/// its two files.
 struct BundledPolicy {
     scene: &'static str,
     folder: &'static str,
@@ -16,12 +17,21 @@ struct BundledPolicy {
     manifest: &'static str,
 }
 
-const BUNDLED: &[BundledPolicy] = &[BundledPolicy {
-    scene: "builtin:room",
-    folder: "policies/builtin-room",
-    onnx: include_bytes!("../../policies/builtin-room/policy.onnx"),
-    manifest: include_str!("../../policies/builtin-room/policy.json"),
-}];
+/// Scene-bound policies first: [`policy_for`] prefers the one trained on the very scene.
+const BUNDLED: &[BundledPolicy] = &[
+    BundledPolicy {
+        scene: "builtin:room",
+        folder: "policies/builtin-room",
+        onnx: include_bytes!("../../policies/builtin-room/policy.onnx"),
+        manifest: include_str!("../../policies/builtin-room/policy.json"),
+    },
+    BundledPolicy {
+        scene: "interior scenes",
+        folder: "policies/interior",
+        onnx: include_bytes!("../../policies/interior/policy.onnx"),
+        manifest: include_str!("../../policies/interior/policy.json"),
+    },
+];
 
 /// A built-in policy with the label messages use (`built-in policy for builtin:room
 /// (drqv2, 75000 training steps)`).
@@ -43,20 +53,22 @@ impl BundledPolicy {
     }
 }
 
-/// The built-in policy trained on the scene with `fingerprint` on this runtime's reward
-/// ([`REWARD_VERSION`]), if there is one.
-pub fn policy_for(fingerprint: &str) -> Result<Option<BuiltinPolicy>, PolicyError> {
+/// The built-in policy for `scene` on this runtime's reward ([`REWARD_VERSION`]), if
+/// there is one: the policy trained on that very scene (its fingerprint), else the one
+/// trained for its kind (the interior policy on every interior).
+pub fn policy_for(scene: &SceneIdentity) -> Result<Option<BuiltinPolicy>, PolicyError> {
+    let mut manifests = Vec::with_capacity(BUNDLED.len());
     for b in BUNDLED {
-        let manifest = parse_manifest(b.manifest, &Path::new(b.folder).join("policy.json"))?;
-        if manifest.scene_fingerprint.eq_ignore_ascii_case(fingerprint) && manifest.reward_version == REWARD_VERSION {
-            return b.open().map(Some);
-        }
+        manifests.push(parse_manifest(b.manifest, &Path::new(b.folder).join("policy.json"))?);
     }
-    Ok(None)
+    let current = |m: &PolicyManifest| m.reward_version == REWARD_VERSION;
+    let exact = BUNDLED.iter().zip(&manifests).find(|(_, m)| current(m) && m.scene_fingerprint.eq_ignore_ascii_case(&scene.fingerprint));
+    let for_kind = || BUNDLED.iter().zip(&manifests).find(|(_, m)| current(m) && m.scene_kind == Some(scene.kind));
+    exact.or_else(for_kind).map(|(b, _)| b.open()).transpose()
 }
 
-/// Every built-in policy with the scene it was trained on (a `builtin:` name), in the
-/// order they ship.
+/// Every built-in policy with what it serves (a `builtin:` name, or "interior scenes"),
+/// in the order they ship.
 pub fn all() -> Result<Vec<(&'static str, BuiltinPolicy)>, PolicyError> {
     BUNDLED.iter().map(|b| Ok((b.scene, b.open()?))).collect()
 }
@@ -68,12 +80,24 @@ mod tests {
     #[test]
     fn the_room_policy_matches_the_built_in_room_and_nothing_else() {
         let room = gait_importers::load_scene("builtin:room").unwrap();
-        let b = policy_for(&room.fingerprint()).unwrap().expect("a policy for builtin:room");
+        let b = policy_for(&SceneIdentity::of(&room).unwrap()).unwrap().expect("a policy for builtin:room");
         assert!(b.label.contains("builtin:room"), "{}", b.label);
         assert_eq!(b.policy.manifest().scene_fingerprint, room.fingerprint());
-        let office = gait_importers::load_scene("builtin:office").unwrap();
-        assert!(policy_for(&office.fingerprint()).unwrap().is_none());
         let shipped = all().unwrap();
         assert!(shipped.iter().any(|(scene, p)| *scene == "builtin:room" && p.label == b.label), "{:?}", shipped.iter().map(|(s, _)| s).collect::<Vec<_>>());
+    }
+
+    #[test]
+    fn every_other_interior_gets_the_interior_policy_and_an_object_none() {
+        for spec in ["builtin:office", "builtin:apartment?seed=900001", "builtin:room?seed=5"] {
+            let scene = gait_importers::load_scene(spec).unwrap();
+            let b = policy_for(&SceneIdentity::of(&scene).unwrap()).unwrap().unwrap_or_else(|| panic!("{spec}: no policy"));
+            assert_eq!(b.label.split(" (").next(), Some("built-in policy for interior scenes"), "{spec}: {}", b.label);
+            assert_eq!(b.policy.manifest().scene_kind, Some(gait_runtime::SceneKind::Interior));
+        }
+        let sphere = gait_importers::load_scene(concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/usd-wg/test_assets/schemaTests/usdGeom/primitives/sphere.usda")).unwrap();
+        let identity = SceneIdentity::of(&sphere).unwrap();
+        assert_eq!(identity.kind, gait_runtime::SceneKind::Object);
+        assert!(policy_for(&identity).unwrap().is_none());
     }
 }

@@ -5,8 +5,9 @@ use std::sync::{Arc, Mutex, MutexGuard, OnceLock};
 
 use gait_runtime::env::{EnvConfig, EnvScene};
 use gait_runtime::plan::{self, ExclusionSession, Progress, Shot, Tour, TourRequest};
-use gait_runtime::policy::Policy;
+use gait_runtime::policy::{Policy, SceneIdentity};
 use gait_runtime::roles::RoleOverride;
+use gait_runtime::scene_kind::{self, KindProbe, SceneKind};
 use gait_runtime::{Aabb, Scene};
 
 use crate::bundled::{self, BuiltinPolicy};
@@ -31,6 +32,9 @@ pub struct SceneOptions {
     /// Role overrides, applied in order after the scene's own (a sidecar, the host's
     /// `set_role` calls). Default none.
     pub roles: Vec<RoleOverride>,
+    /// The scene's kind, replacing the one detected from its geometry
+    /// ([`gait_runtime::scene_kind`]): which built-in policy serves it. Default none.
+    pub scene_kind: Option<SceneKind>,
     /// Load limits and which files the scene may read (files only; a built-in or
     /// host-built scene ignores it). Default: [`gait_importers::LoadOptions::default`],
     /// assets only under the scene's folder.
@@ -40,7 +44,7 @@ pub struct SceneOptions {
 impl Default for SceneOptions {
     fn default() -> Self {
         let env = EnvConfig::default();
-        Self { aesthetic_size: env.aesthetic_size, clearance_m: env.clearance, camera_domain: None, roles: Vec::new(), load: gait_importers::LoadOptions::default() }
+        Self { aesthetic_size: env.aesthetic_size, clearance_m: env.clearance, camera_domain: None, roles: Vec::new(), scene_kind: None, load: gait_importers::LoadOptions::default() }
     }
 }
 
@@ -72,7 +76,8 @@ pub struct HostScene {
     scene: Scene,
     stage: Arc<EnvScene>,
     config: EnvConfig,
-    fingerprint: String,
+    identity: SceneIdentity,
+    kind_probe: KindProbe,
     exclusions: Mutex<ExclusionSession>,
     builtin_policy: OnceLock<Option<BuiltinPolicy>>,
 }
@@ -117,9 +122,10 @@ impl HostScene {
             scene.set_role(&o.selector, o.role);
         }
         let stage = Arc::new(EnvScene::new(&scene, &config, None).map_err(|e| fail(format!("cannot prepare: {}", error_chain(&e))))?);
-        let fingerprint = scene.fingerprint();
+        let kind_probe = scene_kind::probe(stage.collision(), scene.bounds());
+        let identity = SceneIdentity { fingerprint: scene.fingerprint(), kind: options.scene_kind.unwrap_or(kind_probe.kind) };
         let exclusions = Mutex::new(ExclusionSession::new(stage.clone(), config.clone()));
-        Ok(Self { source, scene, stage, config, fingerprint, exclusions, builtin_policy: OnceLock::new() })
+        Ok(Self { source, scene, stage, config, identity, kind_probe, exclusions, builtin_policy: OnceLock::new() })
     }
 
     /// What the scene was loaded from (a path, `builtin:NAME`, or the host's name for it).
@@ -142,9 +148,25 @@ impl HostScene {
         &self.config
     }
 
-    /// [`Scene::fingerprint`]: what a policy manifest is checked against.
+    /// [`Scene::fingerprint`]: what a policy bound to one scene is checked against.
     pub fn fingerprint(&self) -> &str {
-        &self.fingerprint
+        &self.identity.fingerprint
+    }
+
+    /// The scene's kind: [`SceneOptions::scene_kind`], else the detected one.
+    pub fn kind(&self) -> SceneKind {
+        self.identity.kind
+    }
+
+    /// What the kind detection measured (its kind may differ from [`HostScene::kind`]
+    /// when the host set one).
+    pub fn kind_probe(&self) -> &KindProbe {
+        &self.kind_probe
+    }
+
+    /// The fingerprint and kind a policy manifest is checked against.
+    pub fn identity(&self) -> &SceneIdentity {
+        &self.identity
     }
 
     /// The scene's exclusions, locked: add, remove, list. Do not hold the guard across a
@@ -161,7 +183,7 @@ impl HostScene {
             PolicyChoice::Policy(p) => Ok(Some((p.clone(), format!("policy {}", p.model_path().display())))),
             PolicyChoice::Auto => {
                 if self.builtin_policy.get().is_none() {
-                    let found = bundled::policy_for(&self.fingerprint).map_err(|source| HostError::Policy { what: "the built-in policy".into(), scene: self.source.clone(), source })?;
+                    let found = bundled::policy_for(&self.identity).map_err(|source| HostError::Policy { what: "the built-in policy".into(), scene: self.source.clone(), source })?;
                     let _ = self.builtin_policy.set(found);
                 }
                 Ok(self.builtin_policy.get().and_then(Option::as_ref).map(|b| (b.policy.clone(), b.label.clone())))
@@ -183,7 +205,7 @@ impl HostScene {
         let policy = self.resolve_policy(&spec.policy)?;
         // A policy runs with the episode settings it was trained with.
         let config = match &policy {
-            Some((p, label)) => p.tour_config(&self.config, &self.fingerprint).map_err(|source| HostError::Policy { what: label.clone(), scene: self.source.clone(), source })?,
+            Some((p, label)) => p.tour_config(&self.config, &self.identity).map_err(|source| HostError::Policy { what: label.clone(), scene: self.source.clone(), source })?,
             None => self.config.clone(),
         };
         let plan_error = |source| HostError::Plan { scene: self.source.clone(), source };

@@ -117,6 +117,16 @@ impl CollisionWorld {
         self.mesh.intersects_local_ray(&Ray::new(a, d), 1.0)
     }
 
+    /// Distance in meters along the ray from `origin` in direction `dir` (any length) to
+    /// the first surface within `max_distance` meters, if any.
+    pub fn ray_distance(&self, origin: Vec3, dir: Vec3, max_distance: f32) -> Option<f32> {
+        let d = dir.normalize_or_zero();
+        if d == Vec3::ZERO {
+            return None;
+        }
+        self.mesh.cast_local_ray(&Ray::new(origin, d), max_distance, false)
+    }
+
     /// Checks a move from `from` to `to`: the end point, then the segment.
     pub fn check_step(&self, from: Vec3, to: Vec3) -> Result<(), Invalid> {
         self.check_point(to)?;

@@ -25,6 +25,7 @@ pub mod render;
 pub mod reward;
 pub mod roles;
 pub mod scene;
+pub mod scene_kind;
 pub mod seed;
 mod tract_cpu;
 
@@ -34,4 +35,5 @@ pub use policy::{Policy, PolicyError, PolicyManifest};
 pub use render::{Outputs, RenderError, RenderSettings, Renderer, Views};
 pub use reward::{Exclusion, RewardParts};
 pub use roles::{Role, RoleSource, SceneRoles};
+pub use scene_kind::SceneKind;
 pub use scene::{Aabb, Material, Mesh, Scene, SceneError, SceneMetadata, Texture, TextureId};

@@ -14,6 +14,11 @@ use glam::Vec3;
 mod render_support;
 use render_support::box_mesh;
 
+/// The identity of an interior scene with fingerprint `fingerprint`.
+fn id(fingerprint: &str) -> gait_runtime::policy::SceneIdentity {
+    gait_runtime::policy::SceneIdentity { fingerprint: fingerprint.to_string(), kind: gait_runtime::SceneKind::Interior }
+}
+
 fn data(name: &str) -> PathBuf {
     PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/policy")).join(name)
 }
@@ -266,16 +271,16 @@ fn model_and_manifest_must_agree() {
 fn check_compatible_says_exactly_what_differs() {
     let config = EnvConfig::default();
     let policy = load();
-    policy.check_compatible("0123abcd", &config, DEFAULT_VERTICAL_FOV).unwrap();
+    policy.check_compatible(&id("0123abcd"), &config, DEFAULT_VERTICAL_FOV).unwrap();
     assert_eq!(policy.env_config(), config, "the test policy was trained with the defaults");
 
     let trained = "ab".repeat(32);
     let dir = with_manifest("fingerprint", |m| m["scene_fingerprint"] = trained.clone().into());
     let mut policy = Policy::load_dir(&dir).unwrap();
-    policy.check_compatible(&trained, &config, DEFAULT_VERTICAL_FOV).unwrap();
-    policy.check_compatible(&trained.to_uppercase(), &config, DEFAULT_VERTICAL_FOV).unwrap();
+    policy.check_compatible(&id(&trained), &config, DEFAULT_VERTICAL_FOV).unwrap();
+    policy.check_compatible(&id(&trained.to_uppercase()), &config, DEFAULT_VERTICAL_FOV).unwrap();
     let other = "cd".repeat(32);
-    let e = policy.check_compatible(&other, &config, DEFAULT_VERTICAL_FOV).unwrap_err();
+    let e = policy.check_compatible(&id(&other), &config, DEFAULT_VERTICAL_FOV).unwrap_err();
     let s = e.to_string();
     assert!(s.contains("trained on scene fingerprint abababababababab…, this scene is cdcdcdcdcdcdcdcd…"), "{s}");
     assert!(s.contains("allow_any_scene") && s.contains("policy.json"), "{s}");
@@ -284,16 +289,16 @@ fn check_compatible_says_exactly_what_differs() {
     // The override skips the fingerprint only.
     policy.set_allow_any_scene(true);
     assert!(policy.allows_any_scene());
-    policy.check_compatible(&other, &config, DEFAULT_VERTICAL_FOV).unwrap();
+    policy.check_compatible(&id(&other), &config, DEFAULT_VERTICAL_FOV).unwrap();
     let short = EnvConfig { steps: 10, ..config.clone() };
-    let e = policy.check_compatible(&other, &short, DEFAULT_VERTICAL_FOV).unwrap_err().to_string();
+    let e = policy.check_compatible(&id(&other), &short, DEFAULT_VERTICAL_FOV).unwrap_err().to_string();
     assert!(e.contains("T 15 vs 10") && !e.contains("trained on scene"), "{e}");
     policy.set_allow_any_scene(false);
 
     // Every difference at once, policy's value first.
     let far = EnvConfig { steps: 10, observation_size: 96, action_scale: [0.25, 0.25, 0.25, 0.5, 0.25], ..config.clone() };
     let fov = 45f32.to_radians();
-    let e = policy.check_compatible(&other, &far, fov).unwrap_err();
+    let e = policy.check_compatible(&id(&other), &far, fov).unwrap_err();
     let s = e.to_string();
     for part in ["fingerprint", "observation size 84 vs 96", "T 15 vs 10", "action step sizes [0.25, 0.25, 0.25, 0.25, 0.25] vs [0.25, 0.25, 0.25, 0.5, 0.25]", "fov 1.0471976 vs 0.7853982"] {
         assert!(s.contains(part), "missing {part:?} in {s}");
@@ -304,11 +309,11 @@ fn check_compatible_says_exactly_what_differs() {
 
     // Settings that do not affect what the policy sees (reward shaping) are not checked.
     let reward_only = EnvConfig { aesthetic_size: 128, clearance: 0.3, ..config.clone() };
-    policy.check_compatible(&trained, &reward_only, DEFAULT_VERTICAL_FOV).unwrap();
+    policy.check_compatible(&id(&trained), &reward_only, DEFAULT_VERTICAL_FOV).unwrap();
 
     // A policy rendered with another shading model.
     let dir = with_manifest("shading", |m| m["renderer"]["shading_version"] = 2.into());
-    let e = Policy::load_dir(&dir).unwrap().check_compatible("00", &config, DEFAULT_VERTICAL_FOV).unwrap_err().to_string();
+    let e = Policy::load_dir(&dir).unwrap().check_compatible(&id("00"), &config, DEFAULT_VERTICAL_FOV).unwrap_err().to_string();
     assert!(e.contains(&format!("shading version 2 vs {}", gait_runtime::render::SHADING_VERSION)), "{e}");
 
     // A policy trained on the reward before versions (no field: version 1) is refused,
@@ -318,7 +323,7 @@ fn check_compatible_says_exactly_what_differs() {
     });
     let old = Policy::load_dir(&dir).unwrap();
     assert_eq!(old.manifest().reward_version, 1);
-    let e = old.check_compatible("00", &config, DEFAULT_VERTICAL_FOV).unwrap_err().to_string();
+    let e = old.check_compatible(&id("00"), &config, DEFAULT_VERTICAL_FOV).unwrap_err().to_string();
     assert!(e.contains(&format!("trained on reward version 1, this runtime's reward is version {}", gait_runtime::reward::REWARD_VERSION)), "{e}");
 
     // The training config of a non-default policy.
@@ -329,7 +334,7 @@ fn check_compatible_says_exactly_what_differs() {
     let p = Policy::load_dir(&dir).unwrap();
     let c = p.env_config();
     assert_eq!((c.steps, c.action_scale, c.observation_size), (10, [0.1, 0.1, 0.1, 0.2, 0.2], 84));
-    p.check_compatible("00", &c, DEFAULT_VERTICAL_FOV).unwrap();
+    p.check_compatible(&id("00"), &c, DEFAULT_VERTICAL_FOV).unwrap();
 }
 
 #[test]
@@ -378,7 +383,7 @@ fn a_policy_drives_a_tour_episode_and_replays_bit_for_bit() {
     let policy = load();
     let scene = room_with_cabinet();
     let config = policy.env_config();
-    policy.check_compatible(&scene.fingerprint(), &config, DEFAULT_VERTICAL_FOV).unwrap();
+    policy.check_compatible(&id(&scene.fingerprint()), &config, DEFAULT_VERTICAL_FOV).unwrap();
     let mut env = TourEnv::new(&scene, config, None).unwrap();
     let start = Pose5::new(Vec3::new(-1.8, 1.4, 1.6), -0.6, -0.1);
     let mut run = || {

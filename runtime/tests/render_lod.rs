@@ -51,6 +51,11 @@ fn levels_of_detail_draw_fewer_triangles_and_keep_the_pixels() {
     let scene = gait_importers::load_scene(LIVING_ROOM).expect("living room loads");
     let renderer = Renderer::new(&scene).expect("uploads");
     let poses = fixed_poses(&scene);
+    for bad in [-0.5, f32::NAN, f32::INFINITY] {
+        let settings = RenderSettings { lod_error_px: bad, ..RenderSettings::square(16, Outputs::COLOR) };
+        let e = renderer.render(&poses[..1], &settings).expect_err("refused");
+        assert!(e.to_string().contains("lod_error_px") && e.to_string().contains("finite number of pixels >= 0"), "{e}");
+    }
     for size in [84, 240] {
         let (full, full_triangles) = render(&renderer, &poses, size, 0.0);
         let (lod, lod_triangles) = render(&renderer, &poses, size, DEFAULT_OBSERVATION_LOD_ERROR_PX);
@@ -80,7 +85,7 @@ fn the_shipped_policy_acts_alike_on_level_of_detail_observations() {
     let scene = gait_importers::load_scene(LIVING_ROOM).expect("living room loads");
     let mut policy = gait_runtime::Policy::open(std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../policies/builtin-room"))).expect("the shipped policy");
     policy.set_allow_any_scene(true);
-    let config = policy.tour_config(&EnvConfig { aesthetic_size: 32, ..EnvConfig::default() }, &scene.fingerprint()).expect("fits");
+    let config = policy.tour_config(&EnvConfig { aesthetic_size: 32, ..EnvConfig::default() }, &gait_runtime::policy::SceneIdentity::of(&scene).expect("identity")).expect("fits");
     assert_eq!(config.observation_lod_error_px, DEFAULT_OBSERVATION_LOD_ERROR_PX);
     let stage = Arc::new(EnvScene::new(&scene, &config, None).expect("stage"));
     let mut lod = TourEnv::with_scene(stage.clone(), config.clone()).expect("env");

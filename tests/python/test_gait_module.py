@@ -161,11 +161,15 @@ def test_tours_shots_and_exclusions(room):
 
 
 def test_the_built_in_policy_tours_the_built_in_room_unless_opted_out(room):
-    assert gait.suggest_tour(room, seed=1, start_candidates=2)["source"] == "Policy"
+    tour = gait.suggest_tour(room, seed=1, start_candidates=2)
+    assert tour["source"] == "Policy" and tour["policy"].startswith("built-in policy for builtin:room")
     planner = gait.suggest_tour(room, seed=1, start_candidates=2, popsize=4, generations=1, no_policy=True)
-    assert planner["source"] == "CmaEsGreedy"
+    assert planner["source"] == "CmaEsGreedy" and planner["policy"] is None
+    # Every other interior: the interior policy.
     office = gait.Scene.load("builtin:office", aesthetic_size=64)
-    assert gait.suggest_tour(office, seed=1, start_candidates=2, popsize=4, generations=1)["source"] == "CmaEsGreedy"
+    assert office.kind == "interior" and room.kind == "interior"
+    tour = gait.suggest_tour(office, seed=1, start_candidates=2)
+    assert tour["source"] == "Policy" and tour["policy"].startswith("built-in policy for interior scenes"), tour["policy"]
     policy = gait.Policy.load(str(POLICY), any_scene=True)
     with pytest.raises(gait.GaitError, match="no_policy"):
         gait.suggest_tour(room, policy=policy, no_policy=True)
@@ -263,6 +267,10 @@ def test_observation_levels_of_detail_can_be_switched_off():
     assert np.abs(images[None] - images[0.0]).mean() < 1.0
     with pytest.raises(gait.GaitError, match="observation_lod_error_px"):
         gait.TourEnv(scene, aesthetic_size=32, observation_lod_error_px=-1.0)
+    # The renderer's own check names the setting for a direct render too.
+    for bad in (-0.5, float("nan")):
+        with pytest.raises(gait.GaitError, match="lod_error_px .* must be a finite number of pixels >= 0"):
+            scene.render([start], size=16, lod_error_px=bad)
 
 
 def rollout(env, seed, steps=20):

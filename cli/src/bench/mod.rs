@@ -179,7 +179,6 @@ fn process_cpu_seconds() -> Option<f64> {
 fn run_render(args: RenderBenchArgs) -> anyhow::Result<()> {
     println!("adapter: {}", gait_runtime::render::adapter_name()?);
     println!();
-    anyhow::ensure!(args.lod_error_px.iter().all(|p| p.is_finite() && *p >= 0.0), "--lod-error-px: each bound must be finite and >= 0 pixels");
     println!("| scene | triangles | size | outputs | LOD px | devices | batch | views/s | triangles/view | ms/call | upload ms | draw ms | readback ms | CPU ms/call |");
     println!("| --- | ---: | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
     for spec in &args.scene {
@@ -378,7 +377,8 @@ fn time_policy_tours(args: &TourBenchArgs, policy: &gait_runtime::Policy, label:
     use gait_runtime::plan::{suggest_tour, Actor, TourRequest};
     let scene = gait_importers::load_scene(scene_name).with_context(|| format!("cannot load scene {scene_name}"))?;
     let base = EnvConfig { aesthetic_size: args.aesthetic_size, ..EnvConfig::default() };
-    let config = policy.tour_config(&base, &scene.fingerprint()).with_context(|| format!("policy {label} does not fit scene {scene_name}"))?;
+    let identity = gait_runtime::policy::SceneIdentity::of(&scene).with_context(|| format!("cannot build the collision mesh of {scene_name}"))?;
+    let config = policy.tour_config(&base, &identity).with_context(|| format!("policy {label} does not fit scene {scene_name}"))?;
     let env_scene = std::sync::Arc::new(EnvScene::new(&scene, &config, None).with_context(|| format!("cannot set up the environment on {}", args.scene))?);
     let starts: Vec<Pose5> = (0..args.requests as u64 + 3).filter_map(|i| env_scene.collision().sample_start_pose(i)).collect();
     anyhow::ensure!(!starts.is_empty(), "no valid start pose in {scene_name}");

@@ -194,6 +194,13 @@ impl Scene {
         self.host.fingerprint().to_string()
     }
 
+    /// The scene's kind, "interior", "object" or "open", detected from its geometry
+    /// (docs/architecture.md § Scene kinds): which built-in policy serves it.
+    #[getter]
+    fn kind(&self) -> &'static str {
+        self.host.kind().name()
+    }
+
     #[getter]
     fn mesh_count(&self) -> usize {
         self.host.scene().meshes.len()
@@ -235,9 +242,6 @@ impl Scene {
     #[pyo3(signature = (poses, size = 84, *, depth = false, ids = false, lod_error_px = 0.0))]
     fn render<'py>(&self, py: Python<'py>, poses: &Bound<'py, PyAny>, size: u32, depth: bool, ids: bool, lod_error_px: f32) -> PyResult<Bound<'py, PyDict>> {
         let poses = poses_arg(py, poses, "poses")?;
-        if !(lod_error_px.is_finite() && lod_error_px >= 0.0) {
-            return Err(gait_msg(format!("lod_error_px must be finite and >= 0 (pixels), got {lod_error_px}")));
-        }
         let settings = RenderSettings { lod_error_px, ..RenderSettings::square(size, Outputs { color: true, depth, ids }) };
         let views = py.detach(|| self.env().renderer().render(&poses, &settings)).map_err(gait_err)?;
         let (b, s) = (views.count, size as usize);
@@ -413,7 +417,10 @@ pub fn suggest_tour<'py>(
         ..d
     };
     let tour = py.detach(|| scene.host.tour(&spec)).map_err(gait_err)?;
-    to_py(py, &tour.tour)
+    let out = to_py(py, &tour.tour)?;
+    // Which policy rolled the tour out (None: the planner).
+    out.set_item("policy", tour.policy)?;
+    Ok(out)
 }
 
 /// The k best distinct views, best first. Arguments left at None take the host layer's

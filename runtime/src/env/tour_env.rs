@@ -155,9 +155,8 @@ impl VecTourEnv {
         if !(config.min_motion.is_finite() && config.min_motion >= 0.0) {
             return Err(EnvError::Config(format!("min_motion must be finite and >= 0 (action units), got {}", config.min_motion)));
         }
-        if !(config.observation_lod_error_px.is_finite() && config.observation_lod_error_px >= 0.0) {
-            return Err(EnvError::Config(format!("observation_lod_error_px must be finite and >= 0 (pixels), got {}", config.observation_lod_error_px)));
-        }
+        let observation = RenderSettings { lod_error_px: config.observation_lod_error_px, ..RenderSettings::square(1, Outputs::COLOR) };
+        observation.check_lod_error_px().map_err(|e| EnvError::Config(format!("observation_{e}")))?;
         let episodes = (0..count)
             .map(|i| Episode { rng: ChaCha8Rng::seed_from_u64(i as u64), pose: Pose5::new(glam::Vec3::ZERO, 0.0, 0.0), norm: [0.0; 5], t: 0, history: VecDeque::new(), exclusions: Vec::new(), past_ends: VecDeque::new(), active: false })
             .collect();

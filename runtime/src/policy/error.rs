@@ -126,6 +126,13 @@ pub enum Mismatch {
         /// The scene's fingerprint.
         scene: String,
     },
+    /// Trained for another kind of scene ([`crate::SceneKind`]).
+    SceneKind {
+        /// The manifest's `scene_kind`.
+        policy: crate::SceneKind,
+        /// The scene's detected kind.
+        scene: crate::SceneKind,
+    },
     /// Different observation image side in pixels.
     ObservationSize {
         /// The policy's.
@@ -182,6 +189,7 @@ impl fmt::Display for Mismatch {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Mismatch::SceneFingerprint { policy, scene } => write!(f, "trained on scene fingerprint {}, this scene is {}", short(policy), short(scene)),
+            Mismatch::SceneKind { policy, scene } => write!(f, "trained for {policy} scenes, this scene is detected as {scene} (plan it with the CMA-ES planner, or pass the scene kind if the detection is wrong)"),
             Mismatch::ObservationSize { policy, env } => write!(f, "observation size {policy} vs {env} px (policy vs environment)"),
             Mismatch::Steps { policy, env } => write!(f, "T {policy} vs {env} steps (policy vs environment)"),
             Mismatch::ActionStepSizes { policy, env } => write!(f, "action step sizes {policy:?} vs {env:?} (policy vs environment)"),

@@ -18,12 +18,14 @@
 //!   "exclusion_slots": 4,
 //!   "renderer": { "observation_size": 84, "vertical_fov": 1.0471975511965976, "shading_version": 1 },
 //!   "scene_fingerprint": "any",
+//!   "scene_kind": "interior",
 //!   "reward_version": 2,
 //!   "training": { "steps": 3000000, "evaluation_return": 9.1, "date": "2026-12-12" }
 //! }
 //! ```
 //!
-//! Every field but `reward_version` (absent: 1, the reward before versions) is required
+//! Every field but `reward_version` (absent: 1, the reward before versions) and
+//! `scene_kind` (absent: a policy bound to one scene, or to any with `"any"`) is required
 //! and unknown fields are refused (a typo is an error, not a
 //! silently ignored setting); a later format that adds fields raises `format_version`.
 //!
@@ -202,6 +204,12 @@ pub struct PolicyManifest {
     /// [`crate::Scene::fingerprint`] (lowercase hex) of the scene the policy was trained
     /// on, or [`ANY_SCENE`] for a multi-scene policy.
     pub scene_fingerprint: String,
+    /// The kind of scene a multi-scene policy was trained for (`"interior"`): it serves
+    /// every scene detected as that kind ([`crate::scene_kind`]) and is refused on the
+    /// others. Requires `scene_fingerprint` [`ANY_SCENE`]; absent for a policy bound to
+    /// one scene (and in manifests written before scene kinds).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scene_kind: Option<crate::SceneKind>,
     /// [`crate::reward::REWARD_VERSION`] of the reward the policy was trained on. Absent
     /// in manifests written before reward versions existed, which means version 1.
     #[serde(default = "first_reward_version")]
@@ -268,6 +276,9 @@ impl PolicyManifest {
             out.push(format!("scene_fingerprint is {} bytes long; at most {MAX_FINGERPRINT_BYTES}", self.scene_fingerprint.len()));
         } else if !self.is_any_scene() && (fp.is_empty() || !fp.chars().all(|c| c.is_ascii_hexdigit())) {
             out.push(format!("scene_fingerprint {:?} must be a hex string (Scene::fingerprint) or \"{ANY_SCENE}\"", self.scene_fingerprint));
+        }
+        if self.scene_kind.is_some() && !self.is_any_scene() {
+            out.push(format!("scene_kind {:?} is for a multi-scene policy, whose scene_fingerprint must be \"{ANY_SCENE}\"", self.scene_kind.map(|k| k.name()).unwrap_or_default()));
         }
         let known = known_vector_inputs();
         let vectors = &self.observation.vectors;

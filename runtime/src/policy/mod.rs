@@ -62,6 +62,25 @@ use tract_onnx::prelude::*;
 use crate::env::{EnvConfig, Observation};
 use crate::render::{DEFAULT_VERTICAL_FOV, SHADING_VERSION};
 use crate::reward::REWARD_VERSION;
+use crate::scene_kind::SceneKind;
+
+/// What a policy is checked against about a scene ([`Policy::mismatches`]): its
+/// fingerprint (for a policy bound to one scene) and its kind (for a multi-scene policy
+/// trained on one kind).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SceneIdentity {
+    /// [`crate::Scene::fingerprint`].
+    pub fingerprint: String,
+    /// The scene's kind ([`crate::scene_kind::detect`], or the host's override).
+    pub kind: SceneKind,
+}
+
+impl SceneIdentity {
+    /// The fingerprint and detected kind of `scene` (builds its collision mesh once).
+    pub fn of(scene: &crate::Scene) -> Result<Self, crate::collide::CollideError> {
+        Ok(Self { fingerprint: scene.fingerprint(), kind: crate::scene_kind::detect(scene)?.kind })
+    }
+}
 
 /// File name of the network in a policy folder.
 pub const POLICY_ONNX: &str = "policy.onnx";
@@ -304,24 +323,26 @@ impl Policy {
         self.trained(&EnvConfig::default())
     }
 
-    /// The configuration a tour with this policy runs with on the scene with
-    /// `scene_fingerprint`: `base` with the policy's training settings, once the policy
+    /// The configuration a tour with this policy runs with on `scene`: `base` with the policy's training settings, once the policy
     /// is checked to fit that scene rendered at the default field of view.
-    pub fn tour_config(&self, base: &EnvConfig, scene_fingerprint: &str) -> Result<EnvConfig, PolicyError> {
+    pub fn tour_config(&self, base: &EnvConfig, scene: &SceneIdentity) -> Result<EnvConfig, PolicyError> {
         let config = self.trained(base);
-        self.check_compatible(scene_fingerprint, &config, DEFAULT_VERTICAL_FOV)?;
+        self.check_compatible(scene, &config, DEFAULT_VERTICAL_FOV)?;
         Ok(config)
     }
 
     /// Every difference between what the policy was trained with and an environment on
-    /// the scene with `scene_fingerprint` ([`crate::Scene::fingerprint`]), `config`, and
+    /// `scene` (its fingerprint, or for a multi-scene policy its kind), `config`, and
     /// renders with a vertical field of view of `fov` radians and this runtime's
     /// [`SHADING_VERSION`]. Empty when it fits.
-    pub fn mismatches(&self, scene_fingerprint: &str, config: &EnvConfig, fov: f32) -> Vec<Mismatch> {
+    pub fn mismatches(&self, scene: &SceneIdentity, config: &EnvConfig, fov: f32) -> Vec<Mismatch> {
         let m = &self.manifest;
         let mut out = Vec::new();
-        if !self.allow_any_scene && !m.is_any_scene() && !m.scene_fingerprint.trim().eq_ignore_ascii_case(scene_fingerprint.trim()) {
-            out.push(Mismatch::SceneFingerprint { policy: m.scene_fingerprint.clone(), scene: scene_fingerprint.to_string() });
+        if !self.allow_any_scene && !m.is_any_scene() && !m.scene_fingerprint.trim().eq_ignore_ascii_case(scene.fingerprint.trim()) {
+            out.push(Mismatch::SceneFingerprint { policy: m.scene_fingerprint.clone(), scene: scene.fingerprint.clone() });
+        }
+        if let Some(kind) = m.scene_kind.filter(|&k| !self.allow_any_scene && k != scene.kind) {
+            out.push(Mismatch::SceneKind { policy: kind, scene: scene.kind });
         }
         if m.renderer.observation_size != config.observation_size {
             out.push(Mismatch::ObservationSize { policy: m.renderer.observation_size, env: config.observation_size });
@@ -349,8 +370,8 @@ impl Policy {
 
     /// Refuses to run in an environment that differs from the policy's training (see
     /// [`Policy::mismatches`]); the error lists every difference.
-    pub fn check_compatible(&self, scene_fingerprint: &str, config: &EnvConfig, fov: f32) -> Result<(), PolicyError> {
-        let mismatches = self.mismatches(scene_fingerprint, config, fov);
+    pub fn check_compatible(&self, scene: &SceneIdentity, config: &EnvConfig, fov: f32) -> Result<(), PolicyError> {
+        let mismatches = self.mismatches(scene, config, fov);
         if mismatches.is_empty() {
             Ok(())
         } else {

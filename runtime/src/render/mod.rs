@@ -132,6 +132,9 @@ pub enum RenderError {
     /// The field of view is not in (0, π).
     #[error("vertical field of view {0} rad is invalid: must be in (0, π)")]
     InvalidFov(f32),
+    /// [`RenderSettings::lod_error_px`] is negative or not finite.
+    #[error("lod_error_px {0} is invalid: must be a finite number of pixels >= 0 (0: full detail)")]
+    InvalidLodError(f32),
     /// `GAIT_RENDER_DEVICES` is set but is not a whole number from 1 to 64.
     #[error("environment variable {DEVICES_VARIABLE}={0:?} is invalid: must be a whole number of devices from 1 to 64")]
     InvalidDeviceCount(String),
@@ -215,6 +218,17 @@ pub struct RenderSettings {
 pub const DEFAULT_OBSERVATION_LOD_ERROR_PX: f32 = 0.5;
 
 impl RenderSettings {
+    /// Refuses a [`RenderSettings::lod_error_px`] that is negative or not finite: the one
+    /// check of that setting, made by every render and by the environment's config.
+    pub fn check_lod_error_px(&self) -> Result<(), RenderError> {
+        let px = self.lod_error_px;
+        if px.is_finite() && px >= 0.0 {
+            Ok(())
+        } else {
+            Err(RenderError::InvalidLodError(px))
+        }
+    }
+
     /// A square `size`×`size` render of `outputs` with the default camera, at full
     /// detail.
     pub fn square(size: u32, outputs: Outputs) -> Self {
@@ -385,6 +399,7 @@ impl Renderer {
         if !(fov > 0.0 && fov < std::f32::consts::PI) {
             return Err(RenderError::InvalidFov(fov));
         }
+        settings.check_lod_error_px()?;
         if let Some((index, p)) = poses.iter().enumerate().find(|(_, p)| !p.to_array().iter().all(|v| v.is_finite())) {
             return Err(RenderError::NonFinitePose { index, pose: p.to_array() });
         }
