@@ -5,6 +5,8 @@
     gait-train train --config cpu_small --out runs/ray --workers 2 [--ray-address auto]
     gait-train export runs/room --out policies/room
     gait-train evaluate runs/room --baselines
+    gait-train evaluate --policy policies/interior --unseen --baselines
+    gait-train finetune --from policies/interior --scene SCENE --minutes 10 --out runs/ft --export policies/ft
     gait-train plot runs/room
 """
 
@@ -63,27 +65,43 @@ def cmd_export(args) -> dict:
 
 
 def cmd_evaluate(args) -> dict:
-    from .evaluate import Evaluator
     from .export import load_checkpoint
+    from .scenes import unseen_scenes
 
-    out: dict = {}
     agent = None
+    specs = list(args.scene)
+    if args.unseen:
+        specs += unseen_scenes(args.unseen_seeds)
     if args.run is not None:
         agent, _ = load_checkpoint(args.run)
         config = agent.config
-        scene_spec, size, aesthetic = config.scene, config.render_size, config.aesthetic_size
+        specs = specs or list(config.eval_scenes or [config.scene])
+        size, aesthetic = config.render_size, config.aesthetic_size
     else:
-        scene_spec, size, aesthetic = args.scene, 84, 240
+        specs = specs or ["builtin:room"]
+        size, aesthetic = 84, 240
+    policy = None
     if args.policy is not None:
-        size = gait.Policy.load(str(args.policy), any_scene=True).manifest["renderer"]["observation_size"]
-    scene = gait.Scene.load(scene_spec, aesthetic_size=aesthetic)
+        policy = gait.Policy.load(str(args.policy), any_scene=True)
+        size = policy.manifest["renderer"]["observation_size"]
+    results = {spec: evaluate_scene(gait.Scene.load(spec, aesthetic_size=aesthetic), args, agent, policy, size, aesthetic) for spec in specs}
+    if len(results) == 1:
+        return {"scene": specs[0], **next(iter(results.values()))}
+    # The mean over scenes of each entry's return (every scene weighs the same).
+    mean = {k: float(np.mean([r[k]["return"] for r in results.values()])) for k in next(iter(results.values())) if isinstance(next(iter(results.values()))[k], dict)}
+    return {"scenes": results, "mean_return": mean}
+
+
+def evaluate_scene(scene: gait.Scene, args, agent, policy, size: int, aesthetic: int) -> dict:
+    """Every requested entry on one scene's evaluation set."""
+    from .evaluate import Evaluator
+
     ev = Evaluator(scene, args.episodes, observation_size=size, aesthetic_size=aesthetic)
-    out["scene"] = scene_spec
-    out["episodes"] = args.episodes
+    out: dict = {"episodes": args.episodes}
     if agent is not None:
         out["checkpoint"] = ev.run(lambda image, vector: agent.act(image, vector, 0, evaluate=True)).summary()
-    if args.policy is not None:
-        out["onnx_policy"] = ev.onnx(gait.Policy.load(str(args.policy))).summary()
+    if policy is not None:
+        out["onnx_policy"] = ev.onnx(policy).summary()
     if args.baselines:
         randoms = [ev.random(seed).summary() for seed in range(args.random_seeds)]
         out["random"] = {k: float(np.mean([r[k] for r in randoms])) for k in randoms[0]} | {"seeds": args.random_seeds, "returns": [round(r["return"], 4) for r in randoms]}
@@ -93,12 +111,79 @@ def cmd_evaluate(args) -> dict:
         if args.greedy_popsize:
             cm, seconds = ev.tours(popsize=args.greedy_popsize, generations=args.generations, greedy=True)
             out["cmaes_greedy"] = {"return": float(cm.mean()), "popsize": args.greedy_popsize, "generations": args.generations, "seconds": seconds, "returns": [round(float(v), 4) for v in cm]}
-    if args.policy is not None:
+    if policy is not None:
         # The product's policy tour: the same policy through suggest_tour, whose score
         # floor and exclusion repair replace the steps that break them.
-        returns, seconds = ev.tours(policy=gait.Policy.load(str(args.policy)))
+        returns, seconds = ev.tours(policy=gait.Policy.load(str(args.policy), any_scene=True))
         out["onnx_policy_tour"] = {"return": float(returns.mean()), "seconds": seconds, "returns": [round(float(v), 4) for v in returns]}
     return out
+
+
+def cmd_finetune(args) -> dict:
+    """Continues a multi-scene policy's training on one scene and exports a policy bound
+    to it (docs/architecture.md § Training across scenes)."""
+    from .config import _apply, from_dict
+    from .export import export
+    from .train import AGENT, train
+
+    source = Path(args.source)
+    weights = source / AGENT if source.is_dir() else source
+    if not weights.exists():
+        raise FileNotFoundError(f"--from {source}: {weights} does not exist (a policy folder written by gait-train export holds {AGENT})")
+    import torch
+
+    saved = torch.load(weights, weights_only=False)
+    values = dict(saved["config"])
+    # One scene, evaluated on its own fixed starts; the loaded policy explores at the
+    # noise it ended its training with, from the first step (no random actions).
+    values.update(scene=args.scene, scenes=[], eval_scenes=[], init_from=str(weights), max_minutes=float(args.minutes), total_steps=10_000_000, random_steps=0, seed_steps=args.seed_steps, eval_episodes=args.episodes, eval_every_episodes=args.eval_every)
+    values["drqv2"] = dict(values["drqv2"], std_start=values["drqv2"]["std_end"], std_duration=1)
+    config = from_dict(values)
+    _apply(config, _overrides(args.set), "--set")
+    config.validate()
+    summary = train(config, args.out, progress=not args.no_progress)
+    if args.export is not None:
+        summary["export"] = export(args.out, args.export)
+    return summary
+
+
+#: Rows of `gait-train table`, in order: (key in an evaluation, label).
+TABLE_ROWS = (
+    ("onnx_policy_tour", "policy through suggest_tour (score floor and repair)"),
+    ("onnx_policy", "policy, raw rollout (ONNX through the runtime)"),
+    ("checkpoint", "policy, raw rollout (PyTorch)"),
+    ("cmaes_greedy", "greedy CMA-ES"),
+    ("cmaes", "sequence CMA-ES"),
+    ("stand_still", "still camera"),
+    ("random", "random actions"),
+)
+
+
+def cmd_table(args) -> None:
+    """A Markdown table of mean returns per scene (columns) and entry (rows) from the JSON
+    that `gait-train evaluate` printed, several files merged (later ones win)."""
+    scenes: dict[str, dict] = {}
+    for path in args.files:
+        data = json.loads(Path(path).read_text())
+        for spec, entries in (data["scenes"].items() if "scenes" in data else [(data["scene"], data)]):
+            scenes.setdefault(spec, {}).update({k: v for k, v in entries.items() if isinstance(v, dict)})
+    names = {spec: Path(spec).stem if "/" in spec else spec.removeprefix("builtin:").replace("?seed=", " ") for spec in scenes}
+    lines = ["| | " + " | ".join(names[s] for s in scenes) + " | mean |", "| --- |" + " ---: |" * (len(scenes) + 1)]
+    for key, label in TABLE_ROWS:
+        values = [scenes[s].get(key, {}).get("return") for s in scenes]
+        if all(v is None for v in values):
+            continue
+        extra = ""
+        if key in ("cmaes_greedy", "cmaes"):
+            extra = f", popsize {next(scenes[s][key]['popsize'] for s in scenes if key in scenes[s])}"
+        shown = ["" if v is None else f"{v:.2f}" for v in values]
+        mean = f"{np.mean([v for v in values if v is not None]):.2f}" if None not in values else ""
+        lines.append(f"| {label}{extra} | " + " | ".join(shown) + f" | {mean} |")
+    seconds = [(label, [scenes[s][key]["seconds"] for s in scenes if "seconds" in scenes[s].get(key, {})]) for key, label in TABLE_ROWS]
+    lines.append("")
+    lines += [f"- {label}: {np.mean(v):.2f} s planning per tour" for label, v in seconds if v]
+    print("\n".join(lines))
+    return None
 
 
 def cmd_plot(args) -> dict:
@@ -135,7 +220,9 @@ def main(argv: list[str] | None = None) -> int:
     v = sub.add_parser("evaluate", help="returns on the fixed evaluation starts")
     v.add_argument("run", type=Path, nargs="?", help="a run folder or checkpoint")
     v.add_argument("--policy", type=Path, help="an exported policy folder, run through the runtime")
-    v.add_argument("--scene", default="builtin:room", help="scene when no run is given")
+    v.add_argument("--scene", action="append", default=[], help="a scene to evaluate on (repeatable; default: the run's evaluation scenes, or builtin:room)")
+    v.add_argument("--unseen", action="store_true", help="also the unseen test scenes (test seeds of each built-in kind and the living room)")
+    v.add_argument("--unseen-seeds", type=int, default=2, help="test seeds per built-in kind with --unseen")
     v.add_argument("--episodes", type=int, default=20)
     v.add_argument("--baselines", action="store_true", help="also the random policy and the CMA-ES planner")
     v.add_argument("--random-seeds", type=int, default=5, help="seeds of the random policy (their mean is reported)")
@@ -143,6 +230,23 @@ def main(argv: list[str] | None = None) -> int:
     v.add_argument("--greedy-popsize", type=int, default=0, help="also greedy CMA-ES at this population (0: not run)")
     v.add_argument("--generations", type=int, default=20)
     v.set_defaults(func=cmd_evaluate)
+
+    f = sub.add_parser("finetune", help="continue a policy's training on one scene; export a policy bound to it")
+    f.add_argument("--from", dest="source", type=Path, required=True, help="a policy folder holding agent.pt (e.g. policies/interior) or a .pt checkpoint")
+    f.add_argument("--scene", required=True, help="the scene to fine-tune on")
+    f.add_argument("--minutes", type=float, required=True, help="training time, minutes")
+    f.add_argument("--out", type=Path, required=True, help="run folder")
+    f.add_argument("--export", type=Path, help="also export the best evaluation's policy here")
+    f.add_argument("--episodes", type=int, default=20, help="evaluation starts on the scene")
+    f.add_argument("--eval-every", type=int, default=80, help="training episodes between evaluations")
+    f.add_argument("--seed-steps", type=int, default=1000, help="steps collected before the first update")
+    f.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a config value")
+    f.add_argument("--no-progress", action="store_true")
+    f.set_defaults(func=cmd_finetune)
+
+    tb = sub.add_parser("table", help="a Markdown table of mean returns from `evaluate` JSON files")
+    tb.add_argument("files", nargs="+", type=Path)
+    tb.set_defaults(func=cmd_table)
 
     pl = sub.add_parser("plot", help="draw a run's learning curve")
     pl.add_argument("run", type=Path)
@@ -156,7 +260,8 @@ def main(argv: list[str] | None = None) -> int:
     except (ValueError, FileNotFoundError, FileExistsError, gait.GaitError) as e:
         print(f"gait-train {args.command}: {e}", file=sys.stderr)
         return 2
-    print(json.dumps(result, indent=2))
+    if result is not None:
+        print(json.dumps(result, indent=2))
     return 0
 
 

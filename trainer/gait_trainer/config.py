@@ -37,6 +37,11 @@ class DrQv2Config:
     noise_correlation: float = 0.0
     #: Random-shift padding in pixels (bilinear, replicate border).
     shift_pad: int = 4
+    #: No actor updates before this environment step (the critic still learns): a run
+    #: that starts from a trained actor (`init_from`) lets its fresh critic learn that
+    #: actor's values first, instead of following a random critic's gradient away from
+    #: it. 0: the actor learns from the first update, as DrQ-v2.
+    actor_warmup_steps: int = 0
 
 
 @dataclass
@@ -81,7 +86,23 @@ class TrainConfig:
     """One training run. Steps count environment steps (frames after the first)."""
 
     algorithm: str = "drqv2"
+    #: The scene of a single-scene run (and what its policy is bound to).
     scene: str = "builtin:room"
+    #: A multi-scene run's training distribution (`scenes.py`: specs and
+    #: `builtin:NAME?seed=A..B` ranges); empty: train on `scene` alone. Such a run
+    #: exports a policy for interior scenes, not for one fingerprint.
+    scenes: list[str] = field(default_factory=list)
+    #: Scenes a multi-scene collector holds at once (`num_envs` split over them); after
+    #: every collected round the oldest is replaced by a fresh draw.
+    scenes_at_once: int = 4
+    #: Scenes of the periodic evaluation (`eval_episodes` fixed starts each, which pick
+    #: `best.pt`); empty: `scene`. Never the unseen test scenes.
+    eval_scenes: list[str] = field(default_factory=list)
+    #: Initial weights: a checkpoint (`.pt`, a run folder, or a policy folder holding
+    #: `agent.pt`) whose agent this run starts from (fine-tuning), or an exported policy
+    #: (a folder holding only `policy.onnx`, or the file) whose encoder and actor it
+    #: starts from, the critic fresh; empty: fresh weights.
+    init_from: str = ""
     seed: int = 0
     #: Environment steps of the whole run (GAIT: 3M frames).
     total_steps: int = 3_000_000
@@ -127,6 +148,12 @@ class TrainConfig:
             raise ValueError(f"discount must be in (0, 1], got {self.discount}")
         if not 0 <= self.drqv2.noise_correlation < 1:
             raise ValueError(f"drqv2.noise_correlation must be in [0, 1), got {self.drqv2.noise_correlation}")
+        if self.scenes and not 1 <= self.scenes_at_once <= self.num_envs:
+            raise ValueError(f"scenes_at_once must be within 1..=num_envs ({self.num_envs}), got {self.scenes_at_once}")
+        if self.scenes:
+            from .scenes import check_disjoint, unseen_scenes
+
+            check_disjoint(self.scenes, [*self.eval_scenes, *unseen_scenes(seeds_per_kind=100)])
         if self.algorithm == "curl" and self.curl.render_size < self.observation_size:
             raise ValueError(f"curl.render_size {self.curl.render_size} must be at least observation_size {self.observation_size}")
 
@@ -150,6 +177,11 @@ def _apply(obj, values: dict[str, Any], where: str) -> None:
                 raise ValueError(f"{where}: {key} must be a table")
             _apply(current, value, f"{where} [{key}]")
         else:
+            if isinstance(current, list):
+                if not (isinstance(value, list) and all(isinstance(v, str) for v in value)):
+                    raise ValueError(f"{where}: {key} = {value!r} must be a list of strings")
+                setattr(obj, key, list(value))
+                continue
             if isinstance(current, bool) != isinstance(value, bool) or (isinstance(current, (int, float)) and not isinstance(value, (int, float))) or (isinstance(current, str) and not isinstance(value, str)):
                 raise ValueError(f"{where}: {key} = {value!r} has the wrong type (expected {type(current).__name__})")
             if isinstance(current, int) and not isinstance(current, bool) and isinstance(value, float):

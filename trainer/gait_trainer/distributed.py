@@ -29,20 +29,20 @@ def _worker_class():
         def __init__(self, config_dict: dict, index: int):
             import torch
 
-            import gait
-
             from .agents import make_agent
             from .config import from_dict
             from .env import Collector
+            from .scenes import Rotation
 
             torch.set_num_threads(1)
             self.config = from_dict(config_dict)
             c = self.config
             torch.manual_seed(c.seed + 1000 * (index + 1))
-            scene = gait.Scene.load(c.scene, aesthetic_size=c.aesthetic_size)
-            self.collector = Collector(scene, c.num_envs, observation_size=c.render_size, aesthetic_size=c.aesthetic_size, training_exclusions=True, seed=c.seed + 1000 * (index + 1))
-            self.agent = make_agent(c)
             self.rng = np.random.default_rng(c.seed + 1000 * (index + 1))
+            # Each worker draws its own scenes (a multi-scene run) from its own stream.
+            self.rotation = Rotation(c, np.random.default_rng(c.seed + 1000 * (index + 1) + 7))
+            self.collector = Collector(self.rotation.initial(), c.num_envs, observation_size=c.render_size, aesthetic_size=c.aesthetic_size, training_exclusions=True, seed=c.seed + 1000 * (index + 1))
+            self.agent = make_agent(c)
 
         def collect(self, weights: Optional[dict], step: int):
             from .env import random_policy
@@ -53,7 +53,9 @@ def _worker_class():
                 policy = random_policy(self.rng)
             else:
                 policy = self.agent.behaviour(step, self.rng)
-            return self.collector.run(policy)
+            eps = self.collector.run(policy)
+            self.rotation.advance(self.collector)
+            return eps
 
     return CollectorWorker
 

@@ -1,4 +1,5 @@
-"""Deterministic evaluation on fixed starts, and the baselines on the same starts.
+"""Deterministic evaluation on fixed starts of one or more scenes, and the baselines on
+the same starts.
 
 The evaluation set of a scene is `episodes` start poses (`Scene.sample_pose(100000 + i)`)
 with GAIT's exclusion scheme made reproducible: episode i excludes the start poses of
@@ -11,6 +12,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from typing import Sequence
 
 import numpy as np
 
@@ -41,15 +43,32 @@ def eval_set(scene: gait.Scene, episodes: int) -> EvalSet:
 
 
 class Evaluator:
-    """Runs a policy on the evaluation set, all episodes in one batch."""
+    """Runs a policy on the evaluation set of one or more scenes (`episodes` each), all
+    episodes in one batch, scene after scene."""
 
-    def __init__(self, scene: gait.Scene, episodes: int, *, observation_size: int, aesthetic_size: int):
-        self.scene = scene
-        self.set = eval_set(scene, episodes)
-        self.collector = Collector(scene, episodes, observation_size=observation_size, aesthetic_size=aesthetic_size, training_exclusions=False, seed=0)
+    def __init__(self, scenes: "gait.Scene | Sequence[gait.Scene]", episodes: int, *, observation_size: int, aesthetic_size: int):
+        self.scenes = [scenes] if isinstance(scenes, gait.Scene) else list(scenes)
+        self.episodes = episodes
+        self.sets = [eval_set(s, episodes) for s in self.scenes]
+        self.collector = Collector(self.scenes, episodes * len(self.scenes), observation_size=observation_size, aesthetic_size=aesthetic_size, training_exclusions=False, seed=0)
+
+    @property
+    def scene(self) -> gait.Scene:
+        """The first scene (the only one of a single-scene evaluation)."""
+        return self.scenes[0]
+
+    @property
+    def set(self) -> EvalSet:
+        """The first scene's evaluation set."""
+        return self.sets[0]
 
     def run(self, policy: PolicyFn) -> Episodes:
-        return self.collector.run(policy, starts=self.set.starts, exclusions=self.set.exclusions)
+        return self.collector.run(policy, starts=[p for s in self.sets for p in s.starts], exclusions=[x for s in self.sets for x in s.exclusions])
+
+    def per_scene(self, eps: Episodes) -> list[Episodes]:
+        """`eps` of [`run`] cut into one block of `episodes` per scene."""
+        k = self.episodes
+        return [Episodes(*(getattr(eps, f)[i * k:(i + 1) * k] for f in ("image", "vector", "action", "reward", "aesthetic", "valid", "end_pose"))) for i in range(len(self.scenes))]
 
     def random(self, seed: int = 0) -> Episodes:
         return self.run(random_policy(np.random.default_rng(seed)))
@@ -69,17 +88,19 @@ class Evaluator:
 
     def tours(self, *, seed: int = 0, **options) -> tuple[np.ndarray, float]:
         """Returns of `gait.suggest_tour` on the same episodes (its score floor and
-        exclusion repair included), and the mean planning seconds per tour."""
+        exclusion repair included), scene after scene, and the mean planning seconds per
+        tour."""
         out, seconds = [], []
-        for i, start in enumerate(self.set.starts):
-            self.scene.clear_exclusions()
-            for pose, radius in self.set.exclusion_world[i]:
-                self.scene.add_exclusion(pose, radius)
-            t0 = time.perf_counter()
-            tour = gait.suggest_tour(self.scene, start=start, seed=seed + i, **options)
-            seconds.append(time.perf_counter() - t0)
-            out.append(tour["total_return"])
-        self.scene.clear_exclusions()
+        for scene, es in zip(self.scenes, self.sets):
+            for i, start in enumerate(es.starts):
+                scene.clear_exclusions()
+                for pose, radius in es.exclusion_world[i]:
+                    scene.add_exclusion(pose, radius)
+                t0 = time.perf_counter()
+                tour = gait.suggest_tour(scene, start=start, seed=seed + i, **options)
+                seconds.append(time.perf_counter() - t0)
+                out.append(tour["total_return"])
+            scene.clear_exclusions()
         return np.array(out, np.float64), float(np.mean(seconds))
 
     def cmaes(self, *, popsize: int, generations: int, seed: int = 0, greedy: bool = False) -> np.ndarray:

@@ -16,6 +16,7 @@ import gait
 
 from .agents import Agent, make_agent
 from .config import from_dict
+from .train import AGENT
 
 INPUTS = ("image", "pose", "t", "exclusions", "recent_actions")
 SHAPES = {"pose": [5], "t": [1], "exclusions": [4, 7], "recent_actions": [3, 5]}
@@ -51,6 +52,10 @@ def example_inputs(batch: int, size: int, seed: int = 0) -> tuple[torch.Tensor, 
 
 
 def manifest(agent: Agent, scene: gait.Scene, *, steps: int, evaluation_return: float, date: Optional[str] = None, any_scene: bool = False) -> dict:
+    """The manifest of `agent`'s policy, probing `scene` for the environment's settings.
+    A multi-scene run's policy (`config.scenes`) declares the kind of scene it was
+    trained for (interior) instead of a fingerprint; `any_scene` marks a single-scene
+    policy as usable anywhere."""
     c = agent.config
     size = c.render_size
     probe = gait.VecEnvCore(scene, 1, observation_size=size, aesthetic_size=c.aesthetic_size)
@@ -65,10 +70,18 @@ def manifest(agent: Agent, scene: gait.Scene, *, steps: int, evaluation_return: 
         "steps": probe.steps,
         "exclusion_slots": 4,
         "renderer": {"observation_size": size, "vertical_fov": gait.VERTICAL_FOV, "shading_version": gait.SHADING_VERSION},
-        "scene_fingerprint": "any" if any_scene else scene.fingerprint,
+        "scene_fingerprint": "any" if (any_scene or c.scenes) else scene.fingerprint,
+        **({"scene_kind": "interior"} if c.scenes else {}),
         "reward_version": gait.REWARD_VERSION,
         "training": {"steps": int(steps), "evaluation_return": float(evaluation_return), "date": date or _dt.date.today().isoformat()},
     }
+
+
+def fine_tuning_weights(agent: Agent) -> dict:
+    """The networks fine-tuning starts from, in float16 (half the size; the rounding is
+    far below what training moves): every module but the target copies, which start as
+    copies again. No optimizer state."""
+    return {k: {n: t.detach().half() if t.is_floating_point() else t for n, t in m.state_dict().items()} for k, m in agent.modules().items() if not k.endswith("_target")}
 
 
 def export_onnx(agent: Agent, path: Path) -> None:
@@ -85,11 +98,14 @@ def export(checkpoint: Path, out: Path, *, any_scene: bool = False, check: bool 
     agent, state = load_checkpoint(checkpoint)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    scene = gait.Scene.load(agent.config.scene, aesthetic_size=agent.config.aesthetic_size)
+    c = agent.config
+    scene = gait.Scene.load(c.eval_scenes[0] if c.scenes and c.eval_scenes else c.scene, aesthetic_size=c.aesthetic_size)
     export_onnx(agent, out / "policy.onnx")
+    # The weights and config fine-tuning starts from (`gait-train finetune --from OUT`).
+    torch.save({"modules": fine_tuning_weights(agent), "config": c.to_dict(), "step": state.get("step", state.get("counters", {}).get("step", 0))}, out / AGENT)
     m = manifest(agent, scene, steps=state.get("step", state.get("counters", {}).get("step", 0)), evaluation_return=state.get("evaluation_return", state.get("eval_return") or 0.0), any_scene=any_scene)
     (out / "policy.json").write_text(json.dumps(m, indent=2) + "\n")
-    result = {"onnx": str(out / "policy.onnx"), "manifest": str(out / "policy.json")}
+    result = {"onnx": str(out / "policy.onnx"), "manifest": str(out / "policy.json"), "weights": str(out / AGENT)}
     if check:
         result.update(parity(agent, out))
     return result

@@ -25,8 +25,14 @@ from .evaluate import Evaluator
 from .logs import Logger, plot_curve
 from .networks import VECTOR_DIM
 from .replay import EpisodeReplay
+from . import scenes
 
 CHECKPOINT = "checkpoint.pt"
+#: Weights of a trained agent (no optimizer state), as `export` writes them beside a
+#: policy: what fine-tuning starts from.
+AGENT = "agent.pt"
+#: One line per scene a run loaded for training.
+SCENE_LOG = "scenes.txt"
 REPLAY = "replay.npz"
 BEST = "best.pt"
 
@@ -50,10 +56,12 @@ class Learner:
         if config.threads:
             torch.set_num_threads(config.threads)
         torch.manual_seed(config.seed)
-        self.scene = gait.Scene.load(config.scene, aesthetic_size=config.aesthetic_size)
+        self.eval_scenes = [scenes.load(s, config.aesthetic_size) for s in (config.eval_scenes or [config.scene])]
         self.agent: Agent = make_agent(config)
+        if config.init_from:
+            init_agent(self.agent, config.init_from)
         r = config.render_size
-        self.evaluator = Evaluator(self.scene, config.eval_episodes, observation_size=r, aesthetic_size=config.aesthetic_size)
+        self.evaluator = Evaluator(self.eval_scenes, config.eval_episodes, observation_size=r, aesthetic_size=config.aesthetic_size)
         self.replay = EpisodeReplay(config.replay_capacity, self.evaluator.collector.steps, (3, r, r), VECTOR_DIM)
         self.rng = np.random.default_rng(config.seed)
         self.step = 0
@@ -67,6 +75,17 @@ class Learner:
         self.logger = Logger(run_dir, tensorboard)
         self.started = time.perf_counter()
         self.elapsed_before = 0.0
+
+    def rotation(self, rng: Optional[np.random.Generator] = None) -> scenes.Rotation:
+        """The training scenes (the run's scene, or draws from its distribution, logged in
+        scenes.txt)."""
+        log = self.run_dir / SCENE_LOG
+
+        def note(spec: str) -> None:
+            with log.open("a") as f:
+                f.write(spec + "\n")
+
+        return scenes.Rotation(self.config, rng if rng is not None else self.rng, note)
 
     # Acting.
     def behaviour_policy(self, step: int):
@@ -110,8 +129,9 @@ class Learner:
         self.eval_return = s["return"]
         self.logger.log("eval", {"step": self.step, "episodes": self.episodes, "updates": self.updates, **s, "elapsed_s": self.elapsed()})
         self.last_eval_episodes = self.episodes
-        # best.pt: the best evaluation of a trained policy (not of the initial weights).
-        if self.updates > 0 and s["return"] > self.best_return:
+        # best.pt: the best evaluation of a trained policy (not of fresh initial weights;
+        # loaded ones, fine-tuning's start, count).
+        if (self.updates > 0 or self.config.init_from) and s["return"] > self.best_return:
             self.best_return = s["return"]
             torch.save({"agent": self.agent.state_dict(), "config": self.config.to_dict(), "step": self.step, "evaluation_return": s["return"]}, self.run_dir / BEST)
         return s["return"]
@@ -163,6 +183,45 @@ class Learner:
         return {"steps": self.step, "episodes": self.episodes, "updates": self.updates, "final_eval_return": final, "best_eval_return": self.best_return, "elapsed_s": self.elapsed(), "steps_per_s": self.steps_per_second()}
 
 
+def init_agent(agent: Agent, path: str | Path) -> None:
+    """Loads `init_from` into `agent`: a whole agent from a checkpoint (`.pt`), a run
+    folder (its `best.pt`, else `checkpoint.pt`) or a policy folder's `agent.pt`; or the
+    encoder and actor of an exported `policy.onnx` (a policy folder without `agent.pt`,
+    or the file), whose initializers carry the PyTorch parameter names."""
+    path = Path(path)
+    if path.is_dir():
+        found = next((path / n for n in (AGENT, BEST, CHECKPOINT, "policy.onnx") if (path / n).exists()), None)
+        if found is None:
+            raise FileNotFoundError(f"init_from {path}: the folder holds none of {AGENT}, {BEST}, {CHECKPOINT}, policy.onnx")
+        path = found
+    if not path.exists():
+        raise FileNotFoundError(f"init_from {path}: no such file")
+    if path.suffix == ".onnx":
+        import onnx
+        from onnx import numpy_helper
+
+        weights = {t.name: torch.from_numpy(numpy_helper.to_array(t).copy()) for t in onnx.load(str(path)).graph.initializer}
+        for name, module in agent.policy_modules().items():
+            prefix = f"agent_modules.{name}."
+            state = {k[len(prefix):]: v for k, v in weights.items() if k.startswith(prefix)}
+            try:
+                module.load_state_dict(state, strict=True)
+            except RuntimeError as e:
+                raise ValueError(f"init_from {path}: its {name} does not fit this config's network: {e}") from None
+        return
+    state = torch.load(path, weights_only=False)
+    if "agent" in state:  # a training checkpoint: everything, optimizers included
+        agent.load_state_dict(state["agent"])
+        return
+    # An exported agent.pt: networks only; a target copy starts as its network.
+    saved = state["modules"]
+    for name, module in agent.modules().items():
+        source = name if name in saved else name.removesuffix("_target")
+        if source not in saved:
+            raise ValueError(f"init_from {path}: holds no weights for {name} (it has {', '.join(saved)})")
+        module.load_state_dict({k: v.float() if v.is_floating_point() else v for k, v in saved[source].items()})
+
+
 def open_run(config: Optional[TrainConfig], run_dir: Path, resume: bool, tensorboard: bool = True) -> Learner:
     """A new run in `run_dir`, or (resume) the one saved there with its config."""
     run_dir = Path(run_dir)
@@ -188,8 +247,11 @@ def train(config: Optional[TrainConfig], run_dir: Path, *, resume: bool = False,
     interleaved with its steps. Returns the run's summary."""
     learner = open_run(config, run_dir, resume, tensorboard)
     c = learner.config
-    collector = Collector(learner.scene, c.num_envs, observation_size=c.render_size, aesthetic_size=c.aesthetic_size, training_exclusions=True, seed=c.seed + 1)
+    rotation = learner.rotation()
+    collector = Collector(rotation.initial(), c.num_envs, observation_size=c.render_size, aesthetic_size=c.aesthetic_size, training_exclusions=True, seed=c.seed + 1)
     bar = _bar(learner, progress)
+    if c.init_from and learner.step == 0:
+        learner.evaluate()  # where fine-tuning starts from
 
     def on_step():
         learner.step += c.num_envs
@@ -200,6 +262,7 @@ def train(config: Optional[TrainConfig], run_dir: Path, *, resume: bool = False,
         eps = collector.run(learner.behaviour_policy(learner.step), on_step=on_step)
         learner.add(eps)
         learner.periodic()
+        rotation.advance(collector)
         bar.set_postfix(_postfix(learner, eps))
     bar.close()
     return learner.finish()

@@ -3,6 +3,7 @@ check through the Rust runtime, and Ray workers."""
 
 import json
 import subprocess
+from pathlib import Path
 import sys
 
 import numpy as np
@@ -16,6 +17,8 @@ from gait_trainer.evaluate import Evaluator
 from gait_trainer.export import export, load_checkpoint
 from gait_trainer.logs import read_csv
 from gait_trainer.train import train
+
+SHARED = Path(__file__).resolve().parents[2].parent / "shared"
 
 
 @pytest.fixture(scope="module")
@@ -131,3 +134,59 @@ def test_ray_workers_keep_the_data_update_ratio(tmp_path):
     assert summary["steps"] >= 1440
     assert summary["updates"] == (summary["steps"] - config.seed_steps) // config.env_steps_per_update + 1
     assert np.isfinite(summary["final_eval_return"])
+
+
+def test_multi_scene_run_trains_across_scenes_and_finetunes_on_one(tmp_path):
+    """A short multi-scene run: its collector holds several scenes at once and draws new
+    ones, its policy is exported for interior scenes (not one fingerprint), and
+    fine-tuning from the export continues on one scene and exports a policy bound to it."""
+    overrides = dict(
+        scenes=["builtin:room?seed=1..799999", "builtin:apartment?seed=1..799999"],
+        scenes_at_once=2,
+        eval_scenes=["builtin:room?seed=800000", "builtin:apartment?seed=800000"],
+        total_steps=1200, seed_steps=480, random_steps=480, eval_episodes=2, eval_every_episodes=40, checkpoint_every_episodes=40,
+    )
+    run = tmp_path / "multi"
+    summary = train(load_config("ci_smoke", overrides), run, progress=False)
+    assert summary["steps"] >= 1200
+    loaded = (run / "scenes.txt").read_text().split()
+    # 2 at the start, then one fresh draw per round of 8 episodes (120 steps).
+    assert len(loaded) >= 2 + 1200 // 120 - 1, loaded
+    assert len(set(loaded)) >= 5 and {s.split("?")[0] for s in loaded} == {"builtin:room", "builtin:apartment"}, loaded
+    assert all(int(s.split("seed=")[1]) < 800_000 for s in loaded), loaded
+    policy_dir = tmp_path / "interior"
+    result = export(run, policy_dir)
+    assert result["max_abs_diff"] <= 1e-5, result
+    manifest = json.loads((policy_dir / "policy.json").read_text())
+    assert (manifest["scene_fingerprint"], manifest["scene_kind"]) == ("any", "interior")
+    assert (policy_dir / "agent.pt").exists()
+    # The exported interior policy plans on a scene it never saw (an interior) ...
+    office = gait.Scene.load("builtin:office?seed=900000", aesthetic_size=64)
+    tour = gait.suggest_tour(office, policy=gait.Policy.load(str(policy_dir)), seed=0)
+    assert len(tour["keyframes"]) == manifest["steps"] + 1
+    # ... and is refused on an object, naming the kinds.
+    sphere = gait.Scene.load(str(SHARED / "usd-wg/test_assets/schemaTests/usdGeom/primitives/sphere.usda"), aesthetic_size=64)
+    with pytest.raises(gait.GaitError, match="trained for interior scenes, this scene is detected as object"):
+        gait.suggest_tour(sphere, policy=gait.Policy.load(str(policy_dir)), seed=0)
+
+    tuned = tmp_path / "tuned"
+    code = main(["finetune", "--from", str(policy_dir), "--scene", "builtin:room?seed=3", "--minutes", "0.3", "--out", str(tmp_path / "ft"), "--export", str(tuned), "--episodes", "2", "--eval-every", "16", "--seed-steps", "240", "--no-progress"])
+    assert code == 0
+    ft_config = load_config(None)
+    state = torch.load(tmp_path / "ft" / "checkpoint.pt", weights_only=False)
+    assert state["config"]["scene"] == "builtin:room?seed=3" and state["config"]["scenes"] == [] and state["counters"]["updates"] > 0
+    assert ft_config.scene == "builtin:room"  # the defaults are untouched
+    bound = json.loads((tuned / "policy.json").read_text())
+    assert "scene_kind" not in bound
+    assert bound["scene_fingerprint"] == gait.Scene.load("builtin:room?seed=3", aesthetic_size=64).fingerprint
+
+
+def test_a_distribution_that_reaches_held_out_scenes_is_refused():
+    with pytest.raises(ValueError, match="training seeds end below 800000"):
+        load_config("ci_smoke", {"scenes": ["builtin:room?seed=1..900000"]})
+    with pytest.raises(ValueError, match="held out for evaluation"):
+        load_config("ci_smoke", {"scenes": ["builtin:room?seed=7"], "eval_scenes": ["builtin:room?seed=7"]})
+    with pytest.raises(ValueError, match="held out for evaluation"):
+        load_config("ci_smoke", {"scenes": [str(SHARED / "scenes/living-room/furnished_living_room.gltf")]})
+    with pytest.raises(ValueError, match="unknown built-in kind"):
+        load_config("ci_smoke", {"scenes": ["builtin:castle?seed=1..5"]})

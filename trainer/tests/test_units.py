@@ -278,3 +278,24 @@ def test_correlated_exploration_noise_has_the_configured_std_and_correlation():
     e = noise[5:]
     corr = (e[1:] * e[:-1]).mean() / e.var()
     assert abs(corr - 0.9) < 0.03
+
+
+def test_scene_distribution_entries_draw_within_their_ranges():
+    from gait_trainer.env import split
+    from gait_trainer.scenes import parse_entry, unseen_scenes, TEST_SEED
+
+    e = parse_entry("builtin:office?seed=10..12")
+    rng = np.random.default_rng(0)
+    draws = {e.draw(rng) for _ in range(200)}
+    assert draws == {f"builtin:office?seed={s}" for s in (10, 11, 12)}
+    assert e.contains("builtin:office?seed=11") and not e.contains("builtin:office?seed=13") and not e.contains("builtin:room?seed=11")
+    assert parse_entry("builtin:room?seed=4").draw(rng) == "builtin:room?seed=4"
+    with pytest.raises(ValueError, match="empty"):
+        parse_entry("builtin:room?seed=5..4")
+    with pytest.raises(ValueError, match="seed=A..B"):
+        parse_entry("builtin:room?seed=..4")
+    unseen = unseen_scenes(2)
+    assert len(unseen) == 7 and unseen[0] == f"builtin:room?seed={TEST_SEED}" and unseen[-1].endswith("furnished_living_room.gltf")
+    assert split(8, 3) == [3, 3, 2] and split(8, 1) == [8]
+    with pytest.raises(ValueError):
+        split(2, 3)

@@ -96,7 +96,8 @@ class DrQv2Agent(Agent):
         critic_loss = F.mse_loss(q1, target) + F.mse_loss(q2, target)
         optimize(critic_loss, self.encoder_opt, self.critic_opt)
         actor_loss = self.actor_loss(h.detach(), vec, step)
-        optimize(actor_loss, self.actor_opt)
+        if step >= self.config.drqv2.actor_warmup_steps:
+            optimize(actor_loss, self.actor_opt)
         soft_update(self.critic_target, self.critic, self.config.critic_tau)
         return {"critic_loss": critic_loss.item(), "actor_loss": actor_loss.item(), "q": q1.mean().item(), "target_q": target.mean().item(), "stddev": self.stddev(step)}
 
