@@ -11,7 +11,11 @@ use gait_runtime::reward::REWARD_VERSION;
 /// One built-in policy: what it serves (a `builtin:` scene, or "interior scenes") and
 /// its two files.
 struct BundledPolicy {
+    /// What it serves, as labels say it: a `builtin:` scene, or "interior scenes".
     scene: &'static str,
+    /// A scene it serves, for benchmarks and demonstrations (an unseen one for a
+    /// multi-scene policy).
+    example: &'static str,
     folder: &'static str,
     onnx: &'static [u8],
     manifest: &'static str,
@@ -21,12 +25,14 @@ struct BundledPolicy {
 const BUNDLED: &[BundledPolicy] = &[
     BundledPolicy {
         scene: "builtin:room",
+        example: "builtin:room",
         folder: "policies/builtin-room",
         onnx: include_bytes!("../../policies/builtin-room/policy.onnx"),
         manifest: include_str!("../../policies/builtin-room/policy.json"),
     },
     BundledPolicy {
         scene: "interior scenes",
+        example: "builtin:apartment?seed=900000",
         folder: "policies/interior",
         onnx: include_bytes!("../../policies/interior/policy.onnx"),
         manifest: include_str!("../../policies/interior/policy.json"),
@@ -67,10 +73,10 @@ pub fn policy_for(scene: &SceneIdentity) -> Result<Option<BuiltinPolicy>, Policy
     exact.or_else(for_kind).map(|(b, _)| b.open()).transpose()
 }
 
-/// Every built-in policy with what it serves (a `builtin:` name, or "interior scenes"),
-/// in the order they ship.
+/// Every built-in policy with a scene it serves (the one it was trained on, or for a
+/// multi-scene policy an unseen one), in the order they ship.
 pub fn all() -> Result<Vec<(&'static str, BuiltinPolicy)>, PolicyError> {
-    BUNDLED.iter().map(|b| Ok((b.scene, b.open()?))).collect()
+    BUNDLED.iter().map(|b| Ok((b.example, b.open()?))).collect()
 }
 
 #[cfg(test)]

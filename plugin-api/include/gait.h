@@ -324,7 +324,8 @@ typedef struct GaitTourRequest {
   // Seed of start sampling and planning: the same seed gives the same tour.
   uint64_t seed;
   // A policy from `gait_policy_load`, or NULL: the built-in policy trained on this
-  // scene if there is one (builtin:room), else CMA-ES (see `no_policy`).
+  // scene if there is one (builtin:room), else the built-in interior policy on a scene
+  // detected as an interior, else CMA-ES (see `no_policy`).
   const struct GaitPolicy *policy;
   // A `GaitPlannerMode` value (CMA-ES only).
   uint32_t planner_mode;
@@ -535,8 +536,8 @@ enum GaitStatus gait_policy_load(struct GaitRuntime *runtime_handle, const char 
 enum GaitStatus gait_policy_free(struct GaitPolicy *policy);
 
 // Plans a tour on `scene`: 16 keyframes (T = 15 steps) from a policy rollout (the
-// request's policy, else the built-in policy trained on this scene, if any, unless
-// `no_policy`) or from CMA-ES, against the scene's exclusions, and the dense
+// request's policy, else the built-in policy trained on this scene or, on an interior,
+// the built-in interior policy, unless `no_policy`) or from CMA-ES, against the scene's exclusions, and the dense
 // collision-checked path between them. On success `*out` owns the tour (free it with
 // `gait_tour_free`); on failure `*out` is NULL. Concurrent calls are allowed; with the
 // same inputs they give the same tour as sequential calls. If the runtime, the scene or

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import tomllib
 from pathlib import Path
@@ -84,9 +85,11 @@ def cmd_evaluate(args) -> dict:
     if args.policy is not None:
         policy = gait.Policy.load(str(args.policy), any_scene=True)
         size = policy.manifest["renderer"]["observation_size"]
-    results = {spec: evaluate_scene(gait.Scene.load(spec, aesthetic_size=aesthetic), args, agent, policy, size, aesthetic) for spec in specs}
+    # A file is named relative to the working directory (the repository root: `../shared/…`).
+    shown = {spec: os.path.relpath(spec) if os.path.isfile(spec) else spec for spec in specs}
+    results = {shown[spec]: evaluate_scene(gait.Scene.load(spec, aesthetic_size=aesthetic), args, agent, policy, size, aesthetic) for spec in specs}
     if len(results) == 1:
-        return {"scene": specs[0], **next(iter(results.values()))}
+        return {"scene": shown[specs[0]], **next(iter(results.values()))}
     # The mean over scenes of each entry's return (every scene weighs the same).
     mean = {k: float(np.mean([r[k]["return"] for r in results.values()])) for k in next(iter(results.values())) if isinstance(next(iter(results.values()))[k], dict)}
     return {"scenes": results, "mean_return": mean}
