@@ -49,7 +49,7 @@ def _toml(config: TrainConfig) -> str:
 class Learner:
     """Everything a training run holds: agent, replay, counters, logs, evaluator."""
 
-    def __init__(self, config: TrainConfig, run_dir: Path, *, tensorboard: bool = True):
+    def __init__(self, config: TrainConfig, run_dir: Path, *, tensorboard: bool = True, initialize: bool = True):
         self.config = config
         self.run_dir = run_dir
         run_dir.mkdir(parents=True, exist_ok=True)
@@ -58,7 +58,8 @@ class Learner:
         torch.manual_seed(config.seed)
         self.eval_scenes = [scenes.load(s, config.aesthetic_size) for s in (config.eval_scenes or [config.scene])]
         self.agent: Agent = make_agent(config)
-        if config.init_from:
+        # A resumed run restores its own weights; `init_from` only starts a new one.
+        if config.init_from and initialize:
             init_agent(self.agent, config.init_from)
         r = config.render_size
         self.evaluator = Evaluator(self.eval_scenes, config.eval_episodes, observation_size=r, aesthetic_size=config.aesthetic_size)
@@ -76,7 +77,7 @@ class Learner:
         self.started = time.perf_counter()
         self.elapsed_before = 0.0
 
-    def rotation(self, rng: Optional[np.random.Generator] = None) -> scenes.Rotation:
+    def rotation(self) -> scenes.Rotation:
         """The training scenes (the run's scene, or draws from its distribution, logged in
         scenes.txt)."""
         log = self.run_dir / SCENE_LOG
@@ -85,7 +86,7 @@ class Learner:
             with log.open("a") as f:
                 f.write(spec + "\n")
 
-        return scenes.Rotation(self.config, rng if rng is not None else self.rng, note)
+        return scenes.Rotation(self.config, self.rng, note)
 
     # Acting.
     def behaviour_policy(self, step: int):
@@ -231,7 +232,7 @@ def open_run(config: Optional[TrainConfig], run_dir: Path, resume: bool, tensorb
         saved = from_dict(torch.load(run_dir / CHECKPOINT, weights_only=False)["config"])
         if config is not None:
             saved.total_steps = config.total_steps  # resuming may extend the run
-        learner = Learner(saved, run_dir, tensorboard=tensorboard)
+        learner = Learner(saved, run_dir, tensorboard=tensorboard, initialize=False)
         learner.restore()
         return learner
     if (run_dir / CHECKPOINT).exists():
