@@ -5,6 +5,8 @@ use std::time::Instant;
 use std::path::PathBuf;
 
 use clap::Args;
+use gait_host::HostScene;
+use gait_runtime::export::domain_json;
 use gait_runtime::{Aabb, Scene};
 use serde_json::json;
 
@@ -45,8 +47,9 @@ fn roles_json(scene: &Scene) -> serde_json::Value {
 }
 
 /// Statistics of a loaded scene, as `gait info --json` prints them.
-fn report(scene: &Scene, load_seconds: f64) -> anyhow::Result<serde_json::Value> {
-    let kind = gait_runtime::scene_kind::detect(scene)?;
+fn report(host: &HostScene, load_seconds: f64) -> anyhow::Result<serde_json::Value> {
+    let scene = host.scene();
+    let probe = host.kind_probe();
     let textured = scene.meshes.iter().filter(|m| m.material.base_color_texture.is_some()).count();
     Ok(json!({
         "name": scene.metadata.name,
@@ -59,22 +62,23 @@ fn report(scene: &Scene, load_seconds: f64) -> anyhow::Result<serde_json::Value>
         "textures": scene.textures.len(),
         "textured_meshes": textured,
         "bounds": aabb_json(&scene.bounds()),
-        "domain": aabb_json(&scene.camera_domain()),
+        "domain": domain_json(&host.stage().domain()),
         "start_poses": scene.start_poses.iter().map(|p| p.to_array()).collect::<Vec<_>>(),
         "fingerprint": scene.fingerprint(),
         "load_seconds": load_seconds,
         "warnings": scene.metadata.warnings,
         "roles": roles_json(scene),
-        "kind": { "kind": kind.kind.name(), "enclosure": kind.enclosure, "ground": kind.ground, "probe_points": kind.points },
+        "kind": { "kind": host.kind().name(), "detected": probe.kind.name(), "enclosure": probe.enclosure, "ground": probe.ground, "probe_points": probe.points },
     }))
 }
 
 pub fn run(args: InfoArgs) -> anyhow::Result<()> {
     let t0 = Instant::now();
     // Importer errors name the file and the cause already.
-    let scene = crate::scene::load(&args.scene, &args.load, args.roles.as_deref())?;
+    let host = HostScene::load(&args.scene, &args.load.scene_options(args.roles.as_deref())?)?;
     let load_seconds = t0.elapsed().as_secs_f64();
-    let r = report(&scene, load_seconds)?;
+    let r = report(&host, load_seconds)?;
+    let scene = host.scene();
     if args.json {
         println!("{}", serde_json::to_string_pretty(&r)?);
         return Ok(());
@@ -90,12 +94,16 @@ pub fn run(args: InfoArgs) -> anyhow::Result<()> {
     println!("materials   {}", r["materials"]);
     println!("textures    {} ({} textured meshes)", r["textures"], r["textured_meshes"]);
     println!("bounds      {} .. {} m", fmt3(&r["bounds"]["min"]), fmt3(&r["bounds"]["max"]));
-    println!("domain      {} .. {} m", fmt3(&r["domain"]["min"]), fmt3(&r["domain"]["max"]));
+    println!("domain      {} {} .. {} m", r["domain"]["kind"].as_str().unwrap_or(""), fmt3(&r["domain"]["min"]), fmt3(&r["domain"]["max"]));
+    if let Some(o) = r["domain"].get("orbit") {
+        println!("orbit       around {} m at {:.3} .. {:.3} m", fmt3(&o["center"]), o["distance"][0].as_f64().unwrap_or(0.0), o["distance"][1].as_f64().unwrap_or(0.0));
+    }
     println!("start poses {}", scene.start_poses.len());
     println!("unit scale  {}", scene.metadata.unit_scale);
     println!("fingerprint {}", r["fingerprint"].as_str().unwrap_or(""));
     let k = &r["kind"];
-    println!("kind        {} (rays blocked around free points {:.2}, ground seen from above {:.2})", k["kind"].as_str().unwrap_or(""), k["enclosure"].as_f64().unwrap_or(0.0), k["ground"].as_f64().unwrap_or(0.0));
+    let how = if k["kind"] == k["detected"] { "detected".to_string() } else { format!("set; detected {}", k["detected"].as_str().unwrap_or("")) };
+    println!("kind        {} ({how}: rays blocked around free points {:.2}, ground seen from above {:.2})", k["kind"].as_str().unwrap_or(""), k["enclosure"].as_f64().unwrap_or(0.0), k["ground"].as_f64().unwrap_or(0.0));
     println!("load time   {:.3} s", load_seconds);
     let roles = r["roles"].as_array().cloned().unwrap_or_default();
     let count = |role: &str| roles.iter().filter(|x| x["role"] == role).count();

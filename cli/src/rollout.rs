@@ -47,7 +47,7 @@ const PAN_EYE_HEIGHT_M: f32 = 1.5;
 /// The `pan` policy's start: the free point nearest the domain's center at eye height,
 /// looking level along `yaw` (radians).
 pub fn pan_start(scene: &EnvScene, yaw: f32) -> Option<Pose5> {
-    let d = scene.domain();
+    let d = scene.domain().bounds();
     let mut center = d.center();
     center.y = (d.min.y + PAN_EYE_HEIGHT_M).min(d.max.y);
     let p = scene.collision().nearest_free_point(center, 1.5)?;

@@ -1,5 +1,6 @@
 //! Loading the scene a command names: its load limits and asset access (`--max-*`,
-//! `--allow-outside-assets`) and the host's role overrides (`--roles FILE`).
+//! `--allow-outside-assets`), its kind (`--scene-kind`) and the host's role overrides
+//! (`--roles FILE`).
 
 use std::path::Path;
 
@@ -7,7 +8,11 @@ use anyhow::Context;
 use clap::Args;
 use gait_importers::{AssetAccess, LoadLimits, LoadOptions};
 use gait_runtime::roles::{RoleFile, RoleOverride};
-use gait_runtime::Scene;
+use gait_runtime::{Scene, SceneKind};
+
+fn parse_kind(s: &str) -> Result<SceneKind, String> {
+    SceneKind::from_name(s).ok_or_else(|| format!("unknown scene kind {s:?} (interior, object or open)"))
+}
 
 /// How a scene file is read (docs/architecture.md § Hardening); every default is
 /// [`LoadLimits::default`] and assets only under the scene's folder.
@@ -31,6 +36,10 @@ pub struct LoadArgs {
     /// Deepest nesting followed (hierarchies, instancers, references, text).
     #[arg(long, default_value_t = LoadLimits::default().max_nesting_depth)]
     max_nesting_depth: u32,
+    /// The scene's kind, instead of the one detected from its geometry: interior (the
+    /// camera inside a room), object (on a shell around it) or open (above a ground).
+    #[arg(long, value_parser = parse_kind)]
+    pub scene_kind: Option<SceneKind>,
 }
 
 impl LoadArgs {
@@ -46,6 +55,14 @@ impl LoadArgs {
             },
             assets: if self.allow_outside_assets { AssetAccess::Anywhere } else { AssetAccess::InsideRoot },
         }
+    }
+}
+
+impl LoadArgs {
+    /// The host's scene options these flags and the role file `roles` give (everything
+    /// else at its default).
+    pub fn scene_options(&self, roles: Option<&Path>) -> anyhow::Result<gait_host::SceneOptions> {
+        Ok(gait_host::SceneOptions { roles: role_overrides(roles)?, load: self.options(), scene_kind: self.scene_kind, ..gait_host::SceneOptions::default() })
     }
 }
 

@@ -4,8 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context};
 use clap::Args;
-use gait_runtime::aesthetics::{CompositionModel, CompositionWeights, View};
-use gait_runtime::render::{Outputs, RenderSettings, Renderer};
+use gait_host::{HostScene, SceneOptions};
 use gait_runtime::Pose5;
 use serde_json::json;
 
@@ -28,7 +27,7 @@ pub struct ScoreArgs {
     /// A JSON file holding a list of `[x, y, z, yaw, pitch]` (meters, degrees).
     #[arg(long, conflicts_with = "pose")]
     poses: Option<PathBuf>,
-    /// Side in pixels of the scored views (GAIT's aesthetic size: 240).
+    /// Side in pixels of the scored views (GAIT's aesthetic size: 240; 16..=4096).
     #[arg(long, default_value_t = 240)]
     size: u32,
     /// Role overrides: {"structure": [names], "subject": [names]} (mesh name, label or id:N).
@@ -61,25 +60,17 @@ fn read_poses(path: &PathBuf) -> anyhow::Result<Vec<Pose5>> {
 }
 
 pub fn run(args: ScoreArgs) -> anyhow::Result<()> {
-    if args.size == 0 || args.size > 4096 {
-        bail!("--size must be within 1..=4096 pixels, got {}", args.size);
-    }
     let poses = match &args.poses {
         Some(path) => read_poses(path)?,
         None => args.pose.iter().map(|p| parse_pose_option("--pose", p)).collect::<anyhow::Result<_>>()?,
     };
-    let scene = crate::scene::load(&args.scene, &args.load, args.roles.as_deref())?;
-    let model = CompositionModel::for_scene(&scene, CompositionWeights::default());
-    let renderer = Renderer::new(&scene).with_context(|| format!("cannot upload scene {}", args.scene))?;
-    let settings = RenderSettings::square(args.size, Outputs { color: true, depth: true, ids: true });
+    // The judge of the scene's kind, as the planners and the reward use it.
+    let options = SceneOptions { aesthetic_size: args.size, ..args.load.scene_options(args.roles.as_deref())? };
+    let host = HostScene::load(&args.scene, &options)?;
     let mut out = Vec::with_capacity(poses.len());
     for chunk in poses.chunks(64) {
-        let views = renderer.render(chunk, &settings)?;
-        for (i, pose) in chunk.iter().enumerate() {
-            let view = View::of(&views, i, pose.pitch);
-            view.check(i, gait_runtime::aesthetics::AestheticModel::needs(&model))?;
-            let terms = model.terms(&view);
-            out.push((*pose, model.combine(&terms), terms));
+        for (pose, (score, terms)) in chunk.iter().zip(host.stage().explain_poses(chunk, args.size)?) {
+            out.push((*pose, score, terms));
         }
     }
     if args.json {
@@ -96,8 +87,7 @@ pub fn run(args: ScoreArgs) -> anyhow::Result<()> {
     for (p, score, terms) in &out {
         let [x, y, z, yaw, pitch] = p.to_array();
         println!("pose {x:.3},{y:.3},{z:.3},{:.1},{:.1} (m, deg)  score {score:.4}", yaw.to_degrees(), pitch.to_degrees());
-        let value = serde_json::to_value(terms)?;
-        let line: Vec<String> = value.as_object().into_iter().flatten().map(|(k, v)| format!("{k} {}", v.as_f64().map_or_else(|| v.to_string(), |f| format!("{f:.3}")))).collect();
+        let line: Vec<String> = terms.as_object().into_iter().flatten().map(|(k, v)| format!("{k} {}", v.as_f64().map_or_else(|| v.to_string(), |f| format!("{f:.3}")))).collect();
         println!("  {}", line.join("  "));
     }
     Ok(())

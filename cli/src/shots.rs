@@ -36,6 +36,10 @@ pub struct ShotsArgs {
     /// Side in pixels of the scored views.
     #[arg(long, default_value_t = SceneOptions::default().aesthetic_size)]
     aesthetic_size: u32,
+    /// Preset shots of an object scene instead of the k best: hero, front, side or top
+    /// (repeatable, or comma-separated; `all` for the four).
+    #[arg(long, value_delimiter = ',', value_parser = parse_preset)]
+    preset: Vec<Vec<ShotPreset>>,
     /// Seed of the sampling and refinement.
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -52,14 +56,29 @@ pub struct ShotsArgs {
     force: bool,
 }
 
+fn parse_preset(s: &str) -> Result<Vec<ShotPreset>, String> {
+    if s.eq_ignore_ascii_case("all") {
+        return Ok(ShotPreset::ALL.to_vec());
+    }
+    ShotPreset::from_name(s).map(|p| vec![p]).ok_or_else(|| format!("unknown preset {s:?} (hero, front, side, top or all)"))
+}
+
 pub fn run(args: ShotsArgs) -> anyhow::Result<()> {
-    let options = SceneOptions { aesthetic_size: args.aesthetic_size, roles: crate::scene::role_overrides(args.roles.as_deref())?, load: args.load.options(), ..SceneOptions::default() };
+    let options = SceneOptions { aesthetic_size: args.aesthetic_size, ..args.load.scene_options(args.roles.as_deref())? };
     let host = HostScene::load(&args.scene, &options)?;
     let spec = ShotSpec { k: args.k, min_separation: args.min_separation, samples: args.samples, generations: args.generations, seed: args.seed, remember: false };
+    let presets: Vec<ShotPreset> = args.preset.iter().flatten().copied().collect();
     let spinner = progress::spinner("suggesting shots");
-    let shots = host.shots(&spec);
+    let (shots, names) = if presets.is_empty() {
+        (host.shots(&spec), Vec::new())
+    } else {
+        match host.preset_shots(&presets) {
+            Ok(list) => (Ok(list.iter().map(|(_, s)| *s).collect()), list.iter().map(|(p, _)| p.name()).collect()),
+            Err(e) => (Err(e), Vec::new()),
+        }
+    };
     spinner.finish_and_clear();
-    let shots = shots?;
+    let shots: Vec<Shot> = shots?;
     let env_scene = host.stage();
     let report = json!({
         "scene": args.scene,
@@ -67,6 +86,10 @@ pub fn run(args: ShotsArgs) -> anyhow::Result<()> {
         "min_separation": args.min_separation,
         "shots": shots,
     });
+    let mut report = report;
+    if !names.is_empty() {
+        report["presets"] = json!(names);
+    }
     let written = match &args.out {
         Some(dir) => export::write_shots(dir, &args.scene, env_scene, args.aesthetic_size, &report, &shots, args.force)?,
         None => Vec::new(),
@@ -79,9 +102,9 @@ pub fn run(args: ShotsArgs) -> anyhow::Result<()> {
     println!("{:>3}  {:>8} {:>8} {:>8} {:>7} {:>6}  {:>6}", "#", "x m", "y m", "z m", "yaw°", "pitch°", "score");
     for (i, s) in shots.iter().enumerate() {
         let [x, y, z, yaw, pitch] = s.pose.to_array();
-        println!("{:>3}  {x:>8.3} {y:>8.3} {z:>8.3} {:>7.1} {:>6.1}  {:>6.3}", i + 1, yaw.to_degrees(), pitch.to_degrees(), s.score);
+        println!("{:>3}  {x:>8.3} {y:>8.3} {z:>8.3} {:>7.1} {:>6.1}  {:>6.3}  {}", i + 1, yaw.to_degrees(), pitch.to_degrees(), s.score, names.get(i).copied().unwrap_or(""));
     }
-    if shots.len() < args.k {
+    if presets.is_empty() && shots.len() < args.k {
         println!("(only {} distinct valid views found among {} samples)", shots.len(), args.samples);
     }
     for path in &written {

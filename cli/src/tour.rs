@@ -77,6 +77,10 @@ pub struct TourArgs {
     /// C² cubic-spline interpolation of the dense path instead of linear + slerp.
     #[arg(long)]
     smooth: bool,
+    /// An object's move instead of a planned tour: orbit (half a turn, rising) or
+    /// turntable (a full turn that loops). Object scenes only.
+    #[arg(long = "move", value_parser = parse_move)]
+    camera_move: Option<ObjectMove>,
     /// Side in pixels of the aesthetic views the final keyframes are scored at (GAIT: 240).
     #[arg(long, default_value_t = SceneOptions::default().aesthetic_size)]
     aesthetic_size: u32,
@@ -111,8 +115,12 @@ pub struct TourArgs {
     any_scene: bool,
 }
 
+fn parse_move(s: &str) -> Result<ObjectMove, String> {
+    ObjectMove::from_name(s).ok_or_else(|| format!("unknown move {s:?} (orbit or turntable)"))
+}
+
 pub fn run(args: TourArgs) -> anyhow::Result<()> {
-    let options = SceneOptions { aesthetic_size: args.aesthetic_size, roles: crate::scene::role_overrides(args.roles.as_deref())?, load: args.load.options(), ..SceneOptions::default() };
+    let options = SceneOptions { aesthetic_size: args.aesthetic_size, ..args.load.scene_options(args.roles.as_deref())? };
     let host = HostScene::load(&args.scene, &options)?;
     let policy = match (&args.policy, args.no_policy) {
         (Some(path), _) => {
@@ -136,6 +144,7 @@ pub fn run(args: TourArgs) -> anyhow::Result<()> {
         time_budget_s: args.budget_s,
         plan_size: args.plan_size,
         interpolation: if args.smooth { Interpolation::Smooth } else { Interpolation::Linear },
+        camera_move: args.camera_move,
         ..TourSpec::default()
     };
     let bar = progress::bar("planning", 0);

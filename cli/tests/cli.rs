@@ -336,3 +336,46 @@ fn a_tour_through_the_cli_is_the_host_layers_tour_bit_for_bit() {
     assert_eq!(from_cli.len(), 16);
     assert_eq!(from_cli, direct);
 }
+
+const CUBE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/usd-wg/test_assets/schemaTests/usdGeom/primitives/cube.usda");
+
+#[test]
+fn scene_kind_is_detected_shown_and_overridden_by_a_flag() {
+    let cube = info_json(CUBE);
+    assert_eq!(cube["kind"]["kind"], "object");
+    assert_eq!(cube["domain"]["kind"], "orbit");
+    let out = gait(&["info", "--json", "--scene", "builtin:room", "--scene-kind", "object"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!((r["kind"]["kind"].as_str(), r["kind"]["detected"].as_str(), r["domain"]["kind"].as_str()), (Some("object"), Some("interior"), Some("orbit")));
+    let text = String::from_utf8_lossy(&gait(&["info", "--scene", CUBE, "--scene-kind", "interior"]).stdout).into_owned();
+    assert!(text.contains("kind        interior (set; detected object"), "{text}");
+    let bad = gait(&["info", "--scene", CUBE, "--scene-kind", "cave"]);
+    assert!(!bad.status.success() && String::from_utf8_lossy(&bad.stderr).contains("unknown scene kind"));
+    // Forced to be an interior, the cube has no camera position: one line saying why.
+    let out = gait(&["shots", "--scene", CUBE, "--scene-kind", "interior"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("no valid camera position") && err.lines().count() == 1, "{err}");
+}
+
+#[test]
+fn objects_get_presets_and_a_turntable_from_the_cli() {
+    let out = gait(&["shots", "--scene", CUBE, "--preset", "hero,front", "--preset", "top", "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(r["presets"], serde_json::json!(["hero", "front", "top"]));
+    assert_eq!(r["shots"].as_array().unwrap().len(), 3);
+    // Three-quarter from above beats the straight views of a cube's one face.
+    let score = |i: usize| r["shots"][i]["score"].as_f64().unwrap();
+    assert!(score(0) > 0.5 && score(0) > score(1) && score(0) > score(2), "{r}");
+    let out = gait(&["tour", "--scene", CUBE, "--move", "turntable", "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(doc["tour"]["source"], "ObjectMove");
+    assert_eq!(doc["scene"]["camera_domain"]["kind"], "orbit");
+    let keys = doc["tour"]["keyframes"].as_array().unwrap();
+    assert_eq!(keys.len(), 16);
+    assert!(keys.iter().all(|k| k["aesthetic"].as_f64().unwrap() > 0.2), "every turntable view shows the cube");
+    let bad = gait(&["tour", "--scene", "builtin:room", "--move", "orbit"]);
+    assert!(!bad.status.success() && String::from_utf8_lossy(&bad.stderr).contains("object scene"));
+}

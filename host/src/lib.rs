@@ -34,6 +34,6 @@ pub use scene::{HostScene, HostTour, SceneOptions, AESTHETIC_SIZE_RANGE};
 /// The types a front end needs.
 pub mod prelude {
     pub use crate::{HostError, HostScene, HostTour, PolicyChoice, SceneOptions, ShotSpec, TourSpec};
-    pub use gait_runtime::plan::{Interpolation, PlannerMode, Shot, Tour};
-    pub use gait_runtime::{Pose5, Role, SourceFrame, UpAxis};
+    pub use gait_runtime::plan::{Interpolation, ObjectMove, PlannerMode, Shot, ShotPreset, Tour};
+    pub use gait_runtime::{Pose5, Role, SceneKind, SourceFrame, UpAxis};
 }

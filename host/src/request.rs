@@ -13,7 +13,7 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use gait_runtime::camera::MAX_PITCH;
-use gait_runtime::plan::{self, ExclusionId, Interpolation, PlannerMode, PlannerOptions, ShotOptions, TourConstraints, TourRequest};
+use gait_runtime::plan::{self, ExclusionId, Interpolation, ObjectMove, PlannerMode, PlannerOptions, ShotOptions, TourConstraints, TourRequest};
 use gait_runtime::policy::Policy;
 use gait_runtime::render::{Camera, Outputs, RenderSettings};
 use gait_runtime::Pose5;
@@ -131,6 +131,10 @@ pub struct TourSpec {
     pub constraints: TourConstraints,
     /// Add the tour's end pose to the scene's exclusions, so the next tour differs.
     pub remember: bool,
+    /// An object's orbit or turntable ([`ObjectMove`]) instead of a planned tour: object
+    /// scenes only; `policy`, the planner options and the constraints are unused.
+    /// Default none.
+    pub camera_move: Option<ObjectMove>,
 }
 
 impl Default for TourSpec {
@@ -154,6 +158,7 @@ impl Default for TourSpec {
             duration_s: request.duration_s,
             constraints: request.constraints,
             remember: false,
+            camera_move: None,
         }
     }
 }

@@ -4,11 +4,13 @@ use std::ops::RangeInclusive;
 use std::sync::{Arc, Mutex, MutexGuard, OnceLock};
 
 use gait_runtime::env::{EnvConfig, EnvScene};
-use gait_runtime::plan::{self, ExclusionSession, Progress, Shot, Tour, TourRequest};
+use gait_runtime::plan::{self, ExclusionSession, Progress, Shot, ShotPreset, Tour, TourRequest};
 use gait_runtime::policy::{Policy, SceneIdentity};
 use gait_runtime::roles::RoleOverride;
 use gait_runtime::scene_kind::{self, KindProbe, SceneKind};
-use gait_runtime::{Aabb, Scene};
+use gait_runtime::aesthetics::{CompositionModel, CompositionWeights, ObjectFramingModel, ObjectWeights};
+use gait_runtime::render::DEFAULT_VERTICAL_FOV;
+use gait_runtime::{Aabb, CameraDomain, Scene};
 
 use crate::bundled::{self, BuiltinPolicy};
 use crate::error::error_chain;
@@ -27,13 +29,15 @@ pub struct SceneOptions {
     /// Least camera-to-surface distance in meters, > 0. Default 0.15.
     pub clearance_m: f32,
     /// The box the camera may occupy (meters, world frame), replacing the one derived from
-    /// the scene's bounds. Default none.
+    /// the scene's kind and bounds ([`CameraDomain::for_kind`]), for any kind. Default
+    /// none.
     pub camera_domain: Option<Aabb>,
     /// Role overrides, applied in order after the scene's own (a sidecar, the host's
     /// `set_role` calls). Default none.
     pub roles: Vec<RoleOverride>,
     /// The scene's kind, replacing the one detected from its geometry
-    /// ([`gait_runtime::scene_kind`]): which built-in policy serves it. Default none.
+    /// ([`gait_runtime::scene_kind`]): its camera domain, its judge and which built-in
+    /// policy serves it. Default none.
     pub scene_kind: Option<SceneKind>,
     /// Load limits and which files the scene may read (files only; a built-in or
     /// host-built scene ignores it). Default: [`gait_importers::LoadOptions::default`],
@@ -109,7 +113,7 @@ impl HostScene {
         Self::prepare(scene.metadata.source.clone(), scene, options, config)
     }
 
-    fn prepare(source: String, mut scene: Scene, options: &SceneOptions, config: EnvConfig) -> Result<Self, HostError> {
+    fn prepare(source: String, mut scene: Scene, options: &SceneOptions, mut config: EnvConfig) -> Result<Self, HostError> {
         let fail = |cause: String| HostError::Scene { scene: source.clone(), cause };
         if scene.meshes.is_empty() {
             return Err(fail("the scene has no meshes".into()));
@@ -121,9 +125,27 @@ impl HostScene {
         for o in &options.roles {
             scene.set_role(&o.selector, o.role);
         }
-        let stage = Arc::new(EnvScene::new(&scene, &config, None).map_err(|e| fail(format!("cannot prepare: {}", error_chain(&e))))?);
+        let mut stage = EnvScene::new(&scene, &config, None).map_err(|e| fail(format!("cannot prepare: {}", error_chain(&e))))?;
         let kind_probe = scene_kind::probe(stage.collision(), scene.bounds());
         let identity = SceneIdentity { fingerprint: scene.fingerprint(), kind: options.scene_kind.unwrap_or(kind_probe.kind) };
+        // Each kind has its own camera domain and judge (docs/architecture.md § Scene kinds).
+        // The host's box wins for any kind; an interior keeps the importer's box (a
+        // built-in floor plan's inside of the walls) or its shrunk bounds.
+        let domain = match (options.camera_domain, identity.kind) {
+            (Some(b), _) => CameraDomain::Box(b),
+            (None, SceneKind::Interior) => CameraDomain::Box(scene.camera_domain()),
+            (None, kind) => CameraDomain::for_kind(kind, scene.bounds(), DEFAULT_VERTICAL_FOV),
+        };
+        if let CameraDomain::Orbit(shell) = domain {
+            config.clearance = shell.clearance(config.clearance);
+        }
+        stage.set_domain(domain, config.clearance);
+        match identity.kind {
+            SceneKind::Interior => {}
+            SceneKind::Object => stage.set_aesthetics(Box::new(ObjectFramingModel::for_scene(&scene, ObjectWeights::default()))),
+            SceneKind::Open => stage.set_aesthetics(Box::new(CompositionModel::for_open_scene(&scene, CompositionWeights::default()))),
+        }
+        let stage = Arc::new(stage);
         let exclusions = Mutex::new(ExclusionSession::new(stage.clone(), config.clone()));
         Ok(Self { source, scene, stage, config, identity, kind_probe, exclusions, builtin_policy: OnceLock::new() })
     }
@@ -202,13 +224,21 @@ impl HostScene {
     /// CMA-ES generation or policy step.
     pub fn tour_with_progress(&self, spec: &TourSpec, progress: &mut dyn FnMut(Progress)) -> Result<HostTour, HostError> {
         let request = spec.to_request()?;
+        let plan_error = |source| HostError::Plan { scene: self.source.clone(), source };
+        if let Some(movement) = spec.camera_move {
+            let exclusions = self.exclusions().snapshot(&[], spec.remember).map_err(plan_error)?;
+            let tour = plan::object_move_tour(&self.stage, &self.config, &TourRequest { exclusions, ..request }, movement).map_err(plan_error)?;
+            if spec.remember {
+                self.exclusions().remember(tour.end_pose()).map_err(plan_error)?;
+            }
+            return Ok(HostTour { tour, config: self.config.clone(), policy: None });
+        }
         let policy = self.resolve_policy(&spec.policy)?;
         // A policy runs with the episode settings it was trained with.
         let config = match &policy {
             Some((p, label)) => p.tour_config(&self.config, &self.identity).map_err(|source| HostError::Policy { what: label.clone(), scene: self.source.clone(), source })?,
             None => self.config.clone(),
         };
-        let plan_error = |source| HostError::Plan { scene: self.source.clone(), source };
         let exclusions = self.exclusions().snapshot(&[], spec.remember).map_err(plan_error)?;
         let actor = policy.as_ref().map(|(p, _)| p.as_ref() as &dyn plan::Actor);
         let tour = plan::suggest_tour_with_progress(&self.stage, &config, &TourRequest { exclusions, ..request }, actor, progress).map_err(plan_error)?;
@@ -216,6 +246,12 @@ impl HostScene {
             self.exclusions().remember(tour.end_pose()).map_err(plan_error)?;
         }
         Ok(HostTour { tour, config, policy: policy.map(|(_, label)| label) })
+    }
+
+    /// An object scene's preset shots (hero, front, side, top), in the order asked, each
+    /// at the distance the judge prefers, scored at the scene's aesthetic size.
+    pub fn preset_shots(&self, presets: &[ShotPreset]) -> Result<Vec<(ShotPreset, Shot)>, HostError> {
+        plan::preset_shots(&self.stage, presets, self.config.aesthetic_size).map_err(|source| HostError::Plan { scene: self.source.clone(), source })
     }
 
     /// The `spec.k` best distinct views, best first, against a snapshot of the scene's

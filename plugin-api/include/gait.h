@@ -31,7 +31,7 @@
 // `GAIT_STATUS_NULL_POINTER`; every out-of-range value is `GAIT_STATUS_INVALID_ARGUMENT`
 // (pitch beyond ±89° included); output structs report the bytes filled in
 // `struct_size`; frees wait for calls in flight (`GAIT_STATUS_DESTROYED`).
-#define GAIT_ABI_VERSION 4
+#define GAIT_ABI_VERSION 5
 
 // The oldest ABI whose callers this library serves: their smaller structs are read
 // with the newer fields at their defaults.
@@ -164,6 +164,49 @@ typedef uint32_t GaitPlannerMode;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 
+// What a mesh is to the judge (docs/architecture.md § Roles), for `gait_scene_set_role`.
+enum GaitRole
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  // Floor, walls, ceiling, doors and windows in walls: context, never a subject.
+  GAIT_ROLE_STRUCTURE = 1,
+  // Furniture and props: what a shot is of.
+  GAIT_ROLE_SUBJECT = 2,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum GaitRole GaitRole;
+#else
+typedef uint32_t GaitRole;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+// A scene's kind as the C ABI names it (`GaitSceneInfo::scene_kind`,
+// `GaitRuntimeConfig::scene_kind`, `GaitSceneDesc::scene_kind`).
+enum GaitSceneKind
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  // Detected from the geometry (in `GaitSceneInfo`: never).
+  GAIT_SCENE_KIND_AUTO = 0,
+  // The camera inside an enclosing shell.
+  GAIT_SCENE_KIND_INTERIOR = 1,
+  // One thing seen from outside: the camera on a shell around it.
+  GAIT_SCENE_KIND_OBJECT = 2,
+  // A ground with things on it and no ceiling.
+  GAIT_SCENE_KIND_OPEN = 3,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum GaitSceneKind GaitSceneKind;
+#else
+typedef uint32_t GaitSceneKind;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
 // Opaque handle of a trained policy (policy.onnx + policy.json).
 typedef struct GaitPolicy GaitPolicy;
 
@@ -226,6 +269,10 @@ typedef struct GaitRuntimeConfig {
   // Nonzero: a scene file may read assets anywhere the process can; zero: only regular
   // files under the scene file's folder. (ABI 4)
   uint32_t allow_outside_assets;
+  // The kind of every scene this runtime loads or builds (a `GaitSceneKind`): its
+  // camera domain, judge and built-in policy; `GAIT_SCENE_KIND_AUTO` (0): detected
+  // from each scene's geometry. (ABI 5)
+  uint32_t scene_kind;
 } GaitRuntimeConfig;
 
 // How `gait_scene_begin` interprets the meshes that follow.
@@ -248,6 +295,10 @@ typedef struct GaitSceneDesc {
   float camera_domain_min[3];
   // Camera box, the opposite corner (caller's coordinates).
   float camera_domain_max[3];
+  // The scene's kind (a `GaitSceneKind`), replacing the runtime's
+  // `GaitRuntimeConfig::scene_kind`; `GAIT_SCENE_KIND_AUTO` (0): the runtime's, else
+  // detected from the geometry. (ABI 5)
+  uint32_t scene_kind;
 } GaitSceneDesc;
 
 // One triangle mesh for `gait_scene_add_mesh`. Every array is read during the call and
@@ -309,6 +360,8 @@ typedef struct GaitSceneInfo {
   uint32_t structure_count;
   // Instances whose role is subject (what shots are of).
   uint32_t subject_count;
+  // The scene's kind (a `GaitSceneKind`, never `AUTO`): detected or set. (ABI 5)
+  uint32_t scene_kind;
 } GaitSceneInfo;
 
 // What `gait_suggest_tour` plans. Zero means "the default" for every numeric field; a

@@ -34,7 +34,7 @@ mod tour;
 
 pub use error::{gait_last_error, GaitStatus};
 pub use render::{gait_render_view, GaitPose};
-pub use runtime::{gait_abi_version, gait_runtime_create, gait_runtime_destroy, gait_version, GaitRuntime, GaitRuntimeConfig};
+pub use runtime::{gait_abi_version, gait_runtime_create, gait_runtime_destroy, gait_version, GaitRuntime, GaitRuntimeConfig, GaitSceneKind};
 pub use tour::{
     gait_exclusion_add, gait_exclusion_clear, gait_exclusion_count, gait_exclusion_remove, gait_policy_free, gait_policy_load, gait_shot, gait_shots_count, gait_shots_free, gait_suggest_shots, gait_suggest_tour, gait_tour_free, gait_tour_info, gait_tour_keyframe,
     gait_tour_keyframe_count, gait_tour_sample, GaitKeyframe, GaitPlannerMode, GaitPolicy, GaitShot, GaitShots, GaitShotsRequest, GaitTour, GaitTourInfo, GaitTourRequest,
@@ -46,7 +46,7 @@ pub use scene::{gait_scene_add_mesh, gait_scene_begin, gait_scene_builder_free, 
 /// `GAIT_STATUS_NULL_POINTER`; every out-of-range value is `GAIT_STATUS_INVALID_ARGUMENT`
 /// (pitch beyond ±89° included); output structs report the bytes filled in
 /// `struct_size`; frees wait for calls in flight (`GAIT_STATUS_DESTROYED`).
-pub const GAIT_ABI_VERSION: u32 = 4;
+pub const GAIT_ABI_VERSION: u32 = 5;
 
 /// The oldest ABI whose callers this library serves: their smaller structs are read
 /// with the newer fields at their defaults.

@@ -3,6 +3,7 @@
 use std::ffi::c_char;
 
 use gait_host::SceneOptions;
+use gait_runtime::SceneKind;
 use gait_importers::{AssetAccess, LoadLimits, LoadOptions};
 
 use crate::abi::{read_struct, Versioned};
@@ -48,6 +49,10 @@ pub struct GaitRuntimeConfig {
     /// Nonzero: a scene file may read assets anywhere the process can; zero: only regular
     /// files under the scene file's folder. (ABI 4)
     pub allow_outside_assets: u32,
+    /// The kind of every scene this runtime loads or builds (a `GaitSceneKind`): its
+    /// camera domain, judge and built-in policy; `GAIT_SCENE_KIND_AUTO` (0): detected
+    /// from each scene's geometry. (ABI 5)
+    pub scene_kind: u32,
 }
 
 // SAFETY: repr(C), struct_size first, plain integers and floats.
@@ -75,6 +80,44 @@ pub extern "C" fn gait_version() -> *const c_char {
 #[no_mangle]
 pub extern "C" fn gait_abi_version() -> u32 {
     crate::GAIT_ABI_VERSION
+}
+
+/// A scene's kind as the C ABI names it (`GaitSceneInfo::scene_kind`,
+/// `GaitRuntimeConfig::scene_kind`, `GaitSceneDesc::scene_kind`).
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GaitSceneKind {
+    /// Detected from the geometry (in `GaitSceneInfo`: never).
+    #[allow(dead_code)] // named for C only: the 0 of every kind field
+    Auto = 0,
+    /// The camera inside an enclosing shell.
+    Interior = 1,
+    /// One thing seen from outside: the camera on a shell around it.
+    Object = 2,
+    /// A ground with things on it and no ceiling.
+    Open = 3,
+}
+
+impl GaitSceneKind {
+    /// The C value of `kind`.
+    pub fn of(kind: SceneKind) -> u32 {
+        (match kind {
+            SceneKind::Interior => GaitSceneKind::Interior,
+            SceneKind::Object => GaitSceneKind::Object,
+            SceneKind::Open => GaitSceneKind::Open,
+        }) as u32
+    }
+}
+
+/// The kind a C field asks for (`None`: detect), or an error naming `what`.
+pub(crate) fn scene_kind_arg(value: u32, what: &str) -> FfiResult<Option<SceneKind>> {
+    match value {
+        0 => Ok(None),
+        1 => Ok(Some(SceneKind::Interior)),
+        2 => Ok(Some(SceneKind::Object)),
+        3 => Ok(Some(SceneKind::Open)),
+        other => Err(FfiError::new(GaitStatus::InvalidArgument, format!("{what} is {other}: expected GAIT_SCENE_KIND_AUTO (0), _INTERIOR (1), _OBJECT (2) or _OPEN (3)"))),
+    }
 }
 
 /// `value`, or `default` where the caller left 0.
@@ -109,6 +152,7 @@ fn create(config: Option<GaitRuntimeConfig>) -> FfiResult<RuntimeState> {
         options.aesthetic_size = or_default(c.aesthetic_size, options.aesthetic_size);
         options.clearance_m = or_default(c.clearance_m, options.clearance_m);
         options.load = load_options(&c);
+        options.scene_kind = scene_kind_arg(c.scene_kind, "config->scene_kind")?;
     }
     // The host layer checks the ranges, as for every front end.
     options.env_config().map_err(FfiError::from)?;

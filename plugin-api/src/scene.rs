@@ -5,7 +5,7 @@ use std::sync::{Arc, Mutex};
 
 use gait_host::{HostScene, SceneOptions};
 use gait_runtime::scene::{Material, Mesh, Scene, SceneMetadata, Texture};
-use gait_runtime::{Aabb, SourceFrame, UpAxis};
+use gait_runtime::{Aabb, SceneKind, SourceFrame, UpAxis};
 use glam::{Mat3, Mat4, Vec2, Vec3};
 
 use crate::abi::{read_struct, OutStruct, Versioned};
@@ -66,6 +66,10 @@ pub struct GaitSceneDesc {
     pub camera_domain_min: [f32; 3],
     /// Camera box, the opposite corner (caller's coordinates).
     pub camera_domain_max: [f32; 3],
+    /// The scene's kind (a `GaitSceneKind`), replacing the runtime's
+    /// `GaitRuntimeConfig::scene_kind`; `GAIT_SCENE_KIND_AUTO` (0): the runtime's, else
+    /// detected from the geometry. (ABI 5)
+    pub scene_kind: u32,
 }
 
 // SAFETY: repr(C), struct_size first, integers, floats and a raw pointer.
@@ -143,6 +147,8 @@ pub struct GaitSceneInfo {
     pub structure_count: u32,
     /// Instances whose role is subject (what shots are of).
     pub subject_count: u32,
+    /// The scene's kind (a `GaitSceneKind`, never `AUTO`): detected or set. (ABI 5)
+    pub scene_kind: u32,
 }
 
 // SAFETY: repr(C), struct_size first, integers, floats and chars.
@@ -160,6 +166,7 @@ pub struct SceneBuilder {
     to_world: Mat4,
     /// The camera box of the desc, world frame.
     camera_domain: Option<Aabb>,
+    scene_kind: Option<SceneKind>,
 }
 
 /// Loads a glTF (.gltf, .glb) or USD (.usd, .usda, .usdc, .usdz) file, or a built-in
@@ -217,7 +224,8 @@ pub unsafe extern "C" fn gait_scene_begin(runtime_handle: *mut GaitRuntime, desc
         };
         let name = if desc.name.is_null() { "host scene".to_string() } else { unsafe { string_arg(desc.name, "desc.name") }? };
         let scene = Scene::new(SceneMetadata { name, source: "host".into(), unit_scale: meters_per_unit, warnings: Vec::new() });
-        let builder = SceneBuilder { runtime: rt, runtime_key: rt_key, scene, to_world, camera_domain };
+        let scene_kind = crate::runtime::scene_kind_arg(desc.scene_kind, "desc->scene_kind")?;
+        let builder = SceneBuilder { runtime: rt, runtime_key: rt_key, scene, to_world, camera_domain, scene_kind };
         let key = call.insert(rt_key, Object::SceneBuilder(Arc::new(Mutex::new(builder))))?;
         // SAFETY: checked non-null above.
         unsafe { *out = handle::ptr(key) };
@@ -366,7 +374,7 @@ pub unsafe extern "C" fn gait_scene_end(scene_builder: *mut GaitSceneBuilder, ou
             return Err(FfiError::new(GaitStatus::Scene, "the scene has no meshes (call gait_scene_add_mesh first)"));
         }
         let scene = std::mem::replace(&mut b.scene, Scene::new(SceneMetadata::default()));
-        let options = SceneOptions { camera_domain: b.camera_domain, ..b.runtime.scene_options.clone() };
+        let options = SceneOptions { camera_domain: b.camera_domain, scene_kind: b.scene_kind.or(b.runtime.scene_options.scene_kind), ..b.runtime.scene_options.clone() };
         let state = HostScene::new(scene, &options)?;
         let key = call.insert(b.runtime_key, Object::Scene(Arc::new(state)))?;
         // SAFETY: checked non-null above.
@@ -409,7 +417,7 @@ pub unsafe extern "C" fn gait_scene_info(scene_handle: *mut GaitScene, info: *mu
         let (s, _) = scene(&mut call, scene_handle)?;
         // SAFETY: valid and writable by contract when non-null.
         let out = unsafe { OutStruct::new(info, "info") }?;
-        let (bounds, domain) = (s.scene().bounds(), s.stage().domain());
+        let (bounds, domain) = (s.scene().bounds(), s.stage().domain().bounds());
         let mut fingerprint = [0 as c_char; 65];
         for (dst, b) in fingerprint.iter_mut().zip(s.fingerprint().bytes().take(64)) {
             *dst = b as c_char;
@@ -426,6 +434,7 @@ pub unsafe extern "C" fn gait_scene_info(scene_handle: *mut GaitScene, info: *mu
             fingerprint,
             structure_count: roles.count(gait_runtime::Role::Structure) as u32,
             subject_count: roles.count(gait_runtime::Role::Subject) as u32,
+            scene_kind: crate::runtime::GaitSceneKind::of(s.kind()),
         });
         Ok(())
     })

@@ -139,7 +139,7 @@ fn box_room_cm_z_up() -> (Vec<f32>, Vec<u32>) {
 fn an_engine_pushes_meshes_in_its_own_units_and_up_axis() {
     let rt = new_runtime();
     let name = CString::new("unreal level").unwrap();
-    let desc = GaitSceneDesc { struct_size: std::mem::size_of::<GaitSceneDesc>() as u32, up_axis: GaitUpAxis::Z as u32, meters_per_unit: 0.01, name: name.as_ptr(), has_camera_domain: 0, camera_domain_min: [0.0; 3], camera_domain_max: [0.0; 3] };
+    let desc = GaitSceneDesc { struct_size: std::mem::size_of::<GaitSceneDesc>() as u32, up_axis: GaitUpAxis::Z as u32, meters_per_unit: 0.01, name: name.as_ptr(), has_camera_domain: 0, camera_domain_min: [0.0; 3], camera_domain_max: [0.0; 3], scene_kind: 0 };
     let mut b = null_mut();
     assert_eq!(unsafe { gait_scene_begin(rt, &desc, &mut b) }, GaitStatus::Ok, "{}", last_error());
     let (p, idx) = box_room_cm_z_up();
@@ -467,7 +467,7 @@ fn push_box(rt: *mut GaitRuntime, size: [f32; 3], z_up_cm: bool, domain: Option<
         Some((a, b)) => (1, (to_caller(a), to_caller(b))),
         None => (0, ([0.0; 3], [0.0; 3])),
     };
-    let desc = GaitSceneDesc { struct_size: std::mem::size_of::<GaitSceneDesc>() as u32, up_axis, meters_per_unit, name: name.as_ptr(), has_camera_domain, camera_domain_min, camera_domain_max };
+    let desc = GaitSceneDesc { struct_size: std::mem::size_of::<GaitSceneDesc>() as u32, up_axis, meters_per_unit, name: name.as_ptr(), has_camera_domain, camera_domain_min, camera_domain_max, scene_kind: 0 };
     let mut b = null_mut();
     assert_eq!(unsafe { gait_scene_begin(rt, &desc, &mut b) }, GaitStatus::Ok, "{}", last_error());
     let mut p = Vec::new();
@@ -522,9 +522,58 @@ fn the_host_sets_the_camera_box_in_its_own_units() {
         assert!((0..3).all(|i| p[i] >= lo[i] - 1e-4 && p[i] <= hi[i] + 1e-4), "keyframe {p:?} outside the box");
     }
     let name = CString::new("bad").unwrap();
-    let inverted = GaitSceneDesc { struct_size: std::mem::size_of::<GaitSceneDesc>() as u32, up_axis: 0, meters_per_unit: 1.0, name: name.as_ptr(), has_camera_domain: 1, camera_domain_min: [f32::NAN, 0.0, 0.0], camera_domain_max: [1.0; 3] };
+    let inverted = GaitSceneDesc { struct_size: std::mem::size_of::<GaitSceneDesc>() as u32, up_axis: 0, meters_per_unit: 1.0, name: name.as_ptr(), has_camera_domain: 1, camera_domain_min: [f32::NAN, 0.0, 0.0], camera_domain_max: [1.0; 3], scene_kind: 0 };
     let mut b = null_mut();
     assert_eq!(unsafe { gait_scene_begin(rt, &inverted, &mut b) }, GaitStatus::InvalidArgument);
     assert!(last_error().contains("camera_domain"), "{}", last_error());
     assert_eq!(gait_runtime_destroy(rt), GaitStatus::Ok);
+}
+
+fn kind_of(scene: *mut GaitScene) -> u32 {
+    let mut info = GaitSceneInfo { struct_size: std::mem::size_of::<GaitSceneInfo>() as u32, ..unsafe { std::mem::zeroed() } };
+    assert_eq!(unsafe { gait_scene_info(scene, &mut info) }, GaitStatus::Ok, "{}", last_error());
+    info.scene_kind
+}
+
+#[test]
+fn scene_kinds_are_reported_and_set_per_runtime_and_per_built_scene() {
+    const CUBE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/usd-wg/test_assets/schemaTests/usdGeom/primitives/cube.usda");
+    let rt = new_runtime();
+    let (room, cube) = (load(rt, "builtin:room").unwrap(), load(rt, CUBE).unwrap());
+    assert_eq!((kind_of(room), kind_of(cube)), (GaitSceneKind::Interior as u32, GaitSceneKind::Object as u32));
+    // The cube's shots are framed from its shell.
+    let request = GaitShotsRequest { struct_size: std::mem::size_of::<GaitShotsRequest>() as u32, k: 2, ..unsafe { std::mem::zeroed() } };
+    let mut shots = null_mut();
+    assert_eq!(unsafe { gait_suggest_shots(rt, cube, &request, &mut shots) }, GaitStatus::Ok, "{}", last_error());
+    assert_eq!(gait_shots_free(shots), GaitStatus::Ok);
+
+    // A runtime that loads every scene as an interior: the cube then has no camera position.
+    let forced = GaitRuntimeConfig { scene_kind: GaitSceneKind::Interior as u32, ..config() };
+    let mut rt2 = null_mut();
+    assert_eq!(unsafe { gait_runtime_create(&forced, &mut rt2) }, GaitStatus::Ok, "{}", last_error());
+    let cube2 = load(rt2, CUBE).unwrap();
+    assert_eq!(kind_of(cube2), GaitSceneKind::Interior as u32);
+    let mut none = null_mut();
+    assert_ne!(unsafe { gait_suggest_shots(rt2, cube2, &request, &mut none) }, GaitStatus::Ok);
+    assert!(last_error().contains("no valid camera position"), "{}", last_error());
+    let bad = GaitRuntimeConfig { scene_kind: 9, ..config() };
+    let mut rt3 = null_mut();
+    assert_eq!(unsafe { gait_runtime_create(&bad, &mut rt3) }, GaitStatus::InvalidArgument);
+    assert!(last_error().contains("config->scene_kind is 9"), "{}", last_error());
+
+    // A host-built scene names its own kind.
+    let name = CString::new("crate").unwrap();
+    let desc = GaitSceneDesc { struct_size: std::mem::size_of::<GaitSceneDesc>() as u32, up_axis: 0, meters_per_unit: 1.0, name: name.as_ptr(), has_camera_domain: 0, camera_domain_min: [0.0; 3], camera_domain_max: [0.0; 3], scene_kind: GaitSceneKind::Object as u32 };
+    let mut builder = null_mut();
+    assert_eq!(unsafe { gait_scene_begin(rt2, &desc, &mut builder) }, GaitStatus::Ok, "{}", last_error());
+    let positions: [f32; 24] = [0., 0., 0., 1., 0., 0., 0., 1., 0., 1., 1., 0., 0., 0., 1., 1., 0., 1., 0., 1., 1., 1., 1., 1.];
+    let indices: [u32; 36] = [0, 2, 3, 0, 3, 1, 4, 5, 7, 4, 7, 6, 0, 1, 5, 0, 5, 4, 2, 6, 7, 2, 7, 3, 0, 4, 6, 0, 6, 2, 1, 3, 7, 1, 7, 5];
+    let mesh = GaitMeshDesc { struct_size: std::mem::size_of::<GaitMeshDesc>() as u32, positions: positions.as_ptr(), vertex_count: 8, indices: indices.as_ptr(), index_count: 36, ..unsafe { std::mem::zeroed() } };
+    assert_eq!(unsafe { gait_scene_add_mesh(builder, &mesh) }, GaitStatus::Ok, "{}", last_error());
+    let mut built = null_mut();
+    assert_eq!(unsafe { gait_scene_end(builder, &mut built) }, GaitStatus::Ok, "{}", last_error());
+    assert_eq!(kind_of(built), GaitSceneKind::Object as u32);
+    for rt in [rt, rt2] {
+        assert_eq!(gait_runtime_destroy(rt), GaitStatus::Ok);
+    }
 }

@@ -14,15 +14,59 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::camera::Pose5;
-use crate::scene::{Aabb, Scene};
+use crate::domain::CameraDomain;
+use crate::scene::Scene;
 
 /// Default minimum distance between the camera and any surface, meters.
 pub const DEFAULT_CLEARANCE_M: f32 = 0.15;
 
+/// Random positions [`CollisionWorld::sample_start_pose`] tries before it gives up.
+pub const START_POSE_TRIES: usize = 10_000;
+
+/// What a search for one valid camera position found ([`CollisionWorld::probe_free_space`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FreeSpaceProbe {
+    /// Positions tried.
+    pub tried: usize,
+    /// Valid positions found (the search stops at the first).
+    pub valid: usize,
+    /// Positions outside the domain (an orbit shell's box corners).
+    pub outside: usize,
+    /// Positions behind a surface (inside geometry).
+    pub inside: usize,
+    /// Positions closer than the clearance to a surface.
+    pub too_close: usize,
+}
+
+impl FreeSpaceProbe {
+    /// Why no position was valid and what to do, for an error message (`world` is the
+    /// world probed).
+    pub fn explain(&self, world: &CollisionWorld) -> String {
+        let b = world.domain().bounds();
+        let thinnest = b.size().min_element();
+        if thinnest < 2.0 * world.clearance {
+            return format!(
+                "the camera domain is {thinnest:.3} m across on its thinnest axis, less than twice the clearance of {:.3} m; give a larger camera domain or a smaller clearance",
+                world.clearance
+            );
+        }
+        if self.inside * 2 >= self.tried {
+            return format!(
+                "the camera domain lies inside geometry ({} of {} sampled positions are behind a surface); if the camera should film this from outside, load it with the scene kind `object`, or give a camera domain outside the geometry",
+                self.inside, self.tried
+            );
+        }
+        format!(
+            "every sampled position is behind a surface or closer than the clearance of {:.3} m to one ({} too close, {} inside, {} outside of {}); give a smaller clearance or a camera domain with free space",
+            world.clearance, self.too_close, self.inside, self.outside, self.tried
+        )
+    }
+}
+
 /// Why a camera position is not valid.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 pub enum Invalid {
-    /// Outside the camera domain box (GAIT's only validity rule).
+    /// Outside the camera domain (GAIT's only validity rule).
     OutsideDomain,
     /// Behind the nearest surface, i.e. inside an object or outside the rooms.
     InsideGeometry,
@@ -46,7 +90,7 @@ pub enum CollideError {
 /// The collision structure of one scene.
 pub struct CollisionWorld {
     mesh: TriMesh,
-    domain: Aabb,
+    domain: CameraDomain,
     /// Minimum camera-to-surface distance, meters.
     pub clearance: f32,
 }
@@ -68,16 +112,17 @@ impl CollisionWorld {
         let flags = TriMeshFlags::ORIENTED | TriMeshFlags::MERGE_DUPLICATE_VERTICES | TriMeshFlags::DELETE_DEGENERATE_TRIANGLES;
         let mesh = TriMesh::with_flags(vertices, indices, flags)
             .map_err(|e| CollideError::Mesh { name: scene.metadata.name.clone(), reason: e.to_string() })?;
-        Ok(Self { mesh, domain: scene.camera_domain(), clearance: DEFAULT_CLEARANCE_M })
+        Ok(Self { mesh, domain: CameraDomain::Box(scene.camera_domain()), clearance: DEFAULT_CLEARANCE_M })
     }
 
-    /// The camera domain used for [`Invalid::OutsideDomain`].
-    pub fn domain(&self) -> Aabb {
+    /// The camera domain used for [`Invalid::OutsideDomain`] (initially the scene's box,
+    /// [`Scene::camera_domain`]).
+    pub fn domain(&self) -> CameraDomain {
         self.domain
     }
 
     /// Replaces the camera domain.
-    pub fn set_domain(&mut self, domain: Aabb) {
+    pub fn set_domain(&mut self, domain: CameraDomain) {
         self.domain = domain;
     }
 
@@ -137,13 +182,37 @@ impl CollisionWorld {
     }
 
     /// A uniformly random valid camera position in free space (rejection sampling in the
-    /// domain), or `None` after `max_tries` failures.
+    /// domain's box, [`CameraDomain::bounds`]), or `None` after `max_tries` failures.
     pub fn sample_free_point(&self, rng: &mut impl Rng, max_tries: usize) -> Option<Vec3> {
-        let (lo, size) = (self.domain.min, self.domain.size());
+        let bounds = self.domain.bounds();
+        let (lo, size) = (bounds.min, bounds.size());
         (0..max_tries).find_map(|_| {
             let p = lo + size * Vec3::new(rng.random::<f32>(), rng.random::<f32>(), rng.random::<f32>());
             self.check_point(p).ok().map(|_| p)
         })
+    }
+
+    /// Searches up to `tries` random positions of the domain (a box uniformly, a shell as
+    /// [`crate::domain::OrbitShell::sample`]) for a valid one, stopping at the first, and
+    /// counts why the others were refused. Deterministic in `seed`.
+    pub fn probe_free_space(&self, seed: u64, tries: usize) -> FreeSpaceProbe {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let bounds = self.domain.bounds();
+        let mut probe = FreeSpaceProbe::default();
+        while probe.tried < tries && probe.valid == 0 {
+            probe.tried += 1;
+            let p = match self.domain {
+                CameraDomain::Box(_) => bounds.min + bounds.size() * Vec3::new(rng.random::<f32>(), rng.random::<f32>(), rng.random::<f32>()),
+                CameraDomain::Orbit(shell) => shell.sample(&mut rng).position,
+            };
+            match self.check_point(p) {
+                Ok(()) => probe.valid += 1,
+                Err(Invalid::OutsideDomain) => probe.outside += 1,
+                Err(Invalid::InsideGeometry) => probe.inside += 1,
+                Err(Invalid::TooClose | Invalid::CrossesGeometry) => probe.too_close += 1,
+            }
+        }
+        probe
     }
 
     /// The valid camera position nearest to `p` on a 0.1 m grid around it, searched out to
@@ -161,14 +230,23 @@ impl CollisionWorld {
         offsets.into_iter().map(|o| p + o).find(|&q| self.check_point(q).is_ok())
     }
 
-    /// A random valid start pose: a free position, a uniform yaw and a level-ish pitch
-    /// (uniform in ±15°), deterministic in `seed`.
+    /// A random valid start pose, deterministic in `seed`: in a box a free position, a
+    /// uniform yaw and a level-ish pitch (uniform in ±15°); on an orbit shell a valid
+    /// [`crate::domain::OrbitShell::sample`]. `None` after [`START_POSE_TRIES`] failures.
     pub fn sample_start_pose(&self, seed: u64) -> Option<Pose5> {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let p = self.sample_free_point(&mut rng, 10_000)?;
-        let yaw = rng.random_range(-std::f32::consts::PI..std::f32::consts::PI);
-        let pitch = rng.random_range(-15f32..15f32).to_radians();
-        Some(Pose5::new(p, yaw, pitch))
+        match self.domain {
+            CameraDomain::Box(_) => {
+                let p = self.sample_free_point(&mut rng, START_POSE_TRIES)?;
+                let yaw = rng.random_range(-std::f32::consts::PI..std::f32::consts::PI);
+                let pitch = rng.random_range(-15f32..15f32).to_radians();
+                Some(Pose5::new(p, yaw, pitch))
+            }
+            CameraDomain::Orbit(shell) => (0..START_POSE_TRIES).find_map(|_| {
+                let pose = shell.sample(&mut rng);
+                self.check_point(pose.position).ok().map(|_| pose)
+            }),
+        }
     }
 }
 

@@ -15,6 +15,7 @@ pub mod aabb;
 pub mod aesthetics;
 pub mod camera;
 pub mod collide;
+pub mod domain;
 pub mod env;
 pub mod export;
 pub mod frame;
@@ -30,6 +31,7 @@ pub mod seed;
 mod tract_cpu;
 
 pub use camera::{NormalizedPose, Pose5};
+pub use domain::{CameraDomain, OrbitShell};
 pub use frame::{SourceFrame, UpAxis};
 pub use policy::{Policy, PolicyError, PolicyManifest};
 pub use render::{Outputs, RenderError, RenderSettings, Renderer, Views};

@@ -339,3 +339,25 @@ def test_stage_camera_matrices_match_the_convention():
     (z,) = gait.camera_matrices([pose], z_up=True, meters_per_unit=0.01)
     assert np.allclose(z[3, :3], [100.0, 200.0, 150.0], atol=1e-4), "(x, y, z) m -> (x, -z, y) cm"
     assert gait.focal_length() == pytest.approx(20.955 / (2 * np.tan(np.pi / 6)))
+
+
+CUBE = ROOT.parent / "shared/usd-wg/test_assets/schemaTests/usdGeom/primitives/cube.usda"
+
+
+def test_scene_kinds_are_detected_and_set_and_objects_get_presets_and_moves():
+    cube = gait.Scene.load(str(CUBE), aesthetic_size=96)
+    assert cube.kind == "object"
+    presets = gait.suggest_shots(cube, presets=["hero", "top"])
+    assert [p["preset"] for p in presets] == ["hero", "top"]
+    assert presets[0]["score"] > presets[1]["score"] > 0  # three-quarter beats straight down
+    tour = gait.suggest_tour(cube, camera_move="turntable")
+    assert tour["source"] == "ObjectMove" and len(tour["keyframes"]) == 16
+    assert all(k["aesthetic"] > 0.2 for k in tour["keyframes"])
+    forced = gait.Scene.load(str(CUBE), scene_kind="interior")
+    assert forced.kind == "interior"
+    with pytest.raises(gait.GaitError, match="no valid camera position"):
+        gait.suggest_shots(forced)
+    with pytest.raises(gait.GaitError, match="scene_kind"):
+        gait.Scene.load(str(CUBE), scene_kind="cave")
+    with pytest.raises(gait.GaitError, match="object scene"):
+        gait.suggest_tour(gait.Scene.load("builtin:room", aesthetic_size=64), camera_move="orbit")

@@ -26,8 +26,8 @@ WG = REPO.parent / "shared" / "usd-wg" / "test_assets"
 #: Working Group assets copied into the batch folder (paths under test_assets).
 WG_ASSETS = [
     "foundation/stage_configuration/metersPerUnit/metersPerUnit_mix.usda",
-    # Sublayers of metersPerUnit_mix: copied so it composes, excluded from the batch
-    # (each is one closed cube that leaves a camera no free space).
+    # Sublayers of metersPerUnit_mix: copied so it composes; parts of it, and excluded
+    # from the batch here besides (test_sublayers_are_parts_without_excludes).
     "foundation/stage_configuration/metersPerUnit/metersPerUnit_1.usda",
     "foundation/stage_configuration/metersPerUnit/metersPerUnit_10.usda",
 ]
@@ -178,7 +178,9 @@ def test_originals_are_untouched_and_only_layers_are_added(batch):
     after = sha256_tree(batch.folder)
     assert {k: after[k] for k in batch.before} == batch.before
     added = sorted(set(after) - set(batch.before))
-    assert added == sorted(a[: -len(Path(a).suffix)] + ".gait.usda" for a in EXPECTED_OK)
+    stems = [a[: -len(Path(a).suffix)] for a in EXPECTED_OK]
+    # A camera layer and a contact sheet per planned asset, one summary sheet.
+    assert added == sorted([s + ".gait.usda" for s in stems] + [s + ".gait.png" for s in stems] + ["gait_summary.png"])
 
 
 def test_tour_camera_is_sampled_at_every_frame(batch):
@@ -347,6 +349,23 @@ def test_assets_are_found_sorted_without_own_layers(tmp_path):
     layer = usd_batch.layer_path_for(str(tmp_path), "b/z.usdc", str(tmp_path / "out"))
     assert layer == str(tmp_path / "out" / "b" / "z.gait.usda")
     assert usd_batch.sublayer_path(layer, str(tmp_path / "b" / "z.usdc")) == "../../b/z.usdc"
+
+
+def test_sublayers_are_parts_without_excludes(tmp_path):
+    """Without --exclude the mix's sublayers are found as parts of it, not assets."""
+    pytest.importorskip("pxr")
+    usd_batch = load_script()
+    make_batch_folder(tmp_path)
+    files = usd_batch.find_usd_files(str(tmp_path))
+    mix = "wg/" + WG_ASSETS[0]
+    assert usd_batch.find_parts(str(tmp_path), files) == {"wg/" + rel: [mix] for rel in WG_ASSETS[1:]}
+    args = usd_batch.parse_args([str(tmp_path), "--no-sheets"])
+    roots, parts = usd_batch.select_assets(args)
+    assert roots == sorted([BROKEN, ROOM, mix])
+    assert [(r["asset"], r["status"], r["reason"]) for r in parts] == [
+        ("wg/" + rel, "skipped", f"part of {mix}") for rel in WG_ASSETS[1:]]
+    args = usd_batch.parse_args([str(tmp_path), "--no-sheets", "--pattern", "*_1.usda", "--pattern", "room_*"])
+    assert usd_batch.select_assets(args) == (sorted([ROOM, "wg/" + WG_ASSETS[1]]), [])
 
 
 def test_layer_authoring_with_pxr_only(tmp_path):

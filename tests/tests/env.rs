@@ -243,7 +243,7 @@ fn mean_return_and_aesthetic(shared: &Arc<EnvScene>, episodes: usize, pan_from: 
 fn standing_in_the_middle_and_panning_earns_more_than_random_actions() {
     let scene = load("builtin:room");
     let shared = Arc::new(EnvScene::new(&scene, &EnvConfig::default(), None).unwrap());
-    let d = shared.domain();
+    let d = shared.domain().bounds();
     let mut center = d.center();
     center.y = (d.min.y + 1.5).min(d.max.y);
     let eye = shared.collision().nearest_free_point(center, 1.5).expect("free space near the room's center");

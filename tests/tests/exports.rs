@@ -177,7 +177,7 @@ fn document_sheet_and_map_describe_the_tour() {
     let start = projection.project(tour.keyframes[0].pose.position);
     assert_eq!(map.get_pixel(start.x.round() as u32, start.y.round() as u32).0, START_COLOR);
     // The floor plan is drawn: most of the room's interior is not background.
-    let domain = env_scene.domain();
+    let domain = env_scene.domain().bounds();
     let center = projection.project(Vec3::new(domain.min.x + 0.1, 0.0, domain.min.z + 0.1));
     assert_ne!(map.get_pixel(center.x as u32, center.y as u32).0, [250, 250, 250], "the floor near the domain corner is drawn");
 }
@@ -285,7 +285,7 @@ fn frames_of_a_longer_earlier_export_do_not_survive() {
     }
     std::fs::write(dir.join("frame_notes.png"), "keep").unwrap();
     std::fs::write(dir.join("notes.txt"), "keep").unwrap();
-    let start = scene.start_poses.first().copied().unwrap_or_else(|| Pose5::new(env_scene.domain().center(), 0.0, 0.0));
+    let start = scene.start_poses.first().copied().unwrap_or_else(|| Pose5::new(env_scene.domain().bounds().center(), 0.0, 0.0));
     let poses: Vec<Pose5> = (0..3).map(|i| Pose5::new(start.position, start.yaw + 0.2 * i as f32, 0.0)).collect();
     let mut calls = 0;
     let files = render_frames(env_scene.renderer(), &poses, 16, &dir, &mut |_, _| calls += 1).unwrap();
@@ -325,7 +325,7 @@ fn ffmpeg_reads_only_the_frames_asked_for_through_file_urls() {
     let frames = dir.join("frames");
     let scene = gait_importers::load_scene("builtin:room").unwrap();
     let env_scene = EnvScene::new(&scene, &config(), None).unwrap();
-    let poses = vec![Pose5::new(env_scene.domain().center(), 0.0, 0.0); 10];
+    let poses = vec![Pose5::new(env_scene.domain().bounds().center(), 0.0, 0.0); 10];
     gait_runtime::export::render_frames(env_scene.renderer(), &poses, 16, &frames, &mut |_, _| {}).unwrap();
     let out = dir.join("tour.mp4");
     match encode_mp4(&frames, 4, 30.0, &out).unwrap() {

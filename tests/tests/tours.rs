@@ -67,7 +67,7 @@ fn successive_session_tours_end_at_least_a_radius_apart() {
         let mut ends = Vec::new();
         for seed in 0..4 {
             let tour = session.suggest_tour(&TourRequest { planner: PlannerOptions { max_generations: 2, ..request(seed).planner }, ..request(seed) }, None, true).unwrap();
-            let end = tour.end_pose().normalized(&scene.domain());
+            let end = scene.domain().normalize(tour.end_pose());
             // The tour keeps out of every earlier exclusion ball: D = 1 at the end.
             for (j, e) in ends.iter().enumerate() {
                 let d = pose_distance(&end, e);

@@ -7,7 +7,7 @@ use gait_host::{HostScene, PolicyChoice, SceneOptions, ShotSpec, TourSpec};
 use gait_importers::{AssetAccess, LoadLimits, LoadOptions};
 use gait_importers::usd::camera_layer::{stage_camera_matrix, CameraLayerOptions, APERTURE};
 use gait_runtime::env::{EnvConfig, EnvScene};
-use gait_runtime::plan::{ExclusionId, ExclusionSession, Interpolation, PlannerMode};
+use gait_runtime::plan::{ExclusionId, ExclusionSession, Interpolation, ObjectMove, PlannerMode, ShotPreset};
 use gait_runtime::policy::Policy as RuntimePolicy;
 use gait_runtime::render::{Outputs, RenderSettings, DEFAULT_VERTICAL_FOV};
 use gait_runtime::roles::RoleOverride;
@@ -46,9 +46,13 @@ impl Scene {
 /// Scene options from the Python arguments: `aesthetic_size` (None: the default), the
 /// camera box `((x0, y0, z0), (x1, y1, z1))` in meters, world frame (+Y up), and `roles`
 /// ({selector: "structure" | "subject"}, selector a mesh name, label or `id:N`), applied
-/// in sorted selector order.
-fn scene_options(aesthetic_size: Option<u32>, domain: Option<Corners>, roles: Option<BTreeMap<String, String>>) -> PyResult<SceneOptions> {
+/// in sorted selector order, and `scene_kind` ("interior", "object", "open"; None:
+/// detected).
+fn scene_options(aesthetic_size: Option<u32>, domain: Option<Corners>, roles: Option<BTreeMap<String, String>>, scene_kind: Option<&str>) -> PyResult<SceneOptions> {
     let mut options = SceneOptions::default();
+    if let Some(kind) = scene_kind {
+        options.scene_kind = Some(gait_runtime::SceneKind::from_name(kind).ok_or_else(|| gait_msg(format!("scene_kind: unknown kind {kind:?} (interior, object or open)")))?);
+    }
     if let Some(size) = aesthetic_size {
         options.aesthetic_size = size;
     }
@@ -115,7 +119,7 @@ impl Scene {
     /// load limits (None: the host default, [`LoadLimits::default`]) and, unless
     /// `allow_outside_assets`, reading assets only under the scene file's folder.
     #[staticmethod]
-    #[pyo3(signature = (spec, *, aesthetic_size = None, camera_domain = None, roles = None, max_file_bytes = None, max_triangles = None, max_instances = None, max_texture_bytes = None, max_nesting_depth = None, allow_outside_assets = false))]
+    #[pyo3(signature = (spec, *, aesthetic_size = None, camera_domain = None, roles = None, scene_kind = None, max_file_bytes = None, max_triangles = None, max_instances = None, max_texture_bytes = None, max_nesting_depth = None, allow_outside_assets = false))]
     #[allow(clippy::too_many_arguments)]
     fn load(
         py: Python<'_>,
@@ -123,6 +127,7 @@ impl Scene {
         aesthetic_size: Option<u32>,
         camera_domain: Option<Corners>,
         roles: Option<BTreeMap<String, String>>,
+        scene_kind: Option<&str>,
         max_file_bytes: Option<&Bound<'_, PyAny>>,
         max_triangles: Option<&Bound<'_, PyAny>>,
         max_instances: Option<&Bound<'_, PyAny>>,
@@ -130,7 +135,7 @@ impl Scene {
         max_nesting_depth: Option<&Bound<'_, PyAny>>,
         allow_outside_assets: bool,
     ) -> PyResult<Self> {
-        let mut options = scene_options(aesthetic_size, camera_domain, roles)?;
+        let mut options = scene_options(aesthetic_size, camera_domain, roles, scene_kind)?;
         options.load = load_options(&LimitArgs { max_file_bytes, max_triangles, max_instances, max_texture_bytes, max_nesting_depth }, allow_outside_assets)?;
         crate::prepare_renderer(py)?;
         let host = py.detach(|| HostScene::load(spec, &options)).map_err(gait_err)?;
@@ -139,9 +144,9 @@ impl Scene {
 
     /// One mesh from numpy arrays (positions (N, 3), indices (M, 3) or (3M,)).
     #[staticmethod]
-    #[pyo3(signature = (positions, indices, *, base_color = (0.8, 0.8, 0.8, 1.0), label = String::new(), up_axis = "Y", meters_per_unit = 1.0, aesthetic_size = None, camera_domain = None))]
+    #[pyo3(signature = (positions, indices, *, base_color = (0.8, 0.8, 0.8, 1.0), label = String::new(), up_axis = "Y", meters_per_unit = 1.0, aesthetic_size = None, camera_domain = None, scene_kind = None))]
     #[allow(clippy::too_many_arguments)]
-    fn from_arrays(py: Python<'_>, positions: &Bound<'_, PyAny>, indices: &Bound<'_, PyAny>, base_color: (f32, f32, f32, f32), label: String, up_axis: &str, meters_per_unit: f32, aesthetic_size: Option<u32>, camera_domain: Option<Corners>) -> PyResult<Self> {
+    fn from_arrays(py: Python<'_>, positions: &Bound<'_, PyAny>, indices: &Bound<'_, PyAny>, base_color: (f32, f32, f32, f32), label: String, up_axis: &str, meters_per_unit: f32, aesthetic_size: Option<u32>, camera_domain: Option<Corners>, scene_kind: Option<&str>) -> PyResult<Self> {
         let pos = f32_array(py, positions, "positions")?;
         if pos.ndim() != 2 || pos.shape()[1] != 3 {
             return Err(gait_msg(format!("positions: expected shape (N, 3), got {:?}", pos.shape())));
@@ -176,7 +181,7 @@ impl Scene {
         mesh.compute_normals();
         let mut scene = RuntimeScene::new(SceneMetadata { name: "python".into(), source: "python".into(), unit_scale: meters_per_unit, warnings: Vec::new() });
         scene.meshes.push(mesh);
-        let options = scene_options(aesthetic_size, camera_domain, None)?;
+        let options = scene_options(aesthetic_size, camera_domain, None, scene_kind)?;
         crate::prepare_renderer(py)?;
         let host = py.detach(|| HostScene::new(scene, &options)).map_err(gait_err)?;
         Ok(Self { host })
@@ -194,8 +199,8 @@ impl Scene {
         self.host.fingerprint().to_string()
     }
 
-    /// The scene's kind, "interior", "object" or "open", detected from its geometry
-    /// (docs/architecture.md § Scene kinds): which built-in policy serves it.
+    /// The scene's kind, "interior", "object" or "open": `scene_kind` if given, else
+    /// detected from its geometry (docs/architecture.md § Scene kinds).
     #[getter]
     fn kind(&self) -> &'static str {
         self.host.kind().name()
@@ -217,10 +222,11 @@ impl Scene {
         corners(self.host.scene().bounds())
     }
 
-    /// The box cameras may stand in, meters.
+    /// The box cameras may stand in (for an object, the box around its orbit shell),
+    /// meters.
     #[getter]
     fn camera_domain(&self) -> Corners {
-        corners(self.env().domain())
+        corners(self.env().domain().bounds())
     }
 
     /// Every instance's role: a list of (instance id, "structure" | "subject", source),
@@ -307,9 +313,10 @@ impl Scene {
     }
 
     /// `pose` (meters, radians) in normalized units, as observations and exclusions use
-    /// them: the camera domain to [-1, 1]^3, yaw/π wrapped to [-1, 1), pitch/(π/2).
+    /// them: the camera domain to [-1, 1]^3, yaw/π wrapped to [-1, 1), pitch/(π/2) (for an
+    /// object: truck, elevation, distance, yaw/π, tilt on its orbit shell).
     fn normalize(&self, pose: (f32, f32, f32, f32, f32)) -> PyResult<(f32, f32, f32, f32, f32)> {
-        let [x, y, z, yaw, pitch] = pose_tuple(pose, "pose")?.normalized(&self.env().domain());
+        let [x, y, z, yaw, pitch] = self.env().domain().normalize(pose_tuple(pose, "pose")?);
         Ok((x, y, z, yaw, pitch))
     }
 
@@ -373,7 +380,7 @@ impl Policy {
 /// A tour against the scene's exclusions (see the stubs for the arguments). Arguments
 /// left at None take the host layer's defaults ([`TourSpec::default`]).
 #[pyfunction]
-#[pyo3(signature = (scene, *, policy = None, no_policy = false, start = None, seed = 0, start_candidates = None, greedy = None, popsize = None, sigma = None, generations = None, plan_size = None, smooth = false, remember = false))]
+#[pyo3(signature = (scene, *, policy = None, no_policy = false, start = None, seed = 0, start_candidates = None, greedy = None, popsize = None, sigma = None, generations = None, plan_size = None, smooth = false, remember = false, camera_move = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn suggest_tour<'py>(
     py: Python<'py>,
@@ -390,8 +397,10 @@ pub fn suggest_tour<'py>(
     plan_size: Option<u32>,
     smooth: bool,
     remember: bool,
+    camera_move: Option<&str>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let d = TourSpec::default();
+    let camera_move = camera_move.map(|m| ObjectMove::from_name(m).ok_or_else(|| gait_msg(format!("camera_move: unknown move {m:?} (orbit or turntable)")))).transpose()?;
     let policy = match (policy, no_policy) {
         (Some(_), true) => return Err(gait_msg("policy is given and no_policy asks for none")),
         (Some(p), false) => PolicyChoice::Policy(p.policy.clone()),
@@ -414,6 +423,7 @@ pub fn suggest_tour<'py>(
         plan_size: plan_size.unwrap_or(d.plan_size),
         interpolation: if smooth { Interpolation::Smooth } else { Interpolation::Linear },
         remember,
+        camera_move,
         ..d
     };
     let tour = py.detach(|| scene.host.tour(&spec)).map_err(gait_err)?;
@@ -426,9 +436,15 @@ pub fn suggest_tour<'py>(
 /// The k best distinct views, best first. Arguments left at None take the host layer's
 /// defaults ([`ShotSpec::default`]).
 #[pyfunction]
-#[pyo3(signature = (scene, k = None, *, seed = 0, samples = None, generations = None, min_separation = None, remember = false))]
+#[pyo3(signature = (scene, k = None, *, seed = 0, samples = None, generations = None, min_separation = None, remember = false, presets = None))]
 #[allow(clippy::too_many_arguments)]
-pub fn suggest_shots<'py>(py: Python<'py>, scene: &Scene, k: Option<usize>, seed: u64, samples: Option<usize>, generations: Option<u64>, min_separation: Option<f32>, remember: bool) -> PyResult<Bound<'py, PyAny>> {
+pub fn suggest_shots<'py>(py: Python<'py>, scene: &Scene, k: Option<usize>, seed: u64, samples: Option<usize>, generations: Option<u64>, min_separation: Option<f32>, remember: bool, presets: Option<Vec<String>>) -> PyResult<Bound<'py, PyAny>> {
+    if let Some(names) = presets {
+        let presets: Vec<ShotPreset> = names.iter().map(|n| ShotPreset::from_name(n).ok_or_else(|| gait_msg(format!("presets: unknown preset {n:?} (hero, front, side, top)")))).collect::<PyResult<_>>()?;
+        let shots = py.detach(|| scene.host.preset_shots(&presets)).map_err(gait_err)?;
+        let list: Vec<serde_json::Value> = shots.iter().map(|(p, s)| serde_json::json!({ "preset": p, "pose": s.pose, "normalized": s.normalized, "score": s.score })).collect();
+        return to_py(py, &list);
+    }
     let d = ShotSpec::default();
     let spec = ShotSpec { k: k.unwrap_or(d.k), min_separation: min_separation.unwrap_or(d.min_separation), samples: samples.unwrap_or(d.samples), generations: generations.unwrap_or(d.generations), seed, remember };
     let shots = py.detach(|| scene.host.shots(&spec)).map_err(gait_err)?;

@@ -77,7 +77,12 @@ impl Drop for GuardPage {
 fn later_fields_start_past_the_older_versions_and_old_sizes_are_the_minimum() {
     // ABI 3 GaitRuntimeConfig: 4 four-byte fields.
     assert_eq!(offset_of!(GaitRuntimeConfig, max_file_bytes), 16);
-    assert_eq!(size_of::<GaitRuntimeConfig>(), 56);
+    // ABI 4's ended with `allow_outside_assets` (sizeof 56); ABI 5 added `scene_kind`.
+    assert_eq!(offset_of!(GaitRuntimeConfig, scene_kind), 56);
+    assert_eq!(size_of::<GaitRuntimeConfig>(), 64);
+    // ABI 5 added `scene_kind` past the camera box and past the role counts.
+    assert_eq!(offset_of!(GaitSceneDesc, scene_kind), 52);
+    assert_eq!(offset_of!(GaitSceneInfo, scene_kind), 140);
     // ABI 1 GaitSceneDesc ended with `name` (sizeof 24); ABI 3 added the camera box.
     assert_eq!(offset_of!(GaitSceneDesc, has_camera_domain), 24);
     // ABI 2 GaitTourRequest ended with `remember` (sizeof 88); ABI 3 added `no_policy`.
@@ -123,7 +128,7 @@ fn an_older_callers_structs_are_read_and_written_to_their_size_and_no_further() 
 
     // ABI 1 scene desc (24 bytes, before the camera box).
     let name = CString::new("v1 host").unwrap();
-    let v1 = GaitSceneDesc { struct_size: 24, up_axis: GaitUpAxis::Y as u32, meters_per_unit: 1.0, name: name.as_ptr(), has_camera_domain: 1, camera_domain_min: [f32::NAN; 3], camera_domain_max: [f32::NAN; 3] };
+    let v1 = GaitSceneDesc { struct_size: 24, up_axis: GaitUpAxis::Y as u32, meters_per_unit: 1.0, name: name.as_ptr(), has_camera_domain: 1, camera_domain_min: [f32::NAN; 3], camera_domain_max: [f32::NAN; 3], scene_kind: 0 };
     let mut builder = null_mut();
     assert_eq!(unsafe { gait_scene_begin(rt, page.place(&v1, 24), &mut builder) }, GaitStatus::Ok, "{}", last_error());
     assert_eq!(gait_scene_builder_free(builder), GaitStatus::Ok);
@@ -242,7 +247,7 @@ fn null_handles_are_null_pointer_everywhere() {
     let mut k = GaitKeyframe { struct_size: size_of::<GaitKeyframe>() as u32, ..Default::default() };
     let mut shot = GaitShot { struct_size: size_of::<GaitShot>() as u32, ..Default::default() };
     let (mut n, mut pose) = (0u32, GaitPose::default());
-    let desc = GaitSceneDesc { struct_size: size_of::<GaitSceneDesc>() as u32, up_axis: 0, meters_per_unit: 1.0, name: null(), has_camera_domain: 0, camera_domain_min: [0.0; 3], camera_domain_max: [0.0; 3] };
+    let desc = GaitSceneDesc { struct_size: size_of::<GaitSceneDesc>() as u32, up_axis: 0, meters_per_unit: 1.0, name: null(), has_camera_domain: 0, camera_domain_min: [0.0; 3], camera_domain_max: [0.0; 3], scene_kind: 0 };
     let (positions, indices) = ([0.0f32; 9], [0u32, 1, 2]);
     let label = CString::new("wall").unwrap();
     let mesh = super::box_room_desc(&positions, &indices, &label);
@@ -302,7 +307,7 @@ fn abi_version_zero_is_the_current_one_and_older_served_ones_are_accepted() {
             assert!(last_error().contains("abi_version"), "{}", last_error());
         }
     }
-    assert_eq!(gait_abi_version(), 4);
+    assert_eq!(gait_abi_version(), 5);
 }
 
 /// Every numeric field and parameter: a value past its documented range (NaN and ∞
@@ -407,7 +412,7 @@ fn every_numeric_field_refuses_values_out_of_its_range() {
         assert!(last_error().contains(name), "{name}: {}", last_error());
     }
 
-    let desc = |up_axis: u32, meters_per_unit: f32| GaitSceneDesc { struct_size: size_of::<GaitSceneDesc>() as u32, up_axis, meters_per_unit, name: null(), has_camera_domain: 0, camera_domain_min: [0.0; 3], camera_domain_max: [0.0; 3] };
+    let desc = |up_axis: u32, meters_per_unit: f32| GaitSceneDesc { struct_size: size_of::<GaitSceneDesc>() as u32, up_axis, meters_per_unit, name: null(), has_camera_domain: 0, camera_domain_min: [0.0; 3], camera_domain_max: [0.0; 3], scene_kind: 0 };
     let mut b = null_mut();
     for (name, d) in [("up_axis", desc(7, 1.0)), ("meters_per_unit", desc(0, -1.0)), ("meters_per_unit", desc(0, f32::NAN)), ("camera_domain", GaitSceneDesc { has_camera_domain: 1, camera_domain_max: [f32::INFINITY; 3], ..desc(0, 1.0) })] {
         assert_eq!(unsafe { gait_scene_begin(rt, &d, &mut b) }, GaitStatus::InvalidArgument, "{name}");

@@ -137,6 +137,8 @@ pub struct CompositionModel {
     /// The same set as a table indexed by id (ids are small: 1 … mesh count), so the
     /// per-pixel test is an index, not a hash.
     structural_table: Vec<bool>,
+    /// Gates for an open scene ([`CompositionModel::for_open_scene`]).
+    open: bool,
 }
 
 /// Per-instance statistics of one view, gathered in one pass over its pixels.
@@ -158,6 +160,14 @@ impl CompositionModel {
         Self::with_structural(weights, roles.structural_ids().collect())
     }
 
+    /// A model for an open scene (docs/architecture.md § Scene kinds): as
+    /// [`CompositionModel::for_scene`], with the sky, drone-height and ground gates
+    /// ([`open_coverage`], [`open_pitch_sanity`], [`open_bare_ground`]) in place of the
+    /// room's.
+    pub fn for_open_scene(scene: &Scene, weights: CompositionWeights) -> Self {
+        Self { open: true, ..Self::for_scene(scene, weights) }
+    }
+
     fn with_structural(weights: CompositionWeights, structural: HashSet<u32>) -> Self {
         let len = structural.iter().copied().max().map_or(0, |m| m as usize + 1).min(DENSE_IDS);
         let mut structural_table = vec![false; len];
@@ -166,7 +176,7 @@ impl CompositionModel {
                 *slot = true;
             }
         }
-        Self { weights, structural, structural_table }
+        Self { weights, structural, structural_table, open: false }
     }
 
     /// The role of instance `id` as this model sees it.
@@ -235,18 +245,12 @@ impl CompositionModel {
     pub fn floor_and_ceiling(&self, v: &View<'_>) -> (f32, f32) {
         let (Some(depth), Some(ids)) = (v.depth, v.ids) else { return (0.0, 0.0) };
         let (w, h) = (v.width as usize, v.height as usize);
-        if w < 2 || h < 2 || depth.len() != w * h || ids.len() != w * h || !(v.vertical_fov > 0.0) {
+        let Some(unproject) = super::Unprojector::new(v) else { return (0.0, 0.0) };
+        if depth.len() != w * h || ids.len() != w * h {
             return (0.0, 0.0);
         }
-        let ty = (v.vertical_fov * 0.5).tan();
-        let tx = ty * w as f32 / h as f32;
         let (sp, cp) = v.pitch.sin_cos();
-        // Camera-space point of pixel (x, y): −Z forward, +Y up.
-        let point = |x: usize, y: usize, d: f32| {
-            let u = 2.0 * (x as f32 + 0.5) / w as f32 - 1.0;
-            let vv = 1.0 - 2.0 * (y as f32 + 0.5) / h as f32;
-            glam::Vec3::new(d * u * tx, d * vv * ty, -d)
-        };
+        let point = |x: usize, y: usize, d: f32| unproject.point(x, y, d);
         let world_up = |p: glam::Vec3| p.y * cp - p.z * sp;
         let (mut floor, mut ceiling) = (0u32, 0u32);
         for y in 0..h - 1 {
@@ -286,11 +290,11 @@ impl CompositionModel {
         let (floor_fraction, ceiling_fraction) = self.floor_and_ceiling(v);
         let luma = luma(v.rgb);
         CompositionTerms {
-            coverage: coverage(ids),
+            coverage: if self.open { open_coverage(ids) } else { coverage(ids) },
             subject: subject_coverage(subject_fraction),
-            pitch: pitch_sanity(v.pitch),
+            pitch: if self.open { open_pitch_sanity(v.pitch) } else { pitch_sanity(v.pitch) },
             blocker: foreground_blocker(&stats, n),
-            surfaces: bare_surfaces(floor_fraction + ceiling_fraction),
+            surfaces: if self.open { open_bare_ground(floor_fraction) } else { bare_surfaces(floor_fraction + ceiling_fraction) },
             entropy: viewpoint_entropy(ids),
             subjects: subject_entropy(&stats),
             thirds: rule_of_thirds(&salient, w),
@@ -352,9 +356,13 @@ impl AestheticModel for CompositionModel {
             })
             .collect()
     }
+
+    fn terms_json(&self, view: &View<'_>) -> serde_json::Value {
+        serde_json::to_value(self.terms(view)).unwrap_or_default()
+    }
 }
 
-fn smoothstep(e0: f32, e1: f32, x: f32) -> f32 {
+pub(crate) fn smoothstep(e0: f32, e1: f32, x: f32) -> f32 {
     let t = ((x - e0) / (e1 - e0)).clamp(0.0, 1.0);
     t * t * (3.0 - 2.0 * t)
 }
@@ -375,6 +383,32 @@ pub fn subject_coverage(subject_fraction: f32) -> f32 {
 pub fn pitch_sanity(pitch: f32) -> f32 {
     let deg = pitch.to_degrees();
     if deg < 0.0 { 1.0 - smoothstep(25.0, 55.0, -deg) } else { 1.0 - smoothstep(20.0, 50.0, deg) }
+}
+
+/// Pitch sanity of an open scene (gate), in radians: 1 from −60° to +15°, then smoothly
+/// to 0 at −85° and +40°. From a drone the ground and what stands on it are the subject,
+/// so looking well down is fine; straight down is a map, and up is sky.
+pub fn open_pitch_sanity(pitch: f32) -> f32 {
+    let deg = pitch.to_degrees();
+    if deg < 0.0 { 1.0 - smoothstep(60.0, 85.0, -deg) } else { 1.0 - smoothstep(15.0, 40.0, deg) }
+}
+
+/// Bare ground of an open scene (gate): 1 − smoothstep(0.7, 0.95, f), f the share of the
+/// frame that is ground. From above, the ground under the things on it is most of a
+/// good frame; only a frame of nothing but ground is of nothing.
+pub fn open_bare_ground(ground_fraction: f32) -> f32 {
+    1.0 - smoothstep(0.7, 0.95, ground_fraction)
+}
+
+/// Coverage of an open scene (gate): 1 − smoothstep(0.35, 0.8, f_void). Outdoors the
+/// sky is void and a band of it belongs in the frame; a frame that is mostly sky is not
+/// of the scene.
+pub fn open_coverage(ids: &[u32]) -> f32 {
+    if ids.is_empty() {
+        return 0.0;
+    }
+    let void = ids.iter().filter(|&&id| id == 0).count() as f32 / ids.len() as f32;
+    1.0 - smoothstep(0.35, 0.8, void)
 }
 
 /// Distance under which an instance always counts as in front of the lens for
@@ -578,7 +612,7 @@ pub fn colorfulness(rgb: &[u8]) -> f32 {
     ((m / 45.0) as f32).min(1.0)
 }
 
-fn luma(rgb: &[u8]) -> Vec<f32> {
+pub(crate) fn luma(rgb: &[u8]) -> Vec<f32> {
     pixels(rgb).map(|(r, g, b)| (0.2126 * r + 0.7152 * g + 0.0722 * b) / 255.0).collect()
 }
 
@@ -588,7 +622,7 @@ pub fn contrast(rgb: &[u8]) -> f32 {
     contrast_of_luma(&luma(rgb))
 }
 
-fn contrast_of_luma(l: &[f32]) -> f32 {
+pub(crate) fn contrast_of_luma(l: &[f32]) -> f32 {
     if l.is_empty() {
         return 0.0;
     }
@@ -604,7 +638,7 @@ pub fn exposure(rgb: &[u8]) -> f32 {
     exposure_of_luma(&luma(rgb))
 }
 
-fn exposure_of_luma(l: &[f32]) -> f32 {
+pub(crate) fn exposure_of_luma(l: &[f32]) -> f32 {
     if l.is_empty() {
         return 0.0;
     }

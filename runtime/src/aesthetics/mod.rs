@@ -6,9 +6,11 @@
 //! - [`onnx::OnnxAesthetics`]: any ONNX image-aesthetics model with a sidecar JSON.
 
 pub mod composition;
+pub mod object;
 pub mod onnx;
 
 pub use composition::{CompositionModel, CompositionTerms, CompositionWeights};
+pub use object::{ObjectFramingModel, ObjectTerms, ObjectWeights};
 pub use onnx::{OnnxAesthetics, OnnxAestheticsSpec};
 
 /// One rendered view as an aesthetic model reads it. Rows top to bottom.
@@ -35,6 +37,35 @@ impl<'a> View<'a> {
     /// View `i` of a rendered batch, seen from a camera at `pitch` radians.
     pub fn of(views: &'a crate::render::Views, i: usize, pitch: f32) -> Self {
         View { width: views.width, height: views.height, rgb: views.rgb_of(i).unwrap_or(&[]), depth: views.depth_of(i), ids: views.ids_of(i), pitch, vertical_fov: views.vertical_fov }
+    }
+}
+
+/// Turns a view's pixels and depths into camera-space points (meters; −Z forward, +Y
+/// up, +X right), for terms that read surfaces from depth.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Unprojector {
+    w: usize,
+    h: usize,
+    tx: f32,
+    ty: f32,
+}
+
+impl Unprojector {
+    /// `None` without a usable field of view or a view under 2 × 2 pixels.
+    pub(crate) fn new(v: &View<'_>) -> Option<Self> {
+        let (w, h) = (v.width as usize, v.height as usize);
+        if w < 2 || h < 2 || !(v.vertical_fov > 0.0) {
+            return None;
+        }
+        let ty = (v.vertical_fov * 0.5).tan();
+        Some(Self { w, h, tx: ty * w as f32 / h as f32, ty })
+    }
+
+    /// The camera-space point of pixel (x, y) at depth `d`.
+    pub(crate) fn point(&self, x: usize, y: usize, d: f32) -> glam::Vec3 {
+        let u = 2.0 * (x as f32 + 0.5) / self.w as f32 - 1.0;
+        let vv = 1.0 - 2.0 * (y as f32 + 0.5) / self.h as f32;
+        glam::Vec3::new(d * u * self.tx, d * vv * self.ty, -d)
     }
 }
 
@@ -67,6 +98,11 @@ pub trait AestheticModel: Send + Sync {
     fn needs(&self) -> ViewNeeds;
     /// One score in [0, 1] per view, in order.
     fn score(&self, views: &[View<'_>]) -> Result<Vec<f32>, AestheticsError>;
+    /// The terms behind one view's score, as a JSON object (`gait score`); buffers
+    /// checked by the caller. Default: an empty object (a learned model has no terms).
+    fn terms_json(&self, _view: &View<'_>) -> serde_json::Value {
+        serde_json::json!({})
+    }
 }
 
 impl View<'_> {

@@ -4,8 +4,9 @@
 use crate::aesthetics::{AestheticModel, AestheticsError, CompositionModel, CompositionWeights, View};
 use crate::camera::Pose5;
 use crate::collide::CollisionWorld;
+use crate::domain::CameraDomain;
 use crate::render::{Outputs, RenderSettings, Renderer, Views};
-use crate::scene::{Aabb, Scene};
+use crate::scene::Scene;
 use super::config::{EnvConfig, EnvError};
 
 /// Scene-wide state shared by every environment of a batch.
@@ -13,7 +14,7 @@ pub struct EnvScene {
     pub(super) renderer: Renderer,
     pub(super) collision: CollisionWorld,
     aesthetics: Box<dyn AestheticModel>,
-    pub(super) domain: Aabb,
+    pub(super) domain: CameraDomain,
     pub(super) name: String,
     /// Threads that score a batch of views: the cores (asking the OS reads cgroup files,
     /// too slow to repeat every step).
@@ -29,7 +30,7 @@ impl EnvScene {
         collision.clearance = config.clearance;
         let aesthetics = aesthetics.unwrap_or_else(|| Box::new(CompositionModel::for_scene(scene, CompositionWeights::default())));
         let score_threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-        Ok(Self { renderer, collision, aesthetics, domain: scene.camera_domain(), name: scene.metadata.name.clone(), score_threads })
+        Ok(Self { renderer, collision, aesthetics, domain: CameraDomain::Box(scene.camera_domain()), name: scene.metadata.name.clone(), score_threads })
     }
 
     /// The renderer.
@@ -42,15 +43,37 @@ impl EnvScene {
         &self.collision
     }
 
-    /// The camera domain (world units).
-    pub fn domain(&self) -> Aabb {
+    /// The camera domain: the scene's box ([`Scene::camera_domain`]) unless
+    /// [`EnvScene::set_domain`] replaced it.
+    pub fn domain(&self) -> CameraDomain {
         self.domain
+    }
+
+    /// Replaces the camera domain (validity and normalized units) and the least
+    /// camera-to-surface distance in meters, before any episode runs on the scene.
+    pub fn set_domain(&mut self, domain: CameraDomain, clearance: f32) {
+        self.domain = domain;
+        self.collision.set_domain(domain);
+        self.collision.clearance = clearance;
+    }
+
+    /// Replaces the judge (the reward's A_t) before any episode runs on the scene.
+    pub fn set_aesthetics(&mut self, aesthetics: Box<dyn AestheticModel>) {
+        self.aesthetics = aesthetics;
     }
 
     /// Aesthetic scores of `poses` rendered at `size`.
     pub fn score_poses(&self, poses: &[Pose5], size: u32) -> Result<Vec<f32>, EnvError> {
         let views = self.renderer.render(poses, &self.aesthetic_settings(size))?;
         self.score_views(&views, poses)
+    }
+
+    /// Scores of `poses` rendered at `size`, each with the judge's terms
+    /// ([`AestheticModel::terms_json`]).
+    pub fn explain_poses(&self, poses: &[Pose5], size: u32) -> Result<Vec<(f32, serde_json::Value)>, EnvError> {
+        let views = self.renderer.render(poses, &self.aesthetic_settings(size))?;
+        let scores = self.score_views(&views, poses)?;
+        Ok(scores.into_iter().enumerate().map(|(i, s)| (s, self.aesthetics.terms_json(&View::of(&views, i, poses[i].pitch)))).collect())
     }
 
     /// Render settings for aesthetic views at `size`: the outputs the model reads.

@@ -9,7 +9,7 @@ use rand::{Rng, RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::aesthetics::AestheticModel;
-use crate::camera::{NormalizedPose, Pose5, MAX_PITCH};
+use crate::camera::{NormalizedPose, Pose5};
 use crate::collide::Invalid;
 use crate::render::{Outputs, RenderSettings, Views};
 use crate::reward::{self, Exclusion, RewardParts};
@@ -227,7 +227,7 @@ impl VecTourEnv {
                 None => Vec::new(),
             };
             ep.pose = pose;
-            ep.norm = pose.normalized(&self.scene.domain);
+            ep.norm = self.scene.domain.normalize(pose);
             ep.t = 0;
             ep.history.clear();
             ep.exclusions = exclusions;
@@ -298,7 +298,6 @@ impl VecTourEnv {
             }
         }
         let started = Instant::now();
-        let max_pitch = MAX_PITCH / std::f32::consts::FRAC_PI_2;
         let mut collision_s = 0.0;
         let mut invalid = Vec::with_capacity(actions.len());
         for (ep, a) in self.episodes.iter_mut().zip(actions) {
@@ -307,12 +306,8 @@ impl VecTourEnv {
             for k in 0..5 {
                 n[k] += a[k] * self.config.action_scale[k];
             }
-            for v in &mut n[..3] {
-                *v = v.clamp(-1.0, 1.0);
-            }
-            n[3] = reward::wrap_unit(n[3]);
-            n[4] = n[4].clamp(-max_pitch, max_pitch);
-            let next = Pose5::from_normalized(n, &self.scene.domain);
+            self.scene.domain.clamp(&mut n);
+            let next = self.scene.domain.pose(n);
             let t0 = Instant::now();
             let check = self.scene.collision.check_step(ep.pose.position, next.position);
             collision_s += t0.elapsed().as_secs_f64();

@@ -10,9 +10,9 @@ use glam::{Vec2, Vec3};
 use image::{Rgb, RgbImage};
 
 use super::font::{draw_text, put, GLYPH_SIZE};
-use crate::camera::Pose5;
 use crate::plan::Tour;
-use crate::scene::{Aabb, Scene};
+use crate::domain::CameraDomain;
+use crate::scene::Scene;
 
 /// Options of [`top_down_map`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -52,13 +52,13 @@ pub struct MapProjection {
 impl MapProjection {
     /// The projection [`top_down_map`] uses: the scene's bounds and the tour's path,
     /// plus a 0.3 m margin, with the longer side `options.size` pixels.
-    pub fn new(scene: &Scene, domain: &Aabb, tour: &Tour, options: &MapOptions) -> Self {
+    pub fn new(scene: &Scene, domain: &CameraDomain, tour: &Tour, options: &MapOptions) -> Self {
         let mut bounds = scene.bounds();
         for f in &tour.frames {
             bounds = bounds.including(f.position);
         }
         if bounds.is_empty() {
-            bounds = *domain;
+            bounds = domain.bounds();
         }
         let extent = Vec2::new(bounds.size().x, bounds.size().z) + 2.0 * MARGIN_M;
         let scale = options.size.clamp(64, 8192) as f32 / extent.max_element().max(1e-3);
@@ -74,21 +74,22 @@ impl MapProjection {
 
 /// Draws the map of `tour` over `scene`, whose camera domain is `domain` (meters), as
 /// [`MapProjection::new`] places it, with a one-line legend below.
-pub fn top_down_map(scene: &Scene, domain: &Aabb, tour: &Tour, options: &MapOptions) -> RgbImage {
+pub fn top_down_map(scene: &Scene, domain: &CameraDomain, tour: &Tour, options: &MapOptions) -> RgbImage {
     let frame = MapProjection::new(scene, domain, tour, options);
     let (w, h) = frame.size;
     let scale = frame.scale;
     let legend_h = GLYPH_SIZE + 8;
     let mut image = RgbImage::from_pixel(w.max(super::text_width(LEGEND, 1) + 8), h + legend_h, Rgb(BACKGROUND));
 
-    let cut = options.cut_height.unwrap_or(domain.max.y + 0.05);
+    let box_ = domain.bounds();
+    let cut = options.cut_height.unwrap_or(box_.max.y + 0.05);
     draw_floor_plan(&mut image, scene, &frame, w, h, scene.bounds().min.y, cut);
 
     // Exclusion rings: the radius is in normalized units; the ring uses the mean of the
     // domain's x and z half sizes to show it in meters.
-    let half = domain.size() * 0.5;
+    let half = box_.size() * 0.5;
     for e in &tour.exclusions {
-        let p = Pose5::from_normalized(e.pose, domain);
+        let p = domain.pose(e.pose);
         let r = e.radius * 0.5 * (half.x + half.z) * scale;
         ring(&mut image, frame.project(p.position), r, 2.0, EXCLUSION);
         disc(&mut image, frame.project(p.position), 3.0, EXCLUSION);

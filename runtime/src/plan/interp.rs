@@ -199,11 +199,7 @@ pub fn push_out(world: &CollisionWorld, p: Vec3) -> Option<Vec3> {
     for _ in 0..8 {
         match world.check_point(q) {
             Ok(()) => return Some(q),
-            Err(Invalid::OutsideDomain) => {
-                let d = world.domain();
-                let eps = Vec3::splat(1e-4).min(d.size() * 0.25);
-                q = q.clamp(d.min + eps, d.max - eps);
-            }
+            Err(Invalid::OutsideDomain) => q = world.domain().nearest_inside(q),
             Err(_) => {
                 let (surface, behind) = world.nearest_point(q);
                 let d = q - surface;

@@ -9,6 +9,8 @@
 //! - [`interp`]: keyframe interpolation (linear + slerp, or a C² cubic spline) and the
 //!   collision repair of the dense path.
 //! - [`shots`]: [`suggest_shots`], the k best distinct single views.
+//! - [`moves`]: an object's preset shots (hero, front, side, top) and moves (orbit,
+//!   turntable) on its orbit shell.
 //! - [`session`]: [`ExclusionSession`], exclusion control across successive requests.
 //! - [`cmaes`]: the (μ/μ_w, λ)-CMA-ES optimizer itself (Hansen's tutorial), in
 //!   ask-and-tell form so that a whole population renders in one batch.
@@ -18,12 +20,14 @@
 
 pub mod cmaes;
 pub mod interp;
+pub mod moves;
 pub mod planner;
 pub mod session;
 pub mod shots;
 pub mod tour;
 
 pub use interp::{Interpolation, SegmentRepair};
+pub use moves::{object_move_tour, preset_shots, ObjectMove, ShotPreset};
 pub use planner::{PlannerMode, PlannerOptions};
 pub use session::{ExclusionId, ExclusionSession};
 pub use shots::{suggest_shots, Shot, ShotOptions};
@@ -156,6 +160,10 @@ pub enum PlanError {
     /// No valid start pose could be sampled.
     #[error("found no valid start pose in the camera domain of the scene")]
     NoStart,
+    /// The camera domain holds no valid camera position at all: why, and the remedy
+    /// ([`crate::collide::FreeSpaceProbe::explain`]).
+    #[error("no valid camera position exists: {0}")]
+    NoFreeSpace(String),
     /// An option is out of range.
     #[error("option {name}: {reason}")]
     BadOption {
@@ -203,3 +211,15 @@ pub(crate) fn check_exclusions(list: &[crate::reward::Exclusion]) -> Result<(), 
 }
 
 pub(crate) use crate::seed::mix_seed;
+
+/// Fails fast, with the reason and the remedy, when the scene's camera domain holds no
+/// valid position: one search of [`crate::collide::START_POSE_TRIES`] positions instead
+/// of every start candidate's (docs/architecture.md § Planners).
+pub(crate) fn check_free_space(scene: &crate::env::EnvScene, seed: u64) -> Result<(), PlanError> {
+    let world = scene.collision();
+    let probe = world.probe_free_space(crate::seed::mix_seed(seed, 0xF5EE), crate::collide::START_POSE_TRIES);
+    if probe.valid == 0 {
+        return Err(PlanError::NoFreeSpace(probe.explain(world)));
+    }
+    Ok(())
+}

@@ -99,7 +99,7 @@ impl ExclusionSession {
         }
         let id = ExclusionId(self.next_id);
         self.next_id += 1;
-        self.active.push(ActiveExclusion { id, pose, normalized: pose.normalized(&self.scene.domain()), radius, remembered });
+        self.active.push(ActiveExclusion { id, pose, normalized: self.scene.domain().normalize(pose), radius, remembered });
         Ok(id)
     }
 

@@ -10,7 +10,7 @@
 
 use std::sync::Arc;
 
-use crate::camera::{NormalizedPose, Pose5, MAX_PITCH};
+use crate::camera::{NormalizedPose, Pose5};
 use crate::env::EnvScene;
 use crate::plan::cmaes::{CmaEs, CmaOptions};
 use crate::plan::{check_exclusions, mix_seed, PlanError};
@@ -99,6 +99,7 @@ pub fn suggest_shots(scene: &Arc<EnvScene>, k: usize, exclusions: &[Exclusion], 
     if k == 0 {
         return Ok(Vec::new());
     }
+    super::check_free_space(scene, options.seed)?;
     let domain = scene.domain();
     let poses: Vec<Pose5> = (0..options.samples as u64).filter_map(|i| scene.collision().sample_start_pose(mix_seed(options.seed, 0x5407 + i))).collect();
     if poses.is_empty() {
@@ -107,7 +108,7 @@ pub fn suggest_shots(scene: &Arc<EnvScene>, k: usize, exclusions: &[Exclusion], 
     let mut candidates = Vec::with_capacity(poses.len());
     for chunk in poses.chunks(options.batch) {
         let scores = scene.score_poses(chunk, options.aesthetic_size)?;
-        candidates.extend(chunk.iter().zip(scores).map(|(p, score)| Shot { pose: *p, normalized: p.normalized(&domain), score }));
+        candidates.extend(chunk.iter().zip(scores).map(|(p, score)| Shot { pose: *p, normalized: domain.normalize(*p), score }));
     }
     let refine = options.refine.unwrap_or(k.saturating_mul(2)).min(options.samples);
     if refine > 0 && options.generations > 0 {
@@ -124,7 +125,7 @@ pub fn suggest_shots(scene: &Arc<EnvScene>, k: usize, exclusions: &[Exclusion], 
 /// Runs one small CMA-ES per seed shot, all generations rendered together.
 fn refine_shots(scene: &EnvScene, seeds: &[Shot], exclusions: &[Exclusion], options: &ShotOptions) -> Result<Vec<Shot>, PlanError> {
     let domain = scene.domain();
-    let pmax = (MAX_PITCH / std::f32::consts::FRAC_PI_2) as f64;
+    let pmax = domain.tilt_limit() as f64;
     // Yaw is left unbounded (it wraps); position and pitch stay in their ranges.
     let bounds = (vec![-1.0, -1.0, -1.0, f64::NEG_INFINITY, -pmax], vec![1.0, 1.0, 1.0, f64::INFINITY, pmax]);
     let mut runs = Vec::with_capacity(seeds.len());
@@ -145,7 +146,7 @@ fn refine_shots(scene: &EnvScene, seeds: &[Shot], exclusions: &[Exclusion], opti
                     *v = *xv as f32;
                 }
                 n[3] = reward::wrap_unit(n[3]);
-                let pose = Pose5::from_normalized(n, &domain);
+                let pose = domain.pose(n);
                 if scene.collision().check_point(pose.position).is_ok() {
                     valid_poses.push(pose);
                     slots.push((r, c, n));
@@ -163,7 +164,7 @@ fn refine_shots(scene: &EnvScene, seeds: &[Shot], exclusions: &[Exclusion], opti
             let value = score * reward::diversity(&n, exclusions);
             fitness[r][c] = -(value as f64);
             if score > best[r].score {
-                best[r] = Shot { pose: *pose, normalized: pose.normalized(&domain), score };
+                best[r] = Shot { pose: *pose, normalized: domain.normalize(*pose), score };
             }
         }
         for ((es, xs), f) in runs.iter_mut().zip(&asks).zip(&fitness) {

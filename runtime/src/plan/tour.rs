@@ -81,6 +81,9 @@ pub enum TourSource {
     CmaEsSequence,
     /// CMA-ES one step at a time.
     CmaEsGreedy,
+    /// An object move ([`crate::plan::moves::ObjectMove`]): a parametric path on the
+    /// orbit shell.
+    ObjectMove,
 }
 
 /// One keyframe of a tour.
@@ -198,6 +201,7 @@ fn choose_start(scene: &EnvScene, config: &EnvConfig, request: &TourRequest) -> 
     if request.start_candidates == 0 {
         return Err(PlanError::BadOption { name: "start_candidates", reason: "must be at least 1 when no start is given".into() });
     }
+    super::check_free_space(scene, request.seed)?;
     let domain = scene.domain();
     let n = request.start_candidates as u64;
     // (satisfies the constraints, A · D, pose, A)
@@ -207,7 +211,7 @@ fn choose_start(scene: &EnvScene, config: &EnvConfig, request: &TourRequest) -> 
         for chunk in candidates.chunks(64) {
             let scores = scene.score_poses(chunk, config.aesthetic_size)?;
             for (p, &a) in chunk.iter().zip(&scores) {
-                let d = reward::diversity(&p.normalized(&domain), &request.exclusions);
+                let d = reward::diversity(&domain.normalize(*p), &request.exclusions);
                 let parts = RewardParts { aesthetic: a, smoothness: 1.0, diversity: d, valid: true };
                 let ok = request.constraints.violation(&parts, 0.0) <= 0.0;
                 let value = a * d;
@@ -237,7 +241,7 @@ fn rollout(scene: &Arc<EnvScene>, config: &EnvConfig, search_size: Option<u32>, 
     let mut obs = env.reset(ResetOptions { start: Some(start), exclusions: Some(exclusions.to_vec()), seed: Some(seed) })?;
     let mut repair_env: Option<VecTourEnv> = None;
     let domain = scene.domain();
-    let mut keyframes = vec![Keyframe { pose: start, normalized: start.normalized(&domain), aesthetic: start_score, action: None, parts: None, reward: None, invalid: None, repaired: false }];
+    let mut keyframes = vec![Keyframe { pose: start, normalized: domain.normalize(start), aesthetic: start_score, action: None, parts: None, reward: None, invalid: None, repaired: false }];
     let mut rewards = Vec::with_capacity(config.steps);
     for t in 0..config.steps {
         let mut a = next(t, &obs)?;
@@ -336,10 +340,30 @@ pub fn suggest_tour_with_progress(scene: &Arc<EnvScene>, config: &EnvConfig, req
             (k, r, source, Some(outcome))
         }
     };
+    Ok(finish_tour(scene, request, keyframes, rewards, source, planning))
+}
+
+/// The tour of `keyframes`: returns, the dense collision-checked path, timing.
+fn finish_tour(scene: &EnvScene, request: &TourRequest, keyframes: Vec<Keyframe>, rewards: Vec<f32>, source: TourSource, planning: Option<PlanOutcome>) -> Tour {
     let total_return: f32 = rewards.iter().sum();
     let discounted_return: f32 = rewards.iter().rev().fold(0.0, |acc, r| r + DISCOUNT * acc);
     let poses: Vec<Pose5> = keyframes.iter().map(|k| k.pose).collect();
     let (frames, repairs) = interp::dense_path(&poses, request.interpolation, request.frames_between, Some(scene.collision()));
     let fps = (frames.len().saturating_sub(1)) as f32 / request.duration_s;
-    Ok(Tour { keyframes, rewards, total_return, discounted_return, exclusions: request.exclusions.clone(), source, planning, interpolation: request.interpolation, frames, frames_between: request.frames_between, repairs, duration_s: request.duration_s, fps })
+    Tour { keyframes, rewards, total_return, discounted_return, exclusions: request.exclusions.clone(), source, planning, interpolation: request.interpolation, frames, frames_between: request.frames_between, repairs, duration_s: request.duration_s, fps }
+}
+
+/// A tour of given actions from a given start (an object's orbit or turntable,
+/// [`crate::plan::moves`]): rolled out in the environment, each refused step replaced
+/// by a local search, with the dense path of [`suggest_tour`]. `request.start` must be
+/// set; its planner options are unused.
+pub(crate) fn scripted_tour(scene: &Arc<EnvScene>, config: &EnvConfig, request: &TourRequest, actions: &[[f32; 5]], source: TourSource) -> Result<Tour, PlanError> {
+    check_exclusions(&request.exclusions)?;
+    if !(request.duration_s.is_finite() && request.duration_s > 0.0) {
+        return Err(PlanError::BadOption { name: "duration_s", reason: format!("must be finite and > 0 seconds, got {}", request.duration_s) });
+    }
+    let config = EnvConfig { steps: actions.len(), ..config.clone() };
+    let (start, start_score) = choose_start(scene, &config, request)?;
+    let (keyframes, rewards) = rollout(scene, &config, request.planner.aesthetic_size, start, start_score, &request.exclusions, mix_seed(request.seed, 0xE17), &TourConstraints::NONE, |step, _| Ok(actions[step]))?;
+    Ok(finish_tour(scene, request, keyframes, rewards, source, None))
 }

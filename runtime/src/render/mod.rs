@@ -59,8 +59,15 @@ use shard::{Shard, ViewSlices};
 /// look is not silently run on another.
 pub const SHADING_VERSION: u32 = 1;
 
-/// Near clip plane distance in meters.
+/// Near clip plane distance in meters, for scenes of a room's size and larger.
 pub const NEAR_PLANE: f32 = 0.05;
+
+/// The near plane of a scene whose bounds have diagonal `diagonal` meters:
+/// [`NEAR_PLANE`], or 1 % of the diagonal for a smaller scene (a 10 cm object filmed
+/// from 7 cm would otherwise be cut open by the near plane), at least 0.1 mm.
+pub fn near_plane_for(diagonal: f32) -> f32 {
+    if diagonal.is_finite() { NEAR_PLANE.min(0.01 * diagonal).max(1e-4) } else { NEAR_PLANE }
+}
 
 /// Default vertical field of view in radians (60°).
 pub const DEFAULT_VERTICAL_FOV: f32 = std::f32::consts::FRAC_PI_3;
@@ -187,10 +194,10 @@ impl Default for Camera {
 }
 
 impl Camera {
-    /// The projection for an image of `aspect` = width / height and a far plane at `far`
-    /// meters (wgpu clip space: depth 0..1).
-    pub fn projection(&self, aspect: f32, far: f32) -> Mat4 {
-        Mat4::perspective_rh(self.vertical_fov, aspect, NEAR_PLANE, far)
+    /// The projection for an image of `aspect` = width / height, near and far planes at
+    /// `near` and `far` meters (wgpu clip space: depth 0..1).
+    pub fn projection(&self, aspect: f32, near: f32, far: f32) -> Mat4 {
+        Mat4::perspective_rh(self.vertical_fov, aspect, near, far)
     }
 }
 

@@ -221,7 +221,13 @@ impl Shard {
             let c = Vec3::new(if i & 1 == 0 { b.min.x } else { b.max.x }, if i & 2 == 0 { b.min.y } else { b.max.y }, if i & 4 == 0 { b.min.z } else { b.max.z });
             far = far.max((c - eye).length());
         }
-        (far * 1.01 + 1.0).max(NEAR_PLANE * 2.0)
+        (far * 1.01 + 1.0).max(self.near_plane() * 2.0)
+    }
+
+    /// The near plane of this scene ([`super::near_plane_for`] its bounds' diagonal).
+    fn near_plane(&self) -> f32 {
+        let b = self.scene.geometry.bounds;
+        if b.is_empty() { NEAR_PLANE } else { super::near_plane_for(b.size().length()) }
     }
 
     fn render_chunk(&self, cache: &mut State, poses: &[Pose5], first: usize, settings: &RenderSettings, out: &mut ViewSlices<'_>, timings: &mut RenderTimings) -> Result<(), RenderError> {
@@ -239,7 +245,7 @@ impl Shard {
         let lod = LodChoice::new(h, settings.camera.vertical_fov, aspect, settings.lod_error_px);
         for pose in poses {
             let view = pose.view_matrix();
-            let view_proj = settings.camera.projection(aspect, self.far_plane(pose.position)) * view;
+            let view_proj = settings.camera.projection(aspect, self.near_plane(), self.far_plane(pose.position)) * view;
             uniforms.push(ViewUniform { view_proj: view_proj.to_cols_array_2d(), view_z: view.row(2).to_array() });
             let frustum = Frustum::new(view_proj, w, h);
             let mut view_ranges = [(0u32, 0u32); 4];

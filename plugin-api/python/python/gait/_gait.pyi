@@ -43,6 +43,7 @@ class Scene:
         aesthetic_size: Optional[int] = None,
         camera_domain: Optional[Corners] = None,
         roles: Optional[dict[str, str]] = None,
+        scene_kind: Optional[str] = None,
         max_file_bytes: Optional[int] = None,
         max_triangles: Optional[int] = None,
         max_instances: Optional[int] = None,
@@ -55,7 +56,10 @@ class Scene:
         `camera_domain` ((x0, y0, z0), (x1, y1, z1)), meters, world space (+Y up), is the
         box the camera may occupy; default: the scene bounds shrunk by 0.25 m.
         `roles` {selector: "structure" | "subject"} overrides the inferred roles of the
-        meshes whose name, label or `id:N` is the selector.
+        meshes whose name, label or `id:N` is the selector. `scene_kind` ("interior",
+        "object" or "open") replaces the kind detected from the geometry, which sets the
+        camera domain (a box inside a room; a shell around an object; a box above a
+        ground), the judge and the built-in policy.
 
         Load limits (docs/architecture.md § Hardening), each None for the host default,
         the same as the CLI's `--max-*` flags: `max_file_bytes` (the scene file or any
@@ -78,15 +82,21 @@ class Scene:
         meters_per_unit: float = 1.0,
         aesthetic_size: Optional[int] = None,
         camera_domain: Optional[Corners] = None,
+        scene_kind: Optional[str] = None,
     ) -> "Scene":
         """One mesh from numpy arrays: positions (N, 3) float, indices (M, 3) or (3M,)
-        integers; converted from `up_axis` ("Y" or "Z") and `meters_per_unit`."""
+        integers; converted from `up_axis` ("Y" or "Z") and `meters_per_unit`.
+        `scene_kind` as in `Scene.load`."""
     @property
     def name(self) -> str: ...
     @property
     def fingerprint(self) -> str:
         """64 hex digits of the geometry, materials and textures; the same for a scene
         authored in any up axis and unit (positions on a 0.1 mm grid)."""
+    @property
+    def kind(self) -> str:
+        """"interior", "object" or "open": `scene_kind` if given, else detected from the
+        geometry (docs/architecture.md § Scene kinds)."""
     @property
     def mesh_count(self) -> int: ...
     @property
@@ -96,7 +106,8 @@ class Scene:
         """(min, max) corners in meters."""
     @property
     def camera_domain(self) -> Tuple[Tuple[float, float, float], Tuple[float, float, float]]:
-        """The box cameras may stand in, meters."""
+        """The box cameras may stand in (an object's: the box around its orbit shell),
+        meters."""
     @property
     def roles(self) -> list[tuple[int, str, str]]:
         """(instance id, "structure" | "subject", source) per instance; source is "host",
@@ -159,6 +170,7 @@ def suggest_tour(
     plan_size: Optional[int] = None,
     smooth: bool = False,
     remember: bool = False,
+    camera_move: Optional[str] = None,
 ) -> dict[str, Any]:
     """A tour against the scene's exclusions: a policy rollout (`policy`, else the
     built-in policy trained on this scene, if there is one: builtin:room), or CMA-ES
@@ -170,7 +182,9 @@ def suggest_tour(
     object of tour.json (README): "keyframes" (16, each with "pose" {"position", "yaw",
     "pitch"}, "aesthetic", "reward", "parts", ...), "frames" (151 dense poses), "fps",
     "duration_s", "total_return", "source" ("Policy", "CmaEsGreedy", "CmaEsSequence"), ...
-    `remember` adds its end pose to the scene's exclusions. Releases the GIL while it
+    `remember` adds its end pose to the scene's exclusions. `camera_move` ("orbit":
+    half a turn, rising; "turntable": a full turn that loops) gives an object scene's
+    move instead of a planned tour (source "ObjectMove"). Releases the GIL while it
     plans."""
 
 def suggest_shots(
@@ -182,12 +196,15 @@ def suggest_shots(
     generations: Optional[int] = None,
     min_separation: Optional[float] = None,
     remember: bool = False,
+    presets: Optional[Sequence[str]] = None,
 ) -> list[dict[str, Any]]:
     """The k best distinct views (1..64; default 5), best first: [{"pose": {"position",
     "yaw", "pitch"}, "normalized", "score"}]; they keep `min_separation` (normalized,
     default 0.5) from each other and from the scene's exclusions. Defaults: samples 256,
     generations 6. `remember` adds the best (at most 4) to the scene's exclusions.
-    Releases the GIL."""
+    `presets` (object scenes: "hero", "front", "side", "top") gives those shots
+    instead, in that order, each with its "preset" name and at the distance the judge
+    prefers. Releases the GIL."""
 
 def camera_matrices(poses: npt.ArrayLike, *, z_up: bool = False, meters_per_unit: float = 1.0) -> np.ndarray:
     """Camera-to-stage matrices (N, 4, 4) float64 of poses (N, 5) in USD's layout (row
