@@ -1,5 +1,6 @@
 //! Every scene kind gets cameras (docs/architecture.md § Scene kinds, § Camera domains):
-//! objects (Working Group USD primitives, a glTF chair written here) are filmed from a
+//! objects (Working Group USD primitives, our own centimeter Z-up USD assets, a glTF
+//! chair written here) are filmed from a
 //! shell around them, whole and inside the frame, in shots, planned tours, presets and
 //! moves; an open yard from above its ground; a scene forced into the wrong kind fails
 //! fast with the reason.
@@ -106,6 +107,10 @@ fn assert_framed(host: &HostScene, what: &str, poses: &[Pose5]) {
 fn objects() -> Vec<String> {
     let dir = scratch("objects");
     let mut specs: Vec<String> = ["all_primitives", "cube", "cone"].iter().map(|n| format!("{PRIMITIVES}/{n}.usda")).collect();
+    // Our own assets in centimeters and Z-up: a teapot whose root payloads its parts, a chair.
+    for own in ["teapot/teapot.usda", "chair/chair.usda", "cup_set/cup_set.usda"] {
+        specs.push(format!("{}/../tests/data/usd_objects/{own}", env!("CARGO_MANIFEST_DIR")));
+    }
     specs.push(write_gltf_chair(&dir).to_string_lossy().into_owned());
     specs
 }

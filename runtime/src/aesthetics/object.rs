@@ -69,8 +69,14 @@ pub struct ObjectTerms {
     pub contrast: f32,
     /// Share of the frame's pixels that see the object.
     pub object_fraction: f32,
+    /// The larger side of the box around the object's pixels, as a share of that side of
+    /// the frame.
+    pub span: f32,
     /// Share of the frame's outermost pixels that see the object.
     pub edge_fraction: f32,
+    /// Margin between the box around the object's pixels and the nearest frame edge, as
+    /// a share of that side of the frame (what [`edge_cut`] scores).
+    pub margin: f32,
 }
 
 /// The object judge. Needs RGB, depth and instance ids.
@@ -84,19 +90,23 @@ pub struct ObjectFramingModel {
     parts: usize,
 }
 
-/// Fill (gate): smoothstep(0.04, 0.25, f) · (1 − smoothstep(0.65, 0.9, f)), f the share
-/// of the frame the object covers. A product shot shows the product large, with air
+/// Fill (gate): smoothstep(0.25, 0.7, s) · (1 − smoothstep(0.65, 0.9, f)), s the object's
+/// span (the larger side of the box around its pixels, as a share of that frame side) and
+/// f the share of the frame it covers. A product shot shows the product large, with air
 /// around it: a speck in the void says nothing, a frame filled edge to edge is a detail.
-pub fn fill(object_fraction: f32) -> f32 {
-    smoothstep(0.04, 0.25, object_fraction) * (1.0 - smoothstep(0.65, 0.9, object_fraction))
+/// The span, not the area, says "large", so a pen or a row of spice jars across the
+/// frame fills it as a teapot does.
+pub fn fill(span: f32, object_fraction: f32) -> f32 {
+    smoothstep(0.25, 0.7, span) * (1.0 - smoothstep(0.65, 0.9, object_fraction))
 }
 
-/// Edge cut (gate): 1 − smoothstep(0, 0.04, e), e the share of the frame's outermost rows
-/// and columns that see the object. An object cut by the frame is a crop, not a
-/// product shot: a touch of the edge (1 % of the border) costs 16 %, a cut along a
-/// sixth of one side (4 %) everything.
-pub fn edge_cut(edge_fraction: f32) -> f32 {
-    1.0 - smoothstep(0.0, 0.04, edge_fraction)
+/// Edge cut (gate): smoothstep(0, 0.04, m), m the margin between the box around the
+/// object's pixels and the nearest frame edge, as a share of that side of the frame (0
+/// when the object touches the edge). An object cut by the frame is a crop, not a product
+/// shot, however little of it is cut (the tip of a spout, a handle): a product keeps air
+/// on every side, 4 % of the frame or more.
+pub fn edge_cut(margin: f32) -> f32 {
+    smoothstep(0.0, 0.04, margin)
 }
 
 /// Placement: exp(−d² / (2 · 0.1²)), d from the object pixels' centroid (frame in
@@ -171,6 +181,7 @@ impl ObjectFramingModel {
         let (w, h) = (v.width as usize, v.height as usize);
         let n = (w * h).max(1);
         let (mut count, mut sx, mut sy, mut edge) = (0u64, 0f64, 0f64, 0u32);
+        let (mut x0, mut y0, mut x1, mut y1) = (usize::MAX, usize::MAX, 0usize, 0usize);
         let mut object_luma = Vec::new();
         let mut areas: std::collections::BTreeMap<u32, u32> = std::collections::BTreeMap::new();
         let all_luma = luma(v.rgb);
@@ -180,6 +191,7 @@ impl ObjectFramingModel {
             }
             let (x, y) = (i % w.max(1), i / w.max(1));
             count += 1;
+            (x0, y0, x1, y1) = (x0.min(x), y0.min(y), x1.max(x), y1.max(y));
             *areas.entry(id).or_default() += 1;
             sx += (x as f64 + 0.5) / w as f64;
             sy += (y as f64 + 0.5) / h.max(1) as f64;
@@ -193,10 +205,12 @@ impl ObjectFramingModel {
         let border = (2 * (w + h)).saturating_sub(4).max(1);
         let object_fraction = count as f32 / n as f32;
         let edge_fraction = edge as f32 / border as f32;
+        let margin = if count == 0 { 0.0 } else { (x0.min(w - 1 - x1) as f32 / w as f32).min(y0.min(h - 1 - y1) as f32 / h.max(1) as f32) };
+        let span = if count == 0 { 0.0 } else { ((x1 + 1 - x0) as f32 / w.max(1) as f32).max((y1 + 1 - y0) as f32 / h.max(1) as f32) };
         let centroid = (count > 0).then(|| ((sx / count as f64) as f32, (sy / count as f64) as f32));
         ObjectTerms {
-            fill: fill(object_fraction),
-            edge: edge_cut(edge_fraction),
+            fill: fill(span, object_fraction),
+            edge: edge_cut(margin),
             placement: placement(centroid),
             sides: visible_sides(self.side_counts(v, ids, depth)),
             elevation: elevation(v.pitch),
@@ -204,7 +218,9 @@ impl ObjectFramingModel {
             exposure: if object_luma.is_empty() { 0.0 } else { exposure_of_luma(&object_luma) },
             contrast: if object_luma.is_empty() { 0.0 } else { contrast_of_luma(&object_luma) },
             object_fraction,
+            span,
             edge_fraction,
+            margin,
         }
     }
 
@@ -291,17 +307,19 @@ mod tests {
 
     #[test]
     fn fill_wants_the_object_large_with_air_around_it() {
-        assert!(fill(0.005) < 0.01);
-        assert!(fill(0.35) > 0.99);
-        assert!(fill(0.97) < 0.01);
-        assert!(fill(0.1) < fill(0.2));
+        assert!(fill(0.1, 0.005) < 0.01);
+        assert!(fill(0.75, 0.35) > 0.99);
+        // A pen across the frame covers 3 % of it and fills it.
+        assert!(fill(0.8, 0.03) > 0.99);
+        assert!(fill(1.0, 0.97) < 0.01);
+        assert!(fill(0.35, 0.1) < fill(0.5, 0.2));
     }
 
     #[test]
     fn a_cut_object_fails_the_edge_gate() {
-        assert_eq!(edge_cut(0.0), 1.0);
-        assert!(edge_cut(0.005) > 0.9);
-        assert!(edge_cut(0.04) < 1e-6);
+        assert_eq!(edge_cut(0.0), 0.0);
+        assert!(edge_cut(0.02) > 0.45 && edge_cut(0.02) < 0.55);
+        assert_eq!(edge_cut(0.05), 1.0);
     }
 
     #[test]
