@@ -186,7 +186,8 @@ def test_per_asset_sheets_show_the_renders(library):
         with Image.open(result["sheet"]) as image:
             assert image.format == "PNG"
             assert image.size == blank.size
-            assert content_fraction(image) > content_fraction(blank) + 0.04, rel
+            # Every view shows its object: thin ones (a chair's legs) cover a few % of a tile.
+            assert content_fraction(image) > content_fraction(blank) + 0.02, rel
 
 
 def test_summary_sheet_has_a_row_per_asset(library):
