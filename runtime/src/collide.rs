@@ -20,6 +20,11 @@ use crate::scene::Scene;
 /// Default minimum distance between the camera and any surface, meters.
 pub const DEFAULT_CLEARANCE_M: f32 = 0.15;
 
+/// A uniformly random point of `b`.
+fn uniform_in(b: &crate::aabb::Aabb, rng: &mut impl Rng) -> Vec3 {
+    b.min + b.size() * Vec3::new(rng.random::<f32>(), rng.random::<f32>(), rng.random::<f32>())
+}
+
 /// Random positions [`CollisionWorld::sample_start_pose`] tries before it gives up.
 pub const START_POSE_TRIES: usize = 10_000;
 
@@ -185,9 +190,8 @@ impl CollisionWorld {
     /// domain's box, [`CameraDomain::bounds`]), or `None` after `max_tries` failures.
     pub fn sample_free_point(&self, rng: &mut impl Rng, max_tries: usize) -> Option<Vec3> {
         let bounds = self.domain.bounds();
-        let (lo, size) = (bounds.min, bounds.size());
         (0..max_tries).find_map(|_| {
-            let p = lo + size * Vec3::new(rng.random::<f32>(), rng.random::<f32>(), rng.random::<f32>());
+            let p = uniform_in(&bounds, rng);
             self.check_point(p).ok().map(|_| p)
         })
     }
@@ -199,10 +203,11 @@ impl CollisionWorld {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let bounds = self.domain.bounds();
         let mut probe = FreeSpaceProbe::default();
+        // Positions as the start sampling draws them.
         while probe.tried < tries && probe.valid == 0 {
             probe.tried += 1;
             let p = match self.domain {
-                CameraDomain::Box(_) => bounds.min + bounds.size() * Vec3::new(rng.random::<f32>(), rng.random::<f32>(), rng.random::<f32>()),
+                CameraDomain::Box(_) => uniform_in(&bounds, &mut rng),
                 CameraDomain::Orbit(shell) => shell.sample(&mut rng).position,
             };
             match self.check_point(p) {

@@ -125,6 +125,13 @@ impl OrbitShell {
         if b > a { 2.0 * (v - a) / (b - a) - 1.0 } else { 0.0 }
     }
 
+    /// The normalized elevation (n₁, in [−1, 1]) of `elevation` radians, clamped to the
+    /// shell's range.
+    pub fn normalized_elevation(&self, elevation: f32) -> f32 {
+        let [a, b] = self.elevation;
+        Self::unlerp(self.elevation, elevation.clamp(a, b)).clamp(-1.0, 1.0)
+    }
+
     /// The distance in meters normalized distance `n` stands for.
     pub fn distance_at(&self, n: f32) -> f32 {
         Self::lerp(self.distance, n)

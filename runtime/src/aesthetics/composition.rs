@@ -328,17 +328,23 @@ impl CompositionModel {
             (t.contrast, w.contrast),
             (t.exposure, w.exposure),
         ];
-        let gate: f32 = gates.iter().map(|&(s, wt)| s.clamp(0.0, 1.0).powf(wt.max(0.0))).product();
-        let total: f32 = style.iter().map(|p| p.1.max(0.0)).sum();
-        let mean = if total <= 0.0 {
-            1.0
-        } else {
-            // ε keeps ln finite; a zero term still drives the mean to ~0.
-            let log_sum: f32 = style.iter().map(|(s, wt)| wt.max(0.0) * s.clamp(1e-4, 1.0).ln()).sum();
-            (log_sum / total).exp()
-        };
-        (gate * mean).clamp(0.0, 1.0)
+        gated_geometric_mean(&gates, &style)
     }
+}
+
+/// Π_g gate_g^{w_g} · exp(Σ_s w_s ln style_s / Σ_s w_s), clamped to [0, 1], of (term,
+/// weight) pairs: how every built-in judge combines its terms (module doc).
+pub(crate) fn gated_geometric_mean(gates: &[(f32, f32)], style: &[(f32, f32)]) -> f32 {
+    let gate: f32 = gates.iter().map(|&(s, wt)| s.clamp(0.0, 1.0).powf(wt.max(0.0))).product();
+    let total: f32 = style.iter().map(|p| p.1.max(0.0)).sum();
+    let mean = if total <= 0.0 {
+        1.0
+    } else {
+        // ε keeps ln finite; a zero term still drives the mean to ~0.
+        let log_sum: f32 = style.iter().map(|(s, wt)| wt.max(0.0) * s.clamp(1e-4, 1.0).ln()).sum();
+        (log_sum / total).exp()
+    };
+    (gate * mean).clamp(0.0, 1.0)
 }
 
 impl AestheticModel for CompositionModel {

@@ -22,7 +22,7 @@ use std::collections::HashSet;
 use crate::roles::{Role, RoleSource};
 use crate::scene::Scene;
 
-use super::composition::{contrast_of_luma, exposure_of_luma, luma, smoothstep};
+use super::composition::{contrast_of_luma, exposure_of_luma, gated_geometric_mean, luma, smoothstep};
 use super::{AestheticModel, AestheticsError, Unprojector, View, ViewNeeds};
 
 /// Weights of the object judge's terms (gates: exponents; style: weights of the
@@ -272,11 +272,9 @@ impl ObjectFramingModel {
     /// The gates' product times the style terms' weighted geometric mean.
     pub fn combine(&self, t: &ObjectTerms) -> f32 {
         let w = &self.weights;
-        let gate = t.fill.clamp(0.0, 1.0).powf(w.fill.max(0.0)) * t.edge.clamp(0.0, 1.0).powf(w.edge.max(0.0));
+        let gates = [(t.fill, w.fill), (t.edge, w.edge)];
         let style = [(t.placement, w.placement), (t.sides, w.sides), (t.elevation, w.elevation), (t.parts, w.parts), (t.exposure, w.exposure), (t.contrast, w.contrast)];
-        let total: f32 = style.iter().map(|p| p.1.max(0.0)).sum();
-        let mean = if total <= 0.0 { 1.0 } else { (style.iter().map(|(s, wt)| wt.max(0.0) * s.clamp(1e-4, 1.0).ln()).sum::<f32>() / total).exp() };
-        (gate * mean).clamp(0.0, 1.0)
+        gated_geometric_mean(&gates, &style)
     }
 }
 

@@ -107,17 +107,12 @@ fn shell_of(scene: &EnvScene) -> Result<OrbitShell, PlanError> {
     }
 }
 
-fn elevation_n(shell: &OrbitShell, elevation: f32) -> f32 {
-    let [a, b] = shell.elevation;
-    if b > a { (2.0 * (elevation.clamp(a, b) - a) / (b - a) - 1.0).clamp(-1.0, 1.0) } else { 0.0 }
-}
-
 /// Over [`PRESET_DISTANCES`] distances, the one whose worst score over `headings`
 /// (yaw / π) at `elevation` is highest, as the pose at the first heading; `None` when no
 /// distance is valid at every heading. One heading is a preset; a move's headings make
 /// its distance frame the object all the way round.
 fn best_distance(scene: &EnvScene, shell: &OrbitShell, headings: &[f32], elevation: f32, size: u32) -> Result<Option<Shot>, PlanError> {
-    let e = elevation_n(shell, elevation);
+    let e = shell.normalized_elevation(elevation);
     let valid = |n: &NormalizedPose| scene.collision().check_point(shell.pose(*n).position).is_ok();
     let distances: Vec<f32> = (0..PRESET_DISTANCES).map(|i| -1.0 + 2.0 * i as f32 / (PRESET_DISTANCES - 1) as f32).filter(|&d| headings.iter().all(|&h| valid(&[0.0, e, d, h, 0.0]))).collect();
     if distances.is_empty() {
@@ -164,7 +159,7 @@ pub fn object_move_tour(scene: &Arc<EnvScene>, config: &EnvConfig, request: &Tou
         None => best_distance(scene, &shell, &headings, e0.to_radians(), config.aesthetic_size)?.ok_or_else(|| PlanError::NoFreeSpace(format!("every distance of the {} move's start is inside or too close to geometry", movement.name())))?.pose,
     };
     // Per step: the heading by turn / steps (normalized yaw), the elevation by its share.
-    let de = (elevation_n(&shell, e1.to_radians()) - elevation_n(&shell, e0.to_radians())) / steps as f32;
+    let de = (shell.normalized_elevation(e1.to_radians()) - shell.normalized_elevation(e0.to_radians())) / steps as f32;
     let scale = config.action_scale;
     let action = [0.0, de / scale[1], 0.0, turn / steps as f32 / scale[3], 0.0];
     if action.iter().any(|a| a.abs() > 1.0) {
