@@ -54,7 +54,8 @@ class Scene:
         """A .gltf/.glb/.usd/.usda/.usdc/.usdz path or `builtin:NAME[?seed=N]`.
         `aesthetic_size`: side in pixels of the judge's views, 16..4096 (None: 240).
         `camera_domain` ((x0, y0, z0), (x1, y1, z1)), meters, world space (+Y up), is the
-        box the camera may occupy; default: the scene bounds shrunk by 0.25 m.
+        box the camera may occupy, for any kind; default: the kind's domain (an interior's
+        bounds shrunk by 0.25 m, a shell around an object, a box above an open ground).
         `roles` {selector: "structure" | "subject"} overrides the inferred roles of the
         meshes whose name, label or `id:N` is the selector. `scene_kind` ("interior",
         "object" or "open") replaces the kind detected from the geometry, which sets the
