@@ -811,6 +811,18 @@ def fit_text(draw, text, font, width, left=False):
     return "..." + text[len(text) - lo:] if left else text[:lo] + "..."
 
 
+def draw_header(draw, lines, title, small, inner, title_h, line_h):
+    """Draws a sheet's first line in the title font and the others dimmed below it, from
+    the top margin; returns the y where the sheet's body starts."""
+    y = MARGIN
+    draw.text((MARGIN, y), fit_text(draw, lines[0], title, inner, left=True), font=title, fill=SHEET_TEXT)
+    y += title_h
+    for text in lines[1:]:
+        draw.text((MARGIN, y), fit_text(draw, text, small, inner), font=small, fill=SHEET_DIM)
+        y += line_h
+    return y + GAP
+
+
 def tile_grid(draw, image, tiles, top, size, font, line_h, best=None):
     """Pastes (rgb, label lines) tiles in rows of SHEET_COLUMNS from `top`; returns the
     y below them. Tile `best` gets a frame."""
@@ -851,13 +863,7 @@ def asset_sheet(header, views):
     image = Image.new("RGB", (width, height), SHEET_BACKGROUND)
     draw = ImageDraw.Draw(image)
     inner = width - 2 * MARGIN
-    y = MARGIN
-    draw.text((MARGIN, y), fit_text(draw, header[0], title, inner, left=True), font=title, fill=SHEET_TEXT)
-    y += title_h
-    for text in header[1:]:
-        draw.text((MARGIN, y), fit_text(draw, text, small, inner), font=small, fill=SHEET_DIM)
-        y += line_h
-    y += GAP
+    y = draw_header(draw, header, title, small, inner, title_h, line_h)
     draw.text((MARGIN, y), f"Tour: {len(views['keyframes'])} keyframes", font=title, fill=SHEET_TEXT)
     y = tile_grid(draw, image, views["keyframes"], y + section_h, size, small, line_h)
     if not views["shots"]:
@@ -939,13 +945,7 @@ def summary_sheet(title_lines, results, thumbs, size=SUMMARY_THUMB):
     image = Image.new("RGB", (width, height), SHEET_BACKGROUND)
     draw = ImageDraw.Draw(image)
     inner = width - 2 * MARGIN
-    y = MARGIN
-    draw.text((MARGIN, y), fit_text(draw, title_lines[0], title, inner, left=True), font=title, fill=SHEET_TEXT)
-    y += title_h
-    for text in title_lines[1:]:
-        draw.text((MARGIN, y), fit_text(draw, text, small, inner), font=small, fill=SHEET_DIM)
-        y += line_h
-    y += GAP
+    y = draw_header(draw, title_lines, title, small, inner, title_h, line_h)
     thumbs_x = MARGIN + info_w
     seconds_x = thumbs_x + (1 + SUMMARY_KEYFRAMES) * (size + GAP) + GAP
     for x, text in ((MARGIN, "asset"), (thumbs_x, "best shot"), (thumbs_x + size + GAP, "tour keyframes"), (seconds_x, "seconds")):

@@ -10,10 +10,7 @@ writes are read back with pxr and pillow.
 import importlib.util
 import json
 import math
-import os
 import shutil
-import subprocess
-import sys
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -46,17 +43,8 @@ SHOTS = 2
 BACKGROUND = (34, 36, 40)
 
 
-def load_script():
-    spec = importlib.util.spec_from_file_location("usd_batch", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-def run_script(*args, timeout=300):
-    env = dict(os.environ)
-    env.setdefault("XDG_RUNTIME_DIR", "/tmp")
-    return subprocess.run([sys.executable, str(SCRIPT), *map(str, args)], capture_output=True, text=True, env=env, timeout=timeout)
+# The script as a module and as a process, as the batch's own tests run it.
+from test_usd_batch import load_script, run_script  # noqa: E402
 
 
 def usd_files(folder, suffix=".usda"):

@@ -353,14 +353,7 @@ impl AestheticModel for CompositionModel {
     }
 
     fn score(&self, views: &[View<'_>]) -> Result<Vec<f32>, AestheticsError> {
-        views
-            .iter()
-            .enumerate()
-            .map(|(i, v)| {
-                v.check(i, self.needs())?;
-                Ok(self.combine(&self.terms(v)))
-            })
-            .collect()
+        super::score_each(views, self.needs(), |_, v| Ok(self.combine(&self.terms(v))))
     }
 
     fn terms_json(&self, view: &View<'_>) -> serde_json::Value {

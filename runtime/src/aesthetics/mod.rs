@@ -105,6 +105,19 @@ pub trait AestheticModel: Send + Sync {
     }
 }
 
+/// Scores `views` one by one with `score_one` (index, view), each view's buffers checked
+/// against `needs` first: the body of every model's [`AestheticModel::score`].
+pub(crate) fn score_each(views: &[View<'_>], needs: ViewNeeds, mut score_one: impl FnMut(usize, &View<'_>) -> Result<f32, AestheticsError>) -> Result<Vec<f32>, AestheticsError> {
+    views
+        .iter()
+        .enumerate()
+        .map(|(i, v)| {
+            v.check(i, needs)?;
+            score_one(i, v)
+        })
+        .collect()
+}
+
 impl View<'_> {
     /// Checks buffer sizes against the view size; `index` names the view in errors.
     pub fn check(&self, index: usize, needs: ViewNeeds) -> Result<(), AestheticsError> {

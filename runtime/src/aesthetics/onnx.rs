@@ -192,14 +192,7 @@ impl AestheticModel for OnnxAesthetics {
     }
 
     fn score(&self, views: &[View<'_>]) -> Result<Vec<f32>, AestheticsError> {
-        views
-            .iter()
-            .enumerate()
-            .map(|(i, v)| {
-                v.check(i, self.needs())?;
-                self.score_one(i, v)
-            })
-            .collect()
+        super::score_each(views, self.needs(), |i, v| self.score_one(i, v))
     }
 }
 
