@@ -151,6 +151,7 @@ pub fn run(args: TourArgs) -> anyhow::Result<()> {
     let planned = host.tour_with_progress(&spec, &mut |p| {
         bar.set_length(p.total);
         bar.set_position(p.done);
+        std::ops::ControlFlow::Continue(())
     });
     bar.finish_and_clear();
     let HostTour { tour, config, policy: policy_label } = planned?;

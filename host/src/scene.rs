@@ -215,14 +215,14 @@ impl HostScene {
 
     /// Plans a tour: [`HostScene::tour_with_progress`] without progress reports.
     pub fn tour(&self, spec: &TourSpec) -> Result<HostTour, HostError> {
-        self.tour_with_progress(spec, &mut |_| {})
+        self.tour_with_progress(spec, &mut |_| std::ops::ControlFlow::Continue(()))
     }
 
     /// Plans a tour against a snapshot of the scene's exclusions (the lock is not held
     /// while planning), with the policy `spec.policy` resolves to or the planner, then
     /// remembers its end pose when `spec.remember`. `progress` is called after each
-    /// CMA-ES generation or policy step.
-    pub fn tour_with_progress(&self, spec: &TourSpec, progress: &mut dyn FnMut(Progress)) -> Result<HostTour, HostError> {
+    /// CMA-ES generation or policy step; returning `ControlFlow::Break` cancels.
+    pub fn tour_with_progress(&self, spec: &TourSpec, progress: &mut dyn FnMut(Progress) -> std::ops::ControlFlow<()>) -> Result<HostTour, HostError> {
         let request = spec.to_request()?;
         let plan_error = |source| HostError::Plan { scene: self.source.clone(), source };
         if let Some(movement) = spec.camera_move {

@@ -7,7 +7,7 @@ use gait_runtime::collide::CollisionWorld;
 use gait_runtime::env::{EnvConfig, EnvScene, Observation};
 use gait_runtime::plan::interp::{dense_path, KeyframeCurve};
 use gait_runtime::plan::planner::evaluate_sequences;
-use gait_runtime::plan::{suggest_shots, suggest_tour, Actor, ExclusionSession, Interpolation, PlanError, PlannerMode, PlannerOptions, ShotOptions, Tour, TourConstraints, TourRequest, TourSource};
+use gait_runtime::plan::{suggest_shots, suggest_tour, suggest_tour_with_progress, Actor, ExclusionSession, Interpolation, PlanError, PlannerMode, PlannerOptions, ShotOptions, Tour, TourConstraints, TourRequest, TourSource};
 use gait_runtime::reward::{diversity, pose_distance};
 use gait_runtime::scene::SceneMetadata;
 use gait_runtime::{Exclusion, Pose5, Scene};
@@ -115,6 +115,33 @@ fn greedy_mode_plans_step_by_step() {
     assert_eq!(stats.evaluations, 15 * 2 * 8);
     assert_eq!(stats.planned_return, tour.total_return);
     assert!(tour.rewards.iter().all(|&r| r >= 0.0), "greedy never takes an invalid step when a valid one was sampled: {:?}", tour.rewards);
+}
+
+/// A progress callback that breaks stops planning at once, with `Cancelled`, in both
+/// planner modes and in a policy rollout.
+#[test]
+fn a_progress_callback_cancels_planning() {
+    use std::ops::ControlFlow;
+    let scene = builtin_room();
+    for mode in [PlannerMode::Greedy, PlannerMode::Sequence] {
+        let request = TourRequest { start_candidates: 2, seed: 5, planner: small_planner(mode, 4), ..TourRequest::default() };
+        let mut calls = 0;
+        let result = suggest_tour_with_progress(&scene, &config(), &request, None, &mut |_| {
+            calls += 1;
+            if calls == 3 { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
+        });
+        assert!(matches!(result, Err(PlanError::Cancelled)), "{mode:?}: {result:?}");
+        assert_eq!(calls, 3, "{mode:?}: no report after the cancel");
+    }
+    struct Still;
+    impl Actor for Still {
+        fn act(&self, obs: &[Observation]) -> Result<Vec<[f32; 5]>, Box<dyn std::error::Error + Send + Sync>> {
+            Ok(vec![[0.0; 5]; obs.len()])
+        }
+    }
+    let request = TourRequest { start_candidates: 2, seed: 5, ..TourRequest::default() };
+    let result = suggest_tour_with_progress(&scene, &config(), &request, Some(&Still), &mut |p| if p.done >= 2 { ControlFlow::Break(()) } else { ControlFlow::Continue(()) });
+    assert!(matches!(result, Err(PlanError::Cancelled)), "{result:?}");
 }
 
 #[test]

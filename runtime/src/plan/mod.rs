@@ -192,6 +192,9 @@ pub enum PlanError {
     /// No exclusion with this id is active in the session.
     #[error("no active exclusion with id {0}")]
     UnknownExclusion(u64),
+    /// The progress callback asked planning to stop.
+    #[error("planning was cancelled")]
+    Cancelled,
 }
 
 /// Checks an exclusion list: at most [`EXCLUSION_SLOTS`], finite poses, finite positive radii.

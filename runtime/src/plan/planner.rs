@@ -33,6 +33,7 @@
 //! Seeded: the same scene, start, exclusions and options give bit-identical plans, unless
 //! a `time_budget` stops the search at a different generation.
 
+use std::ops::ControlFlow;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -181,12 +182,13 @@ fn to_actions(x: &[f64]) -> Vec<[f32; 5]> {
 
 /// Plans an action sequence from `start` (a valid pose) with CMA-ES.
 pub fn plan_actions(scene: &Arc<EnvScene>, config: &EnvConfig, start: Pose5, exclusions: &[Exclusion], options: &PlannerOptions, constraints: &TourConstraints) -> Result<PlanOutcome, PlanError> {
-    plan_actions_with_progress(scene, config, start, exclusions, options, constraints, &mut |_| {})
+    plan_actions_with_progress(scene, config, start, exclusions, options, constraints, &mut |_| ControlFlow::Continue(()))
 }
 
 /// [`plan_actions`], calling `progress` after every generation (counted over all steps
-/// in greedy mode).
-pub fn plan_actions_with_progress(scene: &Arc<EnvScene>, config: &EnvConfig, start: Pose5, exclusions: &[Exclusion], options: &PlannerOptions, constraints: &TourConstraints, progress: &mut dyn FnMut(Progress)) -> Result<PlanOutcome, PlanError> {
+/// in greedy mode); a `progress` that returns [`ControlFlow::Break`] cancels the search
+/// with [`PlanError::Cancelled`].
+pub fn plan_actions_with_progress(scene: &Arc<EnvScene>, config: &EnvConfig, start: Pose5, exclusions: &[Exclusion], options: &PlannerOptions, constraints: &TourConstraints, progress: &mut dyn FnMut(Progress) -> ControlFlow<()>) -> Result<PlanOutcome, PlanError> {
     options.validate()?;
     constraints.validate()?;
     check_exclusions(exclusions)?;
@@ -201,7 +203,7 @@ pub fn plan_actions_with_progress(scene: &Arc<EnvScene>, config: &EnvConfig, sta
     Ok(outcome)
 }
 
-fn plan_sequence(env: &mut VecTourEnv, start: Pose5, exclusions: &[Exclusion], options: &PlannerOptions, constraints: &TourConstraints, progress: &mut dyn FnMut(Progress)) -> Result<PlanOutcome, PlanError> {
+fn plan_sequence(env: &mut VecTourEnv, start: Pose5, exclusions: &[Exclusion], options: &PlannerOptions, constraints: &TourConstraints, progress: &mut dyn FnMut(Progress) -> ControlFlow<()>) -> Result<PlanOutcome, PlanError> {
     let steps = env.config().steps;
     let dim = steps * 5;
     let cma = CmaOptions {
@@ -227,7 +229,9 @@ fn plan_sequence(env: &mut VecTourEnv, start: Pose5, exclusions: &[Exclusion], o
         }
         let fitness: Vec<f64> = returns.iter().map(|&r| -(r as f64)).collect();
         es.tell(&xs, &fitness)?;
-        progress(Progress { unit: "generations", done: es.generation(), total: options.max_generations });
+        if progress(Progress { unit: "generations", done: es.generation(), total: options.max_generations }).is_break() {
+            return Err(PlanError::Cancelled);
+        }
     }
     let (planned_return, actions) = best.unwrap_or((f32::NEG_INFINITY, vec![[0.0; 5]; steps]));
     Ok(PlanOutcome { actions, planned_return, generations: es.generation(), evaluations: es.evaluations(), views, stop_reason: es.stop_reason(), seconds: 0.0 })
@@ -264,7 +268,7 @@ pub(crate) struct StepSearchOptions {
 /// [`TourConstraints::ranked_reward`]; `env`'s environments are overwritten. The greedy
 /// planner runs one per step, the tour rollout one to repair a step that breaks the
 /// constraints.
-pub(crate) fn search_step(env: &mut VecTourEnv, state: &EpisodeSnapshot, mean: &[f32; 5], o: &StepSearchOptions, constraints: &TourConstraints, progress: &mut dyn FnMut(u64)) -> Result<StepSearch, PlanError> {
+pub(crate) fn search_step(env: &mut VecTourEnv, state: &EpisodeSnapshot, mean: &[f32; 5], o: &StepSearchOptions, constraints: &TourConstraints, progress: &mut dyn FnMut(u64) -> ControlFlow<()>) -> Result<StepSearch, PlanError> {
     let cma = CmaOptions {
         popsize: Some(env.len().max(2)),
         seed: o.seed,
@@ -294,7 +298,9 @@ pub(crate) fn search_step(env: &mut VecTourEnv, state: &EpisodeSnapshot, mean: &
         }
         let fitness: Vec<f64> = ranked.iter().map(|&r| -(r as f64)).collect();
         es.tell(&xs, &fitness)?;
-        progress(es.generation());
+        if progress(es.generation()).is_break() {
+            return Err(PlanError::Cancelled);
+        }
     }
     let Some((ranked, reward, action, after)) = best else {
         return Err(PlanError::BadOption { name: "max_generations", reason: "the search evaluated nothing".into() });
@@ -302,7 +308,7 @@ pub(crate) fn search_step(env: &mut VecTourEnv, state: &EpisodeSnapshot, mean: &
     Ok(StepSearch { ranked, reward, action, after, generations: es.generation(), evaluations: es.evaluations(), stop: es.stop_reason() })
 }
 
-fn plan_greedy(env: &mut VecTourEnv, start: Pose5, exclusions: &[Exclusion], options: &PlannerOptions, constraints: &TourConstraints, progress: &mut dyn FnMut(Progress)) -> Result<PlanOutcome, PlanError> {
+fn plan_greedy(env: &mut VecTourEnv, start: Pose5, exclusions: &[Exclusion], options: &PlannerOptions, constraints: &TourConstraints, progress: &mut dyn FnMut(Progress) -> ControlFlow<()>) -> Result<PlanOutcome, PlanError> {
     let steps = env.config().steps;
     env.reset_all(&reset_options(start, exclusions))?;
     let mut state: EpisodeSnapshot = env.snapshot(0).ok_or(PlanError::BadOption { name: "popsize", reason: "no environment".into() })?;

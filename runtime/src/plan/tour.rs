@@ -7,6 +7,7 @@
 //! out with it (one render per step); without, the planner's best action sequence is
 //! replayed at the configured aesthetic size.
 
+use std::ops::ControlFlow;
 use std::sync::Arc;
 
 use crate::camera::{NormalizedPose, Pose5};
@@ -255,7 +256,7 @@ fn rollout(scene: &Arc<EnvScene>, config: &EnvConfig, search_size: Option<u32>, 
             }
             let search = repair_env.as_mut().map(|re| {
                 let o = StepSearchOptions { sigma: REPAIR_SIGMA, max_generations: REPAIR_GENERATIONS, time_budget: None, seed: mix_seed(seed, 0x4E9A + t as u64), margin: repair_margin, stagnation_generations: None };
-                planner::search_step(re, &before, &a.map(|v| v.clamp(-1.0, 1.0)), &o, constraints, &mut |_| {})
+                planner::search_step(re, &before, &a.map(|v| v.clamp(-1.0, 1.0)), &o, constraints, &mut |_| ControlFlow::Continue(()))
             });
             if let Some(found) = search.transpose()? {
                 // Found at the search size: replayed at the configured size, kept only
@@ -291,11 +292,13 @@ fn rollout(scene: &Arc<EnvScene>, config: &EnvConfig, search_size: Option<u32>, 
 /// Errors: more than 4 exclusions or a bad radius, an invalid given start, bad options,
 /// renderer or policy failures. Nothing panics on bad input.
 pub fn suggest_tour(scene: &Arc<EnvScene>, config: &EnvConfig, request: &TourRequest, actor: Option<&dyn Actor>) -> Result<Tour, PlanError> {
-    suggest_tour_with_progress(scene, config, request, actor, &mut |_| {})
+    suggest_tour_with_progress(scene, config, request, actor, &mut |_| ControlFlow::Continue(()))
 }
 
-/// [`suggest_tour`], calling `progress` after each CMA-ES generation or policy step.
-pub fn suggest_tour_with_progress(scene: &Arc<EnvScene>, config: &EnvConfig, request: &TourRequest, actor: Option<&dyn Actor>, progress: &mut dyn FnMut(Progress)) -> Result<Tour, PlanError> {
+/// [`suggest_tour`], calling `progress` after each CMA-ES generation or policy step; a
+/// `progress` that returns [`ControlFlow::Break`] cancels planning with
+/// [`PlanError::Cancelled`] (the viewer's cancel button).
+pub fn suggest_tour_with_progress(scene: &Arc<EnvScene>, config: &EnvConfig, request: &TourRequest, actor: Option<&dyn Actor>, progress: &mut dyn FnMut(Progress) -> ControlFlow<()>) -> Result<Tour, PlanError> {
     check_exclusions(&request.exclusions)?;
     if !(request.duration_s.is_finite() && request.duration_s > 0.0) {
         return Err(PlanError::BadOption { name: "duration_s", reason: format!("must be finite and > 0 seconds, got {}", request.duration_s) });
@@ -319,7 +322,9 @@ pub fn suggest_tour_with_progress(scene: &Arc<EnvScene>, config: &EnvConfig, req
         Some(actor) => {
             let total = config.steps as u64;
             let (k, r) = rollout(scene, config, request.planner.aesthetic_size, start, start_score, &request.exclusions, seed, &request.constraints, |step, obs| {
-                progress(Progress { unit: "steps", done: step as u64, total });
+                if progress(Progress { unit: "steps", done: step as u64, total }).is_break() {
+                    return Err(PlanError::Cancelled);
+                }
                 let out = actor.act(std::slice::from_ref(obs)).map_err(|source| PlanError::Actor { step, source })?;
                 match out.as_slice() {
                     [a] if a.iter().all(|v| v.is_finite()) => Ok(*a),
