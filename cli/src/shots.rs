@@ -3,10 +3,10 @@
 use std::path::PathBuf;
 
 use clap::Args;
+use gait_host::export;
 use gait_host::prelude::*;
 use serde_json::json;
 
-use crate::export;
 use crate::progress;
 
 /// Arguments of `gait shots`.
@@ -79,7 +79,6 @@ pub fn run(args: ShotsArgs) -> anyhow::Result<()> {
     };
     spinner.finish_and_clear();
     let shots: Vec<Shot> = shots?;
-    let env_scene = host.stage();
     let report = json!({
         "scene": args.scene,
         "units": { "position": "m", "angles": "rad" },
@@ -91,7 +90,7 @@ pub fn run(args: ShotsArgs) -> anyhow::Result<()> {
         report["presets"] = json!(names);
     }
     let written = match &args.out {
-        Some(dir) => export::write_shots(dir, &args.scene, env_scene, args.aesthetic_size, &report, &shots, args.force)?,
+        Some(dir) => export::write_shots(dir, &host, args.aesthetic_size, &report, &shots, args.force)?,
         None => Vec::new(),
     };
     if args.json {

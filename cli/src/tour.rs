@@ -4,11 +4,11 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use clap::Args;
+use gait_host::export::{self, TourExportOptions};
 use gait_host::prelude::*;
 use gait_runtime::export::tour_document;
 use gait_runtime::policy::Policy;
 
-use crate::export::{self, TourExportOptions};
 use crate::progress;
 use crate::render::parse_pose_option;
 
@@ -155,13 +155,29 @@ pub fn run(args: TourArgs) -> anyhow::Result<()> {
     });
     bar.finish_and_clear();
     let HostTour { tour, config, policy: policy_label } = planned?;
-    let (scene, env_scene) = (host.scene(), host.stage());
     let written = match &args.out {
-        Some(dir) => export::write_tour(dir, &args.scene, scene, env_scene, &config, &tour, &TourExportOptions { frame_size: args.frame_size, force: args.force })?,
+        Some(dir) => {
+            let options = TourExportOptions { frame_size: args.frame_size, force: args.force };
+            let bar = progress::bar("frames", 0);
+            let exported = export::write_tour(dir, &host, &tour, &config, &options, &mut |done, total| {
+                bar.set_length(total as u64);
+                bar.set_position(done as u64);
+                if done == total {
+                    bar.finish_and_clear();
+                }
+            });
+            bar.finish_and_clear();
+            let exported = exported?;
+            if exported.no_ffmpeg {
+                let frames = exported.frames.as_deref().unwrap_or(dir);
+                eprintln!("note: ffmpeg is not on PATH; no tour.mp4 (the frames are in {})", frames.display());
+            }
+            exported.written
+        }
         None => Vec::new(),
     };
     if args.json {
-        let document = tour_document(&args.scene, host.fingerprint(), &env_scene.domain(), &config, &tour);
+        let document = tour_document(&args.scene, host.fingerprint(), &host.stage().domain(), &config, &tour);
         println!("{}", serde_json::to_string_pretty(&document)?);
         return Ok(());
     }

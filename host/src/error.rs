@@ -40,11 +40,23 @@ pub enum HostError {
         /// Why.
         source: PlanError,
     },
+    /// An export file or folder could not be written (`gait_host::export`).
+    #[error("cannot write {what}: {cause}")]
+    Export {
+        /// The file or folder (its path), or the export (`the tour export to DIR`).
+        what: String,
+        /// What went wrong, with its causes (naming the file where it is another).
+        cause: String,
+    },
 }
 
 impl HostError {
     pub(crate) fn argument(name: &'static str, reason: impl Into<String>) -> Self {
         Self::Argument { name, reason: reason.into() }
+    }
+
+    pub(crate) fn export(what: impl Into<String>, cause: impl Into<String>) -> Self {
+        Self::Export { what: what.into(), cause: cause.into() }
     }
 
     /// A numeric argument outside its documented range: `value` as given, `allowed` the

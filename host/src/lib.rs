@@ -12,6 +12,8 @@
 //!   once; [`PolicyChoice`] says who picks a tour's actions.
 //! - [`bundled`]: the policies compiled into the runtime (`policies/` in the
 //!   repository), chosen by default on the scene they were trained on.
+//! - [`export`]: a tour's or shots' file exports in one folder ([`write_tour`],
+//!   [`write_shots`]), with progress through a callback and nothing printed.
 //!
 //! ```no_run
 //! use gait_host::prelude::*;
@@ -24,10 +26,12 @@
 
 pub mod bundled;
 mod error;
+pub mod export;
 mod request;
 mod scene;
 
 pub use error::{error_chain, HostError};
+pub use export::{write_shots, write_tour, TourExport, TourExportOptions};
 pub use request::{PolicyChoice, ShotSpec, TourSpec, MAX_SHOTS};
 pub use scene::{HostScene, HostTour, SceneOptions, AESTHETIC_SIZE_RANGE};
 
