@@ -5,7 +5,6 @@ use std::path::PathBuf;
 use clap::Args;
 use gait_host::export;
 use gait_host::prelude::*;
-use serde_json::json;
 
 use crate::progress;
 
@@ -79,16 +78,7 @@ pub fn run(args: ShotsArgs) -> anyhow::Result<()> {
     };
     spinner.finish_and_clear();
     let shots: Vec<Shot> = shots?;
-    let report = json!({
-        "scene": args.scene,
-        "units": { "position": "m", "angles": "rad" },
-        "min_separation": args.min_separation,
-        "shots": shots,
-    });
-    let mut report = report;
-    if !names.is_empty() {
-        report["presets"] = json!(names);
-    }
+    let report = export::shots_report(&host, args.min_separation, &shots, &names);
     let written = match &args.out {
         Some(dir) => export::write_shots(dir, &host, args.aesthetic_size, &report, &shots, args.force)?,
         None => Vec::new(),

@@ -95,7 +95,7 @@ pub struct TourArgs {
     #[arg(long)]
     out: Option<PathBuf>,
     /// Side in pixels of the dense frames written with --out (0: no frames, no MP4).
-    #[arg(long, default_value_t = 256)]
+    #[arg(long, default_value_t = gait_host::export::TourExportOptions::DEFAULT_FRAME_SIZE)]
     frame_size: u32,
     /// Write --out into a non-empty folder that holds no earlier export (no
     /// gait-export.json); files of the same names there are replaced.

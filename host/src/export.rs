@@ -27,10 +27,37 @@ use crate::HostScene;
 /// What [`write_tour`] writes besides the JSON, USD and glTF files and the images.
 #[derive(Clone, Debug)]
 pub struct TourExportOptions {
-    /// Side in pixels of the dense frames; 0 skips the frames and the MP4.
+    /// Side in pixels of the dense frames; 0 skips the frames and the MP4. Default
+    /// [`TourExportOptions::DEFAULT_FRAME_SIZE`].
     pub frame_size: u32,
-    /// Write into a non-empty folder that holds no earlier export of ours.
+    /// Write into a non-empty folder that holds no earlier export of ours. Default false.
     pub force: bool,
+}
+
+impl TourExportOptions {
+    /// The dense frames' default side in pixels.
+    pub const DEFAULT_FRAME_SIZE: u32 = 256;
+}
+
+impl Default for TourExportOptions {
+    fn default() -> Self {
+        Self { frame_size: Self::DEFAULT_FRAME_SIZE, force: false }
+    }
+}
+
+/// The `shots.json` document of `shots` planned on `host` with `min_separation`
+/// (normalized units), with the preset names when they are preset shots.
+pub fn shots_report(host: &HostScene, min_separation: f32, shots: &[Shot], presets: &[&str]) -> serde_json::Value {
+    let mut report = serde_json::json!({
+        "scene": host.source(),
+        "units": { "position": "m", "angles": "rad" },
+        "min_separation": min_separation,
+        "shots": shots,
+    });
+    if !presets.is_empty() {
+        report["presets"] = serde_json::json!(presets);
+    }
+    report
 }
 
 /// What [`write_tour`] wrote.

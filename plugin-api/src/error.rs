@@ -63,6 +63,8 @@ impl From<gait_host::HostError> for FfiError {
             H::Scene { .. } => GaitStatus::Scene,
             H::Policy { .. } => GaitStatus::Policy,
             H::Plan { .. } => GaitStatus::Plan,
+            // The C ABI writes no exports; a host that someday does reports an I/O failure.
+            H::Export { .. } => GaitStatus::Internal,
         };
         Self::new(status, e.to_string())
     }

@@ -10,6 +10,7 @@ use glam::{Vec2, Vec3};
 use image::{Rgb, RgbImage};
 
 use super::font::{draw_text, put, GLYPH_SIZE};
+use crate::camera::Pose5;
 use crate::plan::Tour;
 use crate::domain::CameraDomain;
 use crate::scene::Scene;
@@ -53,8 +54,14 @@ impl MapProjection {
     /// The projection [`top_down_map`] uses: the scene's bounds and the tour's path,
     /// plus a 0.3 m margin, with the longer side `options.size` pixels.
     pub fn new(scene: &Scene, domain: &CameraDomain, tour: &Tour, options: &MapOptions) -> Self {
+        Self::covering(scene, domain, &tour.frames, options)
+    }
+
+    /// The projection of a map of `scene` that also covers the camera poses `poses`
+    /// (none: the scene's bounds, or the domain's for an empty scene).
+    pub fn covering(scene: &Scene, domain: &CameraDomain, poses: &[Pose5], options: &MapOptions) -> Self {
         let mut bounds = scene.bounds();
-        for f in &tour.frames {
+        for f in poses {
             bounds = bounds.including(f.position);
         }
         if bounds.is_empty() {
@@ -85,12 +92,9 @@ pub fn top_down_map(scene: &Scene, domain: &CameraDomain, tour: &Tour, options: 
     let cut = options.cut_height.unwrap_or(box_.max.y + 0.05);
     draw_floor_plan(&mut image, scene, &frame, w, h, scene.bounds().min.y, cut);
 
-    // Exclusion rings: the radius is in normalized units; the ring uses the mean of the
-    // domain's x and z half sizes to show it in meters.
-    let half = box_.size() * 0.5;
     for e in &tour.exclusions {
         let p = domain.pose(e.pose);
-        let r = e.radius * 0.5 * (half.x + half.z) * scale;
+        let r = exclusion_ring_m(domain, e.radius) * scale;
         ring(&mut image, frame.project(p.position), r, 2.0, EXCLUSION);
         disc(&mut image, frame.project(p.position), 3.0, EXCLUSION);
     }
@@ -115,6 +119,25 @@ pub fn top_down_map(scene: &Scene, domain: &CameraDomain, tour: &Tour, options: 
     }
     draw_text(&mut image, 4, (h + 4) as i64, LEGEND, 1, [60, 60, 60]);
     image
+}
+
+/// The radius in meters of the ring that shows an exclusion of `radius` normalized pose
+/// units on a map: the radius scaled by the mean of the domain's x and z half sizes (the
+/// normalized units stretch each axis differently; a ring shows their mean).
+pub fn exclusion_ring_m(domain: &CameraDomain, radius: f32) -> f32 {
+    let half = domain.bounds().size() * 0.5;
+    radius * 0.5 * (half.x + half.z)
+}
+
+/// The floor plan of `scene` alone (no path, no legend), as [`top_down_map`] draws it
+/// under a tour, and its projection: the viewer's map, on which it draws tours live.
+pub fn floor_plan(scene: &Scene, domain: &CameraDomain, options: &MapOptions) -> (RgbImage, MapProjection) {
+    let frame = MapProjection::covering(scene, domain, &[], options);
+    let (w, h) = frame.size;
+    let mut image = RgbImage::from_pixel(w, h, Rgb(BACKGROUND));
+    let cut = options.cut_height.unwrap_or(domain.bounds().max.y + 0.05);
+    draw_floor_plan(&mut image, scene, &frame, w, h, scene.bounds().min.y, cut);
+    (image, frame)
 }
 
 /// Rasterizes the upward-facing geometry below `cut` with a height buffer (the highest

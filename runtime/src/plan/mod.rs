@@ -29,7 +29,7 @@ pub mod tour;
 pub use interp::{Interpolation, SegmentRepair};
 pub use moves::{object_move_tour, preset_shots, ObjectMove, ShotPreset};
 pub use planner::{PlannerMode, PlannerOptions};
-pub use session::{ExclusionId, ExclusionSession};
+pub use session::{ActiveExclusion, ExclusionId, ExclusionSession};
 pub use shots::{suggest_shots, Shot, ShotOptions};
 pub use tour::{suggest_tour, suggest_tour_with_progress, Keyframe, Tour, TourRequest, TourSource};
 

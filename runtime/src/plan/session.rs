@@ -62,15 +62,19 @@ pub struct ExclusionSession {
     config: EnvConfig,
     active: Vec<ActiveExclusion>,
     next_id: u64,
-    /// Radius (normalized units) given to remembered results. Default 0.8, the mean of
-    /// GAIT's training radii U[0.3, 1.3].
+    /// Radius (normalized units) given to remembered results. Default
+    /// [`ExclusionSession::DEFAULT_REMEMBER_RADIUS`].
     pub remember_radius: f32,
 }
 
 impl ExclusionSession {
+    /// The default [`ExclusionSession::remember_radius`] in normalized pose units: the
+    /// mean of GAIT's training radii U[0.3, 1.3].
+    pub const DEFAULT_REMEMBER_RADIUS: f32 = 0.8;
+
     /// A session on `scene` with the environment settings `config` and no exclusions.
     pub fn new(scene: Arc<EnvScene>, config: EnvConfig) -> Self {
-        Self { scene, config, active: Vec::new(), next_id: 1, remember_radius: 0.8 }
+        Self { scene, config, active: Vec::new(), next_id: 1, remember_radius: Self::DEFAULT_REMEMBER_RADIUS }
     }
 
     /// The scene.
