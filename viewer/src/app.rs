@@ -70,12 +70,24 @@ struct PendingShot {
     image: Option<std::sync::mpsc::Receiver<Arc<ColorImage>>>,
 }
 
+/// One frame as the window measured it.
+#[derive(Clone, Copy, Debug)]
+pub struct FrameTime {
+    /// Milliseconds of UI code (egui's pass and tessellation).
+    pub ui_ms: f32,
+    /// Milliseconds painting the window (egui-wgpu: upload, draw, present).
+    pub paint_ms: f32,
+    /// Milliseconds since the previous frame began.
+    pub interval_ms: f32,
+    /// A job (loading, planning, exporting) was running.
+    pub job_running: bool,
+}
+
 /// Frame times the window measured.
 #[derive(Default)]
 pub struct FrameStats {
-    /// (milliseconds of UI work per frame, milliseconds since the previous frame, a job
-    /// was running).
-    pub frames: Vec<(f32, f32, bool)>,
+    /// Every frame so far.
+    pub frames: Vec<FrameTime>,
 }
 
 /// The file dialog (open a scene, or pick an export folder).
@@ -169,10 +181,17 @@ impl App {
         }
     }
 
-    /// Whether the window should keep drawing frames (playing, planning, moving, or a
-    /// script running) rather than wait for input.
-    pub fn animating(&self) -> bool {
-        self.playback.playing || self.job.is_some() || self.script_next < self.script.len() || self.screenshot.is_some()
+    /// When the window should draw the next frame without input: at once while playing
+    /// or running a script, every 100 ms while a job runs (its progress bar; planning
+    /// keeps the cores), else only on input (`None`).
+    pub fn next_repaint(&self) -> Option<std::time::Duration> {
+        if self.playback.playing || self.script_next < self.script.len() || self.screenshot.is_some() {
+            Some(std::time::Duration::ZERO)
+        } else if self.job.is_some() {
+            Some(std::time::Duration::from_millis(100))
+        } else {
+            None
+        }
     }
 
     /// Whether a job runs (the frame statistics keep these frames apart).
@@ -219,10 +238,14 @@ impl App {
 
     fn plan_tour(&mut self) {
         let Some(loaded) = &self.scene else { return self.error("no scene is open".into()) };
-        let s = self.settings;
-        let policy = match s.planner {
-            PlannerChoice::Default | PlannerChoice::Policy => PolicyChoice::Auto,
-            PlannerChoice::Greedy | PlannerChoice::Sequence => PolicyChoice::Planner,
+        let s = self.settings.clone();
+        let policy = match (s.planner, &s.policy_file) {
+            (PlannerChoice::Policy, Some(file)) => match gait_runtime::Policy::open(file) {
+                Ok(p) => PolicyChoice::Policy(Arc::new(p)),
+                Err(e) => return self.error(format!("policy {}: {}", file.display(), gait_host::error_chain(&e))),
+            },
+            (PlannerChoice::Default | PlannerChoice::Policy, _) => PolicyChoice::Auto,
+            (PlannerChoice::Greedy | PlannerChoice::Sequence, _) => PolicyChoice::Planner,
         };
         let spec = TourSpec {
             seed: s.seed,
@@ -236,7 +259,7 @@ impl App {
         };
         let host = loaded.host.clone();
         let wake = self.wake.clone();
-        let must_be_policy = s.planner == PlannerChoice::Policy;
+        let must_be_policy = s.planner == PlannerChoice::Policy && s.policy_file.is_none();
         self.status = format!("planning a tour (seed {}, {})", s.seed, s.planner.name());
         self.job = Some(Job::spawn("planning a tour", move || wake(), move |control| {
             Answer::Tour((|| {
@@ -465,14 +488,18 @@ impl App {
 
     /// Frame-time statistics, all frames and those while a job ran.
     fn frame_report(&self) -> serde_json::Value {
-        let summary = |frames: Vec<(f32, f32)>| {
-            let mut work: Vec<f32> = frames.iter().map(|f| f.0).collect();
-            let mut interval: Vec<f32> = frames.iter().skip(1).map(|f| f.1).collect();
-            serde_json::json!({ "frames": frames.len(), "ui_ms": percentiles(&mut work), "interval_ms": percentiles(&mut interval) })
+        let summary = |frames: Vec<&FrameTime>| {
+            let mut ui: Vec<f32> = frames.iter().map(|f| f.ui_ms).collect();
+            let mut paint: Vec<f32> = frames.iter().map(|f| f.paint_ms).collect();
+            let mut interval: Vec<f32> = frames.iter().skip(1).map(|f| f.interval_ms).collect();
+            serde_json::json!({ "frames": frames.len(), "ui_ms": percentiles(&mut ui), "paint_ms": percentiles(&mut paint), "interval_ms": percentiles(&mut interval) })
         };
-        let all: Vec<(f32, f32)> = self.stats.frames.iter().map(|f| (f.0, f.1)).collect();
-        let busy: Vec<(f32, f32)> = self.stats.frames.iter().filter(|f| f.2).map(|f| (f.0, f.1)).collect();
-        serde_json::json!({ "all": summary(all), "while_a_job_ran": summary(busy), "pixels_per_point": self.pixels_per_point })
+        serde_json::json!({
+            "all": summary(self.stats.frames.iter().collect()),
+            "while_a_job_ran": summary(self.stats.frames.iter().filter(|f| f.job_running).collect()),
+            "pixels_per_point": self.pixels_per_point,
+            "view_rect_px": self.view_rect_px,
+        })
     }
 
     /// Saves a screenshot whose pixels arrived, with its description beside it.
@@ -657,6 +684,15 @@ impl App {
             ui.add(egui::DragValue::new(&mut self.settings.generations).range(1..=TourSpec::MAX_GENERATIONS));
             ui.end_row();
         });
+        if self.settings.planner == PlannerChoice::Policy {
+            ui.horizontal(|ui| {
+                ui.label("policy file");
+                let mut text = self.settings.policy_file.as_ref().map(|p| p.display().to_string()).unwrap_or_default();
+                if ui.add(egui::TextEdit::singleline(&mut text).hint_text("built-in, or a folder / .onnx").desired_width(160.0)).changed() {
+                    self.settings.policy_file = (!text.trim().is_empty()).then(|| PathBuf::from(text.trim()));
+                }
+            });
+        }
         ui.checkbox(&mut self.settings.start_at_camera, "start at the current camera");
         ui.add_enabled_ui(self.job.is_none(), |ui| {
             if ui.button("Plan tour").clicked() {

@@ -15,7 +15,7 @@ pub const HELP: &str = "\
 script commands (one per line or separated by ';'; '#' starts a comment):
   open SCENE                     a .gltf/.glb/.usd[a|c|z] path or builtin:NAME[?seed=N]
   tour [seed=N] [planner=default|policy|greedy|sequence] [popsize=N] [generations=N]
-       [start=camera|sampled] [budget=SECONDS]
+       [start=camera|sampled] [budget=SECONDS] [policy=DIR|FILE.onnx]
                                  plan a tour (the default planner unless told)
   shots [k=N] [seed=N]           the k best distinct views
   wait                           until the running job ends
@@ -61,7 +61,7 @@ impl PlannerChoice {
 }
 
 /// A tour request as the viewer's panel holds it.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct TourSettings {
     /// Seed of the start sampling and the planner.
     pub seed: u64,
@@ -75,12 +75,16 @@ pub struct TourSettings {
     pub start_at_camera: bool,
     /// Planning time budget in seconds, if any.
     pub budget_s: Option<f64>,
+    /// With [`PlannerChoice::Policy`]: this policy instead of the built-in one, as
+    /// `gait tour --policy` takes it (a folder with policy.onnx and policy.json, or the
+    /// .onnx file with its manifest beside it).
+    pub policy_file: Option<PathBuf>,
 }
 
 impl Default for TourSettings {
     fn default() -> Self {
         let spec = gait_host::TourSpec::default();
-        Self { seed: spec.seed, planner: PlannerChoice::Default, popsize: spec.popsize, generations: spec.generations, start_at_camera: false, budget_s: spec.time_budget_s }
+        Self { seed: spec.seed, planner: PlannerChoice::Default, popsize: spec.popsize, generations: spec.generations, start_at_camera: false, budget_s: spec.time_budget_s, policy_file: None }
     }
 }
 
@@ -172,6 +176,10 @@ fn parse_command(text: &str) -> Result<Command, String> {
                     "popsize" => s.popsize = parse_int(key, value)? as usize,
                     "generations" => s.generations = parse_int(key, value)?,
                     "budget" => s.budget_s = Some(number(value)? as f64),
+                    "policy" => {
+                        s.planner = PlannerChoice::Policy;
+                        s.policy_file = Some(PathBuf::from(value));
+                    }
                     "planner" => s.planner = PlannerChoice::ALL.into_iter().find(|p| p.name() == value).ok_or_else(|| format!("planner {value:?}: expected default, policy, greedy or sequence"))?,
                     "start" => {
                         s.start_at_camera = match value {

@@ -100,7 +100,10 @@ impl ViewRenderer {
         let thread_shared = shared.clone();
         std::thread::Builder::new()
             .name("gait-viewer-view".into())
-            .spawn(move || serve(&scene, &thread_shared, &tx, &on_done))
+            .spawn(move || {
+                crate::worker::lower_this_threads_priority();
+                serve(&scene, &thread_shared, &tx, &on_done)
+            })
             .expect("the OS starts a thread");
         Self { shared, done }
     }

@@ -15,7 +15,7 @@ use winit::event::WindowEvent;
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop, EventLoopProxy};
 use winit::window::{Window, WindowId};
 
-use crate::app::App;
+use crate::app::{App, FrameTime};
 
 /// What wakes the event loop from another thread: a repaint egui asked for after `delay`.
 #[derive(Debug)]
@@ -95,6 +95,7 @@ impl Shell {
         let mut output = self.ctx.run_ui(raw, |ui| app.ui(ui, dt));
         input.handle_platform_output(window, std::mem::take(&mut output.platform_output));
         let primitives = self.ctx.tessellate(std::mem::take(&mut output.shapes), output.pixels_per_point);
+        let ui_done = started.elapsed();
         let captures = match self.app.take_capture_request() {
             Some(tx) => vec![egui::ScreenshotCallback::new(move |image| {
                 let _ = tx.send(image);
@@ -102,15 +103,17 @@ impl Shell {
             None => Vec::new(),
         };
         painter.paint_and_update_textures(ViewportId::ROOT, output.pixels_per_point, [0.1, 0.1, 0.1, 1.0], &primitives, &mut output.textures_delta, captures, window);
-        self.app.stats.frames.push((started.elapsed().as_secs_f32() * 1e3, interval_ms, busy));
+        let ms = |d: Duration| d.as_secs_f32() * 1e3;
+        self.app.stats.frames.push(FrameTime { ui_ms: ms(ui_done), paint_ms: ms(started.elapsed() - ui_done), interval_ms, job_running: busy });
 
         if let Some(code) = self.app.quit {
             self.exit_code = code;
             event_loop.exit();
             return;
         }
-        let delay = output.viewport_output.get(&ViewportId::ROOT).map_or(Duration::MAX, |v| v.repaint_delay);
-        if self.app.animating() || delay.is_zero() {
+        let asked = output.viewport_output.get(&ViewportId::ROOT).map_or(Duration::MAX, |v| v.repaint_delay);
+        let delay = self.app.next_repaint().map_or(asked, |d| d.min(asked));
+        if delay.is_zero() {
             window.request_redraw();
         } else if delay < Duration::from_secs(3600) {
             self.repaint_at = Some(Instant::now() + delay);

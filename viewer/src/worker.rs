@@ -48,6 +48,7 @@ impl<T: Send + 'static> Job<T> {
         std::thread::Builder::new()
             .name("gait-viewer-job".into())
             .spawn(move || {
+                lower_this_threads_priority();
                 let _ = tx.send(work(&thread_control));
                 wake();
             })
@@ -74,6 +75,20 @@ impl<T: Send + 'static> Job<T> {
     /// Asks the job to stop at its next progress report.
     pub fn cancel(&self) {
         self.control.cancel.store(true, Ordering::Relaxed);
+    }
+}
+
+/// Gives the calling thread a lower CPU priority (nice +10), so that on a machine with
+/// few cores the UI's frames win over planning. The runtime's renderer threads (lavapipe's
+/// workers when the GPU is a software one) start from the first job that renders and
+/// inherit it; the UI's own device is created on the main thread and keeps its priority.
+pub fn lower_this_threads_priority() {
+    #[cfg(target_os = "linux")]
+    // SAFETY: plain system calls on the calling thread's id; a failure only leaves the
+    // priority as it was.
+    unsafe {
+        let tid = libc::syscall(libc::SYS_gettid) as libc::id_t;
+        libc::setpriority(libc::PRIO_PROCESS, tid, 10);
     }
 }
 

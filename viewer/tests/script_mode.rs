@@ -182,3 +182,37 @@ fn a_bad_script_is_refused_with_its_line() {
     assert_eq!(code, 1);
     assert!(output.contains("--run command 2: \"fly away\": unknown command"), "{output}");
 }
+
+#[test]
+fn shots_exclusions_a_given_policy_and_the_exports_work_from_a_script() {
+    let display = display();
+    let dir = scratch("exports");
+    let (tour_dir, shots_dir, shot) = (dir.join("tour"), dir.join("shots"), dir.join("window.png"));
+    let policy = concat!(env!("CARGO_MANIFEST_DIR"), "/../policies/builtin-room");
+    let script = format!(
+        "open builtin:room; shots k=3 seed=2; exclude 2.5,1.5,2.5,0,0 radius=0.4; tour seed=1 policy={policy}; export-tour {}; export-shots {}; screenshot {}; quit",
+        tour_dir.display(),
+        shots_dir.display(),
+        shot.display()
+    );
+    let (code, output) = run_viewer(&display, &script);
+    assert_eq!(code, 0, "{output}");
+    let about = sidecar(&shot);
+    assert_eq!(about["errors"], serde_json::json!([]), "{about}");
+    assert!(about["status"].as_str().unwrap().starts_with("wrote"), "{about}");
+
+    // The same folders `gait tour --out` and `gait shots --out` write.
+    for name in ["tour.json", "tour.usda", "tour.glb", "keyframes", "contact_sheet.png", "map.png", "frames", "gait-export.json"] {
+        assert!(tour_dir.join(name).exists(), "tour export lacks {name}");
+    }
+    let document: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(tour_dir.join("tour.json")).unwrap()).unwrap();
+    let tour = &document["tour"];
+    assert_eq!(tour["keyframes"].as_array().unwrap().len(), 16);
+    let exclusions = tour["exclusions"].as_array().unwrap();
+    assert_eq!(exclusions.len(), 1, "the tour was planned against the exclusion: {exclusions:?}");
+    assert_eq!(tour["source"], "Policy", "planned by the given policy");
+    let shots: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(shots_dir.join("shots.json")).unwrap()).unwrap();
+    assert_eq!(shots["shots"].as_array().unwrap().len(), 3);
+    assert!(shots_dir.join("shots/shot_02.png").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
