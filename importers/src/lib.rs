@@ -15,6 +15,7 @@ pub mod assets;
 pub mod builtin;
 pub mod gltf;
 pub mod limits;
+pub mod urdf;
 pub mod usd;
 
 pub use assets::{AssetAccess, AssetError, AssetRoot};

@@ -24,6 +24,7 @@ pub mod plan;
 pub mod policy;
 pub mod render;
 pub mod reward;
+pub mod rig;
 pub mod roles;
 pub mod scene;
 pub mod scene_kind;

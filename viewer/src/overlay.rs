@@ -64,10 +64,10 @@ pub fn box_edges(b: &Aabb) -> [(Vec3, Vec3); 12] {
     pairs.map(|(i, j)| (c(i), c(j)))
 }
 
-/// The path color at share `t` ∈ [0, 1] of the tour: blue to red, as on the exported map.
+/// The path color at share `t` ∈ [0, 1] of the tour, as on the exported map.
 pub fn path_color(t: f32) -> Color32 {
-    let t = t.clamp(0.0, 1.0);
-    Color32::from_rgb((30.0 + 200.0 * t) as u8, (90.0 - 50.0 * t) as u8, (220.0 - 180.0 * t) as u8)
+    let [r, g, b] = gait_runtime::export::path_color(t);
+    Color32::from_rgb(r, g, b)
 }
 
 /// Draws `frames` as a polyline blue → red, through `project`.

@@ -123,26 +123,18 @@ fn a_seeded_tour_is_shown_with_the_runtimes_pixels_and_drawn_on_the_map() {
     let about = sidecar(&map);
     assert_eq!(about["map_visible"], true);
     let plan = crop(&image::open(&map).unwrap().to_rgb8(), rect(&about["map_rect_px"]));
-    let on_path = plan
-        .pixels()
-        .filter(|p| {
-            (0..=10).any(|i| {
-                let c = gait_viewer_path_color(i as f32 / 10.0);
-                (0..3).all(|k| (p[k] as i32 - c[k] as i32).abs() <= 12)
-            })
-        })
-        .count();
+    let on_path = path_pixels(&plan);
     assert!(on_path > 60, "the path shows on the map ({on_path} pixels of its colors)");
-    let without_map = crop(&shot, rect(&about["map_rect_px"]));
-    let before = without_map.pixels().filter(|p| (0..=10).any(|i| { let c = gait_viewer_path_color(i as f32 / 10.0); (0..3).all(|k| (p[k] as i32 - c[k] as i32).abs() <= 12) })).count();
+    let before = path_pixels(&crop(&shot, rect(&about["map_rect_px"])));
     assert!(before * 4 < on_path, "the path colors come with the map ({before} before, {on_path} after)");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// The map's path color at share `t` of the tour (as `overlay::path_color` and the
-/// exported map draw it).
-fn gait_viewer_path_color(t: f32) -> [u8; 3] {
-    [(30.0 + 200.0 * t) as u8, (90.0 - 50.0 * t) as u8, (220.0 - 180.0 * t) as u8]
+/// Pixels of `image` within 12 levels of a color of the path (blue → red,
+/// `export::path_color`).
+fn path_pixels(image: &image::RgbImage) -> usize {
+    let colors: Vec<[u8; 3]> = (0..=10).map(|i| gait_runtime::export::path_color(i as f32 / 10.0)).collect();
+    image.pixels().filter(|p| colors.iter().any(|c| (0..3).all(|k| (p[k] as i32 - c[k] as i32).abs() <= 12))).count()
 }
 
 #[test]

@@ -11,6 +11,7 @@ use gait_runtime::render::{Outputs, RenderSettings, RenderTimings, Renderer, Ren
 use gait_runtime::{Pose5, Scene};
 use glam::Vec3;
 
+mod ik;
 mod judge;
 mod quality;
 mod soak;
@@ -46,6 +47,9 @@ enum BenchWhat {
     /// files: mean and minimum A, keyframes below the floor, subject coverage, distinct
     /// subjects, path length, jerk, planning seconds.
     Quality(quality::QualityBenchArgs),
+    /// Inverse kinematics of a URDF rig: µs per pose, warm (from the previous frame's
+    /// joints) and cold, and the share solved within 1 mm and 0.1°.
+    Ik(ik::IkBenchArgs),
     /// Memory over many tours in one process: the resident set every N tours (goal:
     /// flat after the first thousand).
     Soak(soak::SoakBenchArgs),
@@ -443,5 +447,6 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         BenchWhat::Judge(a) => judge::run(a),
         BenchWhat::Quality(a) => quality::run(a),
         BenchWhat::Soak(a) => soak::run(a),
+        BenchWhat::Ik(a) => ik::run(a),
     }
 }

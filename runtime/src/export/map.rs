@@ -102,9 +102,7 @@ pub fn top_down_map(scene: &Scene, domain: &CameraDomain, tour: &Tour, options: 
     // The dense path, blue to red.
     let n = tour.frames.len().max(2) as f32 - 1.0;
     for (i, pair) in tour.frames.windows(2).enumerate() {
-        let t = i as f32 / n;
-        let color = [(30.0 + 200.0 * t) as u8, (90.0 - 50.0 * t) as u8, (220.0 - 180.0 * t) as u8];
-        line(&mut image, frame.project(pair[0].position), frame.project(pair[1].position), 1.5, color);
+        line(&mut image, frame.project(pair[0].position), frame.project(pair[1].position), 1.5, path_color(i as f32 / n));
     }
     // Keyframes: a tick along the view direction, a dot, the index; the start last, on top.
     let tick = (0.35 * scale).clamp(8.0, 40.0);
@@ -119,6 +117,13 @@ pub fn top_down_map(scene: &Scene, domain: &CameraDomain, tour: &Tour, options: 
     }
     draw_text(&mut image, 4, (h + 4) as i64, LEGEND, 1, [60, 60, 60]);
     image
+}
+
+/// The color of a tour's path at share `t` ∈ [0, 1] of its frames: blue at the start,
+/// red at the end (the exported map and the viewer draw paths with it).
+pub fn path_color(t: f32) -> [u8; 3] {
+    let t = t.clamp(0.0, 1.0);
+    [(30.0 + 200.0 * t) as u8, (90.0 - 50.0 * t) as u8, (220.0 - 180.0 * t) as u8]
 }
 
 /// The radius in meters of the ring that shows an exclusion of `radius` normalized pose
