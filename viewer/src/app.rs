@@ -342,7 +342,7 @@ impl App {
 
     fn poll_job(&mut self, ctx: &egui::Context) {
         let Some(answer) = self.job.as_ref().and_then(Job::poll) else { return };
-        let label = self.job.take().map(|j| (j.seconds(), j.label)).map(|(s, l)| (l, s)).unwrap_or_default();
+        let label = self.job.take().map(|j| { let seconds = j.seconds(); (j.label, seconds) }).unwrap_or_default();
         match answer {
             Answer::Loaded(Ok((host, spec, map, projection))) => {
                 let wake = self.wake.clone();

@@ -167,7 +167,8 @@ fn parse_command(text: &str) -> Result<Command, String> {
     };
     let number = |w: &str| -> Result<f32, String> { w.parse::<f32>().ok().filter(|v| v.is_finite()).ok_or_else(|| format!("{w:?} is not a finite number")) };
     Ok(match verb {
-        "open" => Command::Open(rest.join(" ")).clone_if_nonempty()?,
+        "open" if rest.is_empty() => return Err("expected open SCENE".into()),
+        "open" => Command::Open(rest.join(" ")),
         "tour" => {
             let mut s = TourSettings::default();
             for (key, value) in pairs(&rest)? {
@@ -248,15 +249,6 @@ fn parse_command(text: &str) -> Result<Command, String> {
         }),
         other => return Err(format!("unknown command {other:?} (gait-viewer --help lists them)")),
     })
-}
-
-impl Command {
-    fn clone_if_nonempty(self) -> Result<Command, String> {
-        match &self {
-            Command::Open(s) if s.is_empty() => Err("expected open SCENE".into()),
-            _ => Ok(self),
-        }
-    }
 }
 
 fn pairs<'a>(words: &[&'a str]) -> Result<Vec<(&'a str, &'a str)>, String> {
