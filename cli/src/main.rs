@@ -8,6 +8,7 @@ mod bench;
 mod info;
 mod progress;
 mod render;
+mod rig;
 mod rollout;
 mod scene;
 mod score;

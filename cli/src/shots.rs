@@ -53,6 +53,8 @@ pub struct ShotsArgs {
     /// gait-export.json); files of the same names there are replaced.
     #[arg(long, requires = "out")]
     force: bool,
+    #[command(flatten)]
+    rig: crate::rig::RigArgs,
 }
 
 fn parse_preset(s: &str) -> Result<Vec<ShotPreset>, String> {
@@ -65,7 +67,7 @@ fn parse_preset(s: &str) -> Result<Vec<ShotPreset>, String> {
 pub fn run(args: ShotsArgs) -> anyhow::Result<()> {
     let options = SceneOptions { aesthetic_size: args.aesthetic_size, ..args.load.scene_options(args.roles.as_deref())? };
     let host = HostScene::load(&args.scene, &options)?;
-    let spec = ShotSpec { k: args.k, min_separation: args.min_separation, samples: args.samples, generations: args.generations, seed: args.seed, remember: false };
+    let spec = ShotSpec { rig: args.rig.spec()?, k: args.k, min_separation: args.min_separation, samples: args.samples, generations: args.generations, seed: args.seed, remember: false };
     let presets: Vec<ShotPreset> = args.preset.iter().flatten().copied().collect();
     let spinner = progress::spinner("suggesting shots");
     let (shots, names) = if presets.is_empty() {

@@ -113,6 +113,8 @@ pub struct TourArgs {
     /// policies); the other manifest checks still apply.
     #[arg(long, requires = "policy")]
     any_scene: bool,
+    #[command(flatten)]
+    rig: crate::rig::RigArgs,
 }
 
 fn parse_move(s: &str) -> Result<ObjectMove, String> {
@@ -145,6 +147,7 @@ pub fn run(args: TourArgs) -> anyhow::Result<()> {
         plan_size: args.plan_size,
         interpolation: if args.smooth { Interpolation::Smooth } else { Interpolation::Linear },
         camera_move: args.camera_move,
+        rig: args.rig.spec()?,
         ..TourSpec::default()
     };
     let bar = progress::bar("planning", 0);
@@ -204,8 +207,22 @@ pub fn run(args: TourArgs) -> anyhow::Result<()> {
         let stop = p.stop_reason.map_or_else(|| "budget or generations used up".to_string(), |r| format!("stopped: {r:?}"));
         println!("planned with CMA-ES: {} generations, {} evaluations, {} views in {:.1} s ({stop})", p.generations, p.evaluations, p.views, p.seconds);
     }
+    if let Some(track) = &tour.rig {
+        let speeds: Vec<String> = track.joints.iter().zip(&track.peak_velocity).zip(&track.velocity_limits).zip(&track.units).map(|(((name, v), limit), unit)| format!("{name} {v:.2}/{limit:.2} {unit}/s")).collect();
+        println!("rig {}: joint-space path, peak speed / limit: {}", track.rig, speeds.join(", "));
+        match &track.limiting_joint {
+            Some(joint) => println!("rig {}: retimed from {:.2} s to {:.2} s so that {joint} stays within its velocity limit", track.rig, track.requested_duration_s, track.duration_s),
+            None => println!("rig {}: the asked {:.2} s keeps every joint within its velocity limit", track.rig, track.duration_s),
+        }
+        if !track.straight_segments.is_empty() {
+            println!("rig {}: segments {:?} follow the straight joint move (the spline would leave free space)", track.rig, track.straight_segments);
+        }
+        if !track.blocked_frames.is_empty() {
+            println!("warning: rig {}: {} frames with the camera or a link outside free space: {:?}", track.rig, track.blocked_frames.len(), track.blocked_frames);
+        }
+    }
     let repaired = tour.repairs.iter().filter(|r| **r != gait_runtime::plan::SegmentRepair::None).count();
-    if repaired > 0 {
+    if repaired > 0 && tour.rig.is_none() {
         println!("dense path: {repaired} of {} segments repaired to stay out of geometry", tour.repairs.len());
     }
     for path in &written {

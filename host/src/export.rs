@@ -138,7 +138,8 @@ fn camera_layer_options(scene_spec: &str, path: &Path) -> Result<CameraLayerOpti
 /// [`HostTour`](crate::HostTour) holds them) into the folder `dir` (created if missing;
 /// new, empty, an earlier export of ours, or anything when `options.force`): `tour.json`
 /// (the tour document, naming the scene by [`HostScene::source`]), `tour.usda`, `tour.glb`,
-/// `keyframes/keyframe_NN.png`, `contact_sheet.png`, `map.png`, and unless
+/// with a rig `rig.json` and `rig.csv` (the joints of every frame),
+/// `keyframes/keyframe_NN.png`, `contact_sheet.png`, `map.png` (the rig drawn on it), and unless
 /// `options.frame_size` is 0 `frames/frame_NNN.png` and `tour.mp4` (with `ffmpeg` on
 /// PATH). Over an earlier export, its dense frames and video are removed first, so none
 /// describe another tour.
@@ -166,6 +167,32 @@ pub fn write_tour(dir: &Path, host: &HostScene, tour: &Tour, config: &EnvConfig,
     let path = dir.join("tour.glb");
     write_atomic(&path, &camera_glb(&tour.frames, tour.fps, None)).map_err(at(&path))?;
     out.written.push(path);
+
+    let (rig_json, rig_csv) = (dir.join("rig.json"), dir.join("rig.csv"));
+    match &tour.rig {
+        Some(track) => {
+            let document = serde_json::json!({
+                "format": "gait-rig-track",
+                "version": 1,
+                "units": { "joints": "per joint: rad (revolute, continuous) or m (prismatic)", "time": "s", "base": "x, y, z in m (+Y up), yaw in rad about +Y" },
+                "fps": tour.fps,
+                "frame_times": (0..track.frames.len()).map(|i| tour.frame_time(i)).collect::<Vec<f32>>(),
+                "track": track,
+            });
+            let text = serde_json::to_string_pretty(&document).map_err(at(&rig_json))?;
+            write_atomic(&rig_json, text.as_bytes()).map_err(at(&rig_json))?;
+            write_atomic(&rig_csv, track.to_csv(tour.fps).as_bytes()).map_err(at(&rig_csv))?;
+            out.written.push(rig_json);
+            out.written.push(rig_csv);
+        }
+        None if folder == ExportFolder::Previous => {
+            // An earlier export's joints belong to another tour.
+            for path in [&rig_json, &rig_csv] {
+                remove_if_present(path).map_err(|e| HostError::export(format!("the tour export to {}", dir.display()), format!("cannot remove the earlier export's {}: {e}", path.display())))?;
+            }
+        }
+        None => {}
+    }
 
     let kdir = dir.join("keyframes");
     let keyframes = render(env_scene, &tour.keyframe_poses(), config.aesthetic_size, &kdir, "keyframes")?;

@@ -9,7 +9,8 @@
 //!   rendering, collision and judging ([`SceneOptions`]), with its fingerprint and the
 //!   exclusions successive requests keep.
 //! - [`TourSpec`] and [`ShotSpec`]: a tour or shot request with its defaults, checked
-//!   once; [`PolicyChoice`] says who picks a tour's actions.
+//!   once; [`PolicyChoice`] says who picks a tour's actions; [`RigSpec`] the rig that
+//!   carries the camera.
 //! - [`bundled`]: the policies compiled into the runtime (`policies/` in the
 //!   repository), chosen by default on the scene they were trained on.
 //! - [`export`]: a tour's or shots' file exports in one folder ([`write_tour`],
@@ -28,16 +29,18 @@ pub mod bundled;
 mod error;
 pub mod export;
 mod request;
+mod rig;
 mod scene;
 
 pub use error::{error_chain, HostError};
 pub use export::{write_shots, write_tour, TourExport, TourExportOptions};
 pub use request::{PolicyChoice, ShotSpec, TourSpec, MAX_SHOTS};
+pub use rig::RigSpec;
 pub use scene::{HostScene, HostTour, SceneOptions, AESTHETIC_SIZE_RANGE};
 
 /// The types a front end needs.
 pub mod prelude {
-    pub use crate::{HostError, HostScene, HostTour, PolicyChoice, SceneOptions, ShotSpec, TourSpec};
+    pub use crate::{HostError, HostScene, HostTour, PolicyChoice, RigSpec, SceneOptions, ShotSpec, TourSpec};
     pub use gait_runtime::plan::{Interpolation, ObjectMove, PlannerMode, Shot, ShotPreset, Tour};
     pub use gait_runtime::{Pose5, Role, SceneKind, SourceFrame, UpAxis};
 }

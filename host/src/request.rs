@@ -18,7 +18,7 @@ use gait_runtime::policy::Policy;
 use gait_runtime::render::{Camera, Outputs, RenderSettings};
 use gait_runtime::Pose5;
 
-use crate::{HostError, HostScene, AESTHETIC_SIZE_RANGE};
+use crate::{HostError, HostScene, RigSpec, AESTHETIC_SIZE_RANGE};
 
 /// Largest normalized distance two poses can have, rounded up: √(3·2² + 1² + (2·89/90)²)
 /// ≈ 4.11 (position in [−1, 1]³, yaw/π wrapping to at most 1, pitch/(π/2) within ±89/90).
@@ -135,6 +135,10 @@ pub struct TourSpec {
     /// scenes only; `policy`, the planner options and the constraints are unused.
     /// Default none.
     pub camera_move: Option<ObjectMove>,
+    /// The rig that carries the camera: every keyframe reachable, the in-betweens in
+    /// joint space within its velocity limits (the tour slows down when they need it),
+    /// its links clear of the scene. Default none (a free camera).
+    pub rig: Option<RigSpec>,
 }
 
 impl Default for TourSpec {
@@ -159,6 +163,7 @@ impl Default for TourSpec {
             constraints: request.constraints,
             remember: false,
             camera_move: None,
+            rig: None,
         }
     }
 }
@@ -248,12 +253,15 @@ pub struct ShotSpec {
     pub seed: u64,
     /// Add the best shots (at most 4) to the scene's exclusions.
     pub remember: bool,
+    /// The rig that carries the camera: only views it reaches with its links clear.
+    /// Default none.
+    pub rig: Option<RigSpec>,
 }
 
 impl Default for ShotSpec {
     fn default() -> Self {
         let o = ShotOptions::default();
-        Self { k: 5, min_separation: 0.5, samples: o.samples, generations: o.generations, seed: o.seed, remember: false }
+        Self { k: 5, min_separation: 0.5, samples: o.samples, generations: o.generations, seed: o.seed, remember: false, rig: None }
     }
 }
 

@@ -14,7 +14,7 @@ use gait_runtime::{Aabb, CameraDomain, Scene};
 
 use crate::bundled::{self, BuiltinPolicy};
 use crate::error::error_chain;
-use crate::{HostError, PolicyChoice, ShotSpec, TourSpec};
+use crate::{HostError, PolicyChoice, RigSpec, ShotSpec, TourSpec};
 
 /// Sides in pixels the judge's views may have.
 pub const AESTHETIC_SIZE_RANGE: RangeInclusive<u32> = 16..=4096;
@@ -224,10 +224,13 @@ impl HostScene {
     /// CMA-ES generation or policy step; returning `ControlFlow::Break` cancels.
     pub fn tour_with_progress(&self, spec: &TourSpec, progress: &mut dyn FnMut(Progress) -> std::ops::ControlFlow<()>) -> Result<HostTour, HostError> {
         let request = spec.to_request()?;
+        // Each keyframe step has the tour's duration over its steps for the rig's move.
+        let step_time = request.duration_s / self.config.steps.max(1) as f32;
+        let stage = self.stage_for(spec.rig.as_ref(), Some(step_time))?;
         let plan_error = |source| HostError::Plan { scene: self.source.clone(), source };
         if let Some(movement) = spec.camera_move {
             let exclusions = self.exclusions().snapshot(&[], spec.remember).map_err(plan_error)?;
-            let tour = plan::object_move_tour(&self.stage, &self.config, &TourRequest { exclusions, ..request }, movement).map_err(plan_error)?;
+            let tour = plan::object_move_tour(&stage, &self.config, &TourRequest { exclusions, ..request }, movement).map_err(plan_error)?;
             if spec.remember {
                 self.exclusions().remember(tour.end_pose()).map_err(plan_error)?;
             }
@@ -241,11 +244,20 @@ impl HostScene {
         };
         let exclusions = self.exclusions().snapshot(&[], spec.remember).map_err(plan_error)?;
         let actor = policy.as_ref().map(|(p, _)| p.as_ref() as &dyn plan::Actor);
-        let tour = plan::suggest_tour_with_progress(&self.stage, &config, &TourRequest { exclusions, ..request }, actor, progress).map_err(plan_error)?;
+        let tour = plan::suggest_tour_with_progress(&stage, &config, &TourRequest { exclusions, ..request }, actor, progress).map_err(plan_error)?;
         if spec.remember {
             self.exclusions().remember(tour.end_pose()).map_err(plan_error)?;
         }
         Ok(HostTour { tour, config, policy: policy.map(|(_, label)| label) })
+    }
+
+    /// The stage a request plans on: the scene's, or with `rig`, the same stage with the
+    /// camera on that rig ([`RigSpec::constraint`]).
+    fn stage_for(&self, rig: Option<&RigSpec>, step_time_s: Option<f32>) -> Result<Arc<EnvScene>, HostError> {
+        match rig {
+            None => Ok(self.stage.clone()),
+            Some(spec) => Ok(Arc::new(self.stage.with_rig(spec.constraint(step_time_s)?))),
+        }
     }
 
     /// An object scene's preset shots (hero, front, side, top), in the order asked, each
@@ -258,9 +270,10 @@ impl HostScene {
     /// exclusions; with `spec.remember` the best (at most 4) become exclusions.
     pub fn shots(&self, spec: &ShotSpec) -> Result<Vec<Shot>, HostError> {
         let options = spec.to_options(self.config.aesthetic_size)?;
+        let stage = self.stage_for(spec.rig.as_ref(), None)?;
         let plan_error = |source| HostError::Plan { scene: self.source.clone(), source };
         let exclusions = self.exclusions().snapshot(&[], spec.remember).map_err(plan_error)?;
-        let shots = plan::suggest_shots(&self.stage, spec.k, &exclusions, spec.min_separation, &options).map_err(plan_error)?;
+        let shots = plan::suggest_shots(&stage, spec.k, &exclusions, spec.min_separation, &options).map_err(plan_error)?;
         if spec.remember {
             self.exclusions().remember_shots(&shots).map_err(plan_error)?;
         }

@@ -79,6 +79,13 @@ pub enum Invalid {
     TooClose,
     /// The straight segment from the previous position passes through a surface.
     CrossesGeometry,
+    /// The camera's rig cannot put the camera there (docs/architecture.md § Rigs).
+    Unreachable,
+    /// A link of the camera's rig would be inside geometry, there or on the way.
+    RigCollides,
+    /// The camera's rig cannot make the move in the step's time within its joints'
+    /// velocity limits.
+    TooFast,
 }
 
 /// Why a collision world could not be built.
@@ -93,6 +100,7 @@ pub enum CollideError {
 }
 
 /// The collision structure of one scene.
+#[derive(Clone)]
 pub struct CollisionWorld {
     mesh: TriMesh,
     domain: CameraDomain,
@@ -158,6 +166,16 @@ impl CollisionWorld {
         Ok(())
     }
 
+    /// True when `shape` at `pose` (world frame) touches or crosses a surface, or its
+    /// center lies behind one (a shape wholly inside an object or a wall).
+    pub(crate) fn shape_intersects(&self, pose: &parry3d::math::Pose, shape: &dyn parry3d::shape::Shape) -> bool {
+        let identity = parry3d::math::Pose::IDENTITY;
+        if parry3d::query::intersection_test(&identity, &self.mesh, pose, shape).unwrap_or(true) {
+            return true;
+        }
+        self.nearest_surface(pose.translation).1
+    }
+
     /// True when the segment `a → b` passes through a surface.
     pub fn segment_hits(&self, a: Vec3, b: Vec3) -> bool {
         let d = b - a;
@@ -214,7 +232,8 @@ impl CollisionWorld {
                 Ok(()) => probe.valid += 1,
                 Err(Invalid::OutsideDomain) => probe.outside += 1,
                 Err(Invalid::InsideGeometry) => probe.inside += 1,
-                Err(Invalid::TooClose | Invalid::CrossesGeometry) => probe.too_close += 1,
+                // check_point only refuses for the reasons above; the rest count as close.
+                Err(Invalid::TooClose | Invalid::CrossesGeometry | Invalid::Unreachable | Invalid::RigCollides | Invalid::TooFast) => probe.too_close += 1,
             }
         }
         probe

@@ -446,7 +446,7 @@ pub fn suggest_shots<'py>(py: Python<'py>, scene: &Scene, k: Option<usize>, seed
         return to_py(py, &list);
     }
     let d = ShotSpec::default();
-    let spec = ShotSpec { k: k.unwrap_or(d.k), min_separation: min_separation.unwrap_or(d.min_separation), samples: samples.unwrap_or(d.samples), generations: generations.unwrap_or(d.generations), seed, remember };
+    let spec = ShotSpec { rig: None, k: k.unwrap_or(d.k), min_separation: min_separation.unwrap_or(d.min_separation), samples: samples.unwrap_or(d.samples), generations: generations.unwrap_or(d.generations), seed, remember };
     let shots = py.detach(|| scene.host.shots(&spec)).map_err(gait_err)?;
     to_py(py, &shots)
 }

@@ -86,6 +86,8 @@ struct Episode {
     rng: ChaCha8Rng,
     pose: Pose5,
     norm: NormalizedPose,
+    /// The rig's joint values at `pose` (empty without a rig).
+    joints: Vec<f32>,
     t: usize,
     history: VecDeque<[f32; 5]>,
     exclusions: Vec<Exclusion>,
@@ -158,7 +160,7 @@ impl VecTourEnv {
         let observation = RenderSettings { lod_error_px: config.observation_lod_error_px, ..RenderSettings::square(1, Outputs::COLOR) };
         observation.check_lod_error_px().map_err(|e| EnvError::Config(format!("observation_{e}")))?;
         let episodes = (0..count)
-            .map(|i| Episode { rng: ChaCha8Rng::seed_from_u64(i as u64), pose: Pose5::new(glam::Vec3::ZERO, 0.0, 0.0), norm: [0.0; 5], t: 0, history: VecDeque::new(), exclusions: Vec::new(), past_ends: VecDeque::new(), active: false })
+            .map(|i| Episode { rng: ChaCha8Rng::seed_from_u64(i as u64), pose: Pose5::new(glam::Vec3::ZERO, 0.0, 0.0), norm: [0.0; 5], joints: Vec::new(), t: 0, history: VecDeque::new(), exclusions: Vec::new(), past_ends: VecDeque::new(), active: false })
             .collect();
         Ok(Self { scene, config, episodes, obs_views: Views::default(), aesthetic_views: Views::default(), timings: StepTimings::default() })
     }
@@ -193,6 +195,12 @@ impl VecTourEnv {
         self.episodes.get(i).map(|e| e.pose)
     }
 
+    /// The rig's joint values of environment `i` (empty without a rig; see
+    /// [`EnvScene::with_rig`]).
+    pub fn joints(&self, i: usize) -> Option<&[f32]> {
+        self.episodes.get(i).map(|e| e.joints.as_slice())
+    }
+
     /// Resets the environments listed in `which` (pairs of index and options) and returns
     /// their first observations, in the same order.
     pub fn reset_some(&mut self, which: &[(usize, ResetOptions)]) -> Result<Vec<Observation>, EnvError> {
@@ -202,12 +210,9 @@ impl VecTourEnv {
             if let Some(seed) = opts.seed {
                 ep.rng = ChaCha8Rng::seed_from_u64(seed);
             }
-            let pose = match opts.start {
-                Some(p) => {
-                    self.scene.collision.check_point(p.position).map_err(|reason| EnvError::InvalidStart { pose: p.to_array(), reason })?;
-                    p
-                }
-                None => self.scene.collision.sample_start_pose(ep.rng.next_u64()).ok_or_else(|| EnvError::NoFreeSpace(self.scene.name.clone()))?,
+            let (pose, joints) = match opts.start {
+                Some(p) => self.scene.check_pose(p).map_err(|reason| EnvError::InvalidStart { pose: p.to_array(), reason })?,
+                None => self.scene.sample_start_pose(ep.rng.next_u64()).ok_or_else(|| EnvError::NoFreeSpace(self.scene.name.clone()))?,
             };
             let exclusions = match &opts.exclusions {
                 Some(list) => {
@@ -228,6 +233,7 @@ impl VecTourEnv {
             };
             ep.pose = pose;
             ep.norm = self.scene.domain.normalize(pose);
+            ep.joints = joints;
             ep.t = 0;
             ep.history.clear();
             ep.exclusions = exclusions;
@@ -309,13 +315,18 @@ impl VecTourEnv {
             self.scene.domain.clamp(&mut n);
             let next = self.scene.domain.pose(n);
             let t0 = Instant::now();
-            let check = self.scene.collision.check_step(ep.pose.position, next.position);
+            let check = self.scene.check_move(&ep.pose, &ep.joints, next);
             collision_s += t0.elapsed().as_secs_f64();
-            if check.is_ok() {
-                ep.pose = next;
-                ep.norm = n;
+            match check {
+                Ok((reached, joints)) => {
+                    // A rig that moved to the nearest reachable pose sets the state.
+                    ep.norm = if reached == next { n } else { self.scene.domain.normalize(reached) };
+                    ep.pose = reached;
+                    ep.joints = joints;
+                    invalid.push(None);
+                }
+                Err(reason) => invalid.push(Some(reason)),
             }
-            invalid.push(check.err());
         }
         // One batched aesthetic render for the valid moves.
         let valid_idx: Vec<usize> = (0..actions.len()).filter(|&i| invalid[i].is_none()).collect();
@@ -452,6 +463,11 @@ impl TourEnv {
     /// Current world pose.
     pub fn pose(&self) -> Pose5 {
         self.inner.episodes[0].pose
+    }
+
+    /// The rig's joint values (empty without a rig).
+    pub fn joints(&self) -> &[f32] {
+        &self.inner.episodes[0].joints
     }
 
     /// A copy of the episode state ([`VecTourEnv::snapshot`]).

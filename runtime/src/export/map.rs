@@ -99,6 +99,9 @@ pub fn top_down_map(scene: &Scene, domain: &CameraDomain, tour: &Tour, options: 
         disc(&mut image, frame.project(p.position), 3.0, EXCLUSION);
     }
 
+    if let Some(track) = &tour.rig {
+        draw_rig(&mut image, &frame, tour, track);
+    }
     // The dense path, blue to red.
     let n = tour.frames.len().max(2) as f32 - 1.0;
     for (i, pair) in tour.frames.windows(2).enumerate() {
@@ -118,6 +121,40 @@ pub fn top_down_map(scene: &Scene, domain: &CameraDomain, tour: &Tour, options: 
     draw_text(&mut image, 4, (h + 4) as i64, LEGEND, 1, [60, 60, 60]);
     image
 }
+
+/// The rig seen from above: its links (parent joint to child joint) at every keyframe,
+/// faint, and at the start, dark; its base as a square.
+fn draw_rig(image: &mut RgbImage, frame: &MapProjection, tour: &Tour, track: &crate::plan::RigTrack) {
+    let rig = &track.model;
+    let stride = tour.frames_between + 1;
+    let pose_at = |f: usize| track.frames.get(f).map(|q| rig.link_transforms(q));
+    let bones = |links: &[glam::Affine3A]| -> Vec<(Vec2, Vec2)> {
+        rig.joints.iter().map(|j| (frame.project(Vec3::from(links[j.parent].translation)), frame.project(Vec3::from(links[j.child].translation)))).collect()
+    };
+    for k in (1..tour.keyframes.len()).rev() {
+        if let Some(links) = pose_at(k * stride) {
+            for (a, b) in bones(&links) {
+                line(image, a, b, 1.0, RIG_FAINT);
+            }
+        }
+    }
+    if let Some(links) = pose_at(0) {
+        for (a, b) in bones(&links) {
+            line(image, a, b, 2.0, RIG_COLOR);
+        }
+    }
+    let base = frame.project(Vec3::new(track.base[0], track.base[1], track.base[2]));
+    for dy in -5i64..=5 {
+        for dx in -5i64..=5 {
+            put(image, base.x.round() as i64 + dx, base.y.round() as i64 + dy, RIG_COLOR);
+        }
+    }
+}
+
+/// The rig at the start and its base.
+const RIG_COLOR: [u8; 3] = [30, 110, 60];
+/// The rig at the other keyframes.
+const RIG_FAINT: [u8; 3] = [150, 190, 160];
 
 /// The color of a tour's path at share `t` ∈ [0, 1] of its frames: blue at the start,
 /// red at the end (the exported map and the viewer draw paths with it).

@@ -92,7 +92,7 @@ fn slerp_orientation(a: &Pose5, b: &Pose5, s: f32) -> (f32, f32) {
 }
 
 /// Second derivatives of the natural cubic spline with unit knot spacing through `y`.
-fn natural_spline(y: &[f32]) -> Vec<f32> {
+pub(crate) fn natural_spline(y: &[f32]) -> Vec<f32> {
     let n = y.len();
     let mut m = vec![0.0f32; n];
     if n < 3 {

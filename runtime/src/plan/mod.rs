@@ -22,6 +22,7 @@ pub mod cmaes;
 pub mod interp;
 pub mod moves;
 pub mod planner;
+pub mod rig_path;
 pub mod session;
 pub mod shots;
 pub mod tour;
@@ -29,6 +30,7 @@ pub mod tour;
 pub use interp::{Interpolation, SegmentRepair};
 pub use moves::{object_move_tour, preset_shots, ObjectMove, ShotPreset};
 pub use planner::{PlannerMode, PlannerOptions};
+pub use rig_path::RigTrack;
 pub use session::{ActiveExclusion, ExclusionId, ExclusionSession};
 pub use shots::{suggest_shots, Shot, ShotOptions};
 pub use tour::{suggest_tour, suggest_tour_with_progress, Keyframe, Tour, TourRequest, TourSource};
@@ -220,6 +222,16 @@ pub(crate) use crate::seed::mix_seed;
 /// of every start candidate's (docs/architecture.md § Planners).
 pub(crate) fn check_free_space(scene: &crate::env::EnvScene, seed: u64) -> Result<(), PlanError> {
     let world = scene.collision();
+    if let Some(rig) = scene.rig() {
+        if scene.sample_start_pose(crate::seed::mix_seed(seed, 0xF5EE)).is_none() {
+            let base = rig.rig().base;
+            return Err(PlanError::NoFreeSpace(format!(
+                "the rig {:?} standing at ({:.2}, {:.2}, {:.2}) m, yaw {:.1}°, reaches no valid camera pose in {} random joint configurations (the camera inside the domain, {:.3} m from every surface, links clear); move its base into free space",
+                rig.rig().name, base.position.x, base.position.y, base.position.z, base.yaw.to_degrees(), crate::env::RIG_START_TRIES, world.clearance
+            )));
+        }
+        return Ok(());
+    }
     let probe = world.probe_free_space(crate::seed::mix_seed(seed, 0xF5EE), crate::collide::START_POSE_TRIES);
     if probe.valid == 0 {
         return Err(PlanError::NoFreeSpace(probe.explain(world)));

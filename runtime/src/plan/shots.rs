@@ -1,7 +1,7 @@
 //! Shots: the k best distinct single views of a scene.
 //!
-//! [`suggest_shots`] samples many valid poses ([`crate::collide::CollisionWorld::sample_start_pose`],
-//! seeded), scores them in batches, refines the best few with a small CMA-ES over the 5-D
+//! [`suggest_shots`] samples many valid poses ([`EnvScene::sample_start_pose`], seeded;
+//! with a rig, poses it reaches), scores them in batches, refines the best few with a small CMA-ES over the 5-D
 //! normalized pose (all refinements of a generation render in one batch; an invalid pose
 //! scores a penalty), then keeps shots greedily by score (non-maximum suppression): a shot
 //! is kept only if its normalized pose distance ([`crate::reward::pose_distance`]) to every
@@ -101,7 +101,7 @@ pub fn suggest_shots(scene: &Arc<EnvScene>, k: usize, exclusions: &[Exclusion], 
     }
     super::check_free_space(scene, options.seed)?;
     let domain = scene.domain();
-    let poses: Vec<Pose5> = (0..options.samples as u64).filter_map(|i| scene.collision().sample_start_pose(mix_seed(options.seed, 0x5407 + i))).collect();
+    let poses: Vec<Pose5> = (0..options.samples as u64).filter_map(|i| scene.sample_start_pose(mix_seed(options.seed, 0x5407 + i)).map(|(p, _)| p)).collect();
     if poses.is_empty() {
         return Err(PlanError::NoStart);
     }
@@ -146,10 +146,10 @@ fn refine_shots(scene: &EnvScene, seeds: &[Shot], exclusions: &[Exclusion], opti
                     *v = *xv as f32;
                 }
                 n[3] = reward::wrap_unit(n[3]);
-                let pose = domain.pose(n);
-                if scene.collision().check_point(pose.position).is_ok() {
+                // With a rig, the pose it takes (the nearest reachable one on a head).
+                if let Ok((pose, _)) = scene.check_pose(domain.pose(n)) {
                     valid_poses.push(pose);
-                    slots.push((r, c, n));
+                    slots.push((r, c, domain.normalize(pose)));
                 }
             }
         }

@@ -14,6 +14,7 @@ use crate::camera::{NormalizedPose, Pose5};
 use crate::collide::Invalid;
 use crate::env::{EnvConfig, EnvScene, Observation, ResetOptions, TourEnv, VecTourEnv};
 use crate::plan::interp::{self, Interpolation, SegmentRepair};
+use crate::plan::rig_path::{self, RigTrack};
 use crate::plan::planner::{self, PlanOutcome, PlannerMode, PlannerOptions, StepSearchOptions};
 use crate::plan::{check_exclusions, mix_seed, Actor, PlanError, Progress, TourConstraints};
 use crate::reward::{self, Exclusion, RewardParts};
@@ -108,6 +109,9 @@ pub struct Keyframe {
     /// True when the planner's or policy's step broke the [`TourConstraints`] and a local
     /// search replaced it.
     pub repaired: bool,
+    /// The rig's joint values here (empty without a rig; [`crate::rig::Rig::dofs`]).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub joints: Vec<f32>,
 }
 
 /// CMA-ES statistics of a planned tour.
@@ -143,6 +147,11 @@ pub struct Tour {
     pub duration_s: f32,
     /// Frame rate of `frames` in frames per second: (frames − 1) / duration.
     pub fps: f32,
+    /// With a rig: the joints of every frame and the timing report
+    /// ([`crate::plan::rig_path`]); the frames are then the rig's camera poses and the
+    /// duration the one its velocity limits allow.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rig: Option<RigTrack>,
 }
 
 impl Tour {
@@ -195,7 +204,7 @@ fn choose_start(scene: &EnvScene, config: &EnvConfig, request: &TourRequest) -> 
         if !p.to_array().iter().all(|v| v.is_finite()) {
             return Err(PlanError::BadOption { name: "start", reason: format!("pose {:?} is not finite", p.to_array()) });
         }
-        scene.collision().check_point(p.position).map_err(|reason| PlanError::InvalidStart { pose: p.to_array(), reason })?;
+        let (p, _) = scene.check_pose(p).map_err(|reason| PlanError::InvalidStart { pose: p.to_array(), reason })?;
         let score = scene.score_poses(&[p], config.aesthetic_size)?;
         return Ok((p, score.first().copied().unwrap_or(0.0)));
     }
@@ -208,7 +217,7 @@ fn choose_start(scene: &EnvScene, config: &EnvConfig, request: &TourRequest) -> 
     // (satisfies the constraints, A · D, pose, A)
     let mut best: Option<(bool, f32, Pose5, f32)> = None;
     for round in 0..START_ROUNDS {
-        let candidates: Vec<Pose5> = (round * n..(round + 1) * n).filter_map(|i| scene.collision().sample_start_pose(mix_seed(request.seed, 0x5747_0000 + i))).collect();
+        let candidates: Vec<Pose5> = (round * n..(round + 1) * n).filter_map(|i| scene.sample_start_pose(mix_seed(request.seed, 0x5747_0000 + i)).map(|(p, _)| p)).collect();
         for chunk in candidates.chunks(64) {
             let scores = scene.score_poses(chunk, config.aesthetic_size)?;
             for (p, &a) in chunk.iter().zip(&scores) {
@@ -242,7 +251,7 @@ fn rollout(scene: &Arc<EnvScene>, config: &EnvConfig, search_size: Option<u32>, 
     let mut obs = env.reset(ResetOptions { start: Some(start), exclusions: Some(exclusions.to_vec()), seed: Some(seed) })?;
     let mut repair_env: Option<VecTourEnv> = None;
     let domain = scene.domain();
-    let mut keyframes = vec![Keyframe { pose: start, normalized: domain.normalize(start), aesthetic: start_score, action: None, parts: None, reward: None, invalid: None, repaired: false }];
+    let mut keyframes = vec![Keyframe { pose: start, normalized: domain.normalize(start), aesthetic: start_score, action: None, parts: None, reward: None, invalid: None, repaired: false, joints: env.joints().to_vec() }];
     let mut rewards = Vec::with_capacity(config.steps);
     for t in 0..config.steps {
         let mut a = next(t, &obs)?;
@@ -274,7 +283,7 @@ fn rollout(scene: &Arc<EnvScene>, config: &EnvConfig, search_size: Option<u32>, 
             }
         }
         let aesthetic = if r.parts.valid { r.parts.aesthetic } else { keyframes.last().map_or(0.0, |k| k.aesthetic) };
-        keyframes.push(Keyframe { pose: r.pose, normalized: r.observation.pose, aesthetic, action: Some(a.map(|v| v.clamp(-1.0, 1.0))), parts: Some(r.parts), reward: Some(r.reward), invalid: r.invalid, repaired });
+        keyframes.push(Keyframe { pose: r.pose, normalized: r.observation.pose, aesthetic, action: Some(a.map(|v| v.clamp(-1.0, 1.0))), parts: Some(r.parts), reward: Some(r.reward), invalid: r.invalid, repaired, joints: env.joints().to_vec() });
         rewards.push(r.reward);
         obs = r.observation;
     }
@@ -352,10 +361,21 @@ pub fn suggest_tour_with_progress(scene: &Arc<EnvScene>, config: &EnvConfig, req
 fn finish_tour(scene: &EnvScene, request: &TourRequest, keyframes: Vec<Keyframe>, rewards: Vec<f32>, source: TourSource, planning: Option<PlanOutcome>) -> Tour {
     let total_return: f32 = rewards.iter().sum();
     let discounted_return: f32 = rewards.iter().rev().fold(0.0, |acc, r| r + DISCOUNT * acc);
-    let poses: Vec<Pose5> = keyframes.iter().map(|k| k.pose).collect();
-    let (frames, repairs) = interp::dense_path(&poses, request.interpolation, request.frames_between, Some(scene.collision()));
-    let fps = (frames.len().saturating_sub(1)) as f32 / request.duration_s;
-    Tour { keyframes, rewards, total_return, discounted_return, exclusions: request.exclusions.clone(), source, planning, interpolation: request.interpolation, frames, frames_between: request.frames_between, repairs, duration_s: request.duration_s, fps }
+    let (frames, repairs, frames_between, duration_s, rig) = match scene.rig() {
+        Some(rig) => {
+            let joints: Vec<Vec<f32>> = keyframes.iter().map(|k| k.joints.clone()).collect();
+            let path = rig_path::follow(rig, scene.collision(), &joints, request.interpolation, request.frames_between, request.duration_s);
+            let duration = path.track.duration_s;
+            (path.poses, path.repairs, path.frames_between, duration, Some(path.track))
+        }
+        None => {
+            let poses: Vec<Pose5> = keyframes.iter().map(|k| k.pose).collect();
+            let (frames, repairs) = interp::dense_path(&poses, request.interpolation, request.frames_between, Some(scene.collision()));
+            (frames, repairs, request.frames_between, request.duration_s, None)
+        }
+    };
+    let fps = (frames.len().saturating_sub(1)) as f32 / duration_s;
+    Tour { keyframes, rewards, total_return, discounted_return, exclusions: request.exclusions.clone(), source, planning, interpolation: request.interpolation, frames, frames_between, repairs, duration_s, fps, rig }
 }
 
 /// A tour of given actions from a given start (an object's orbit or turntable,

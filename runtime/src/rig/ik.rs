@@ -4,14 +4,14 @@
 //!
 //! The task has 5 rows (position, and the view direction's two degrees of freedom: the
 //! rotation error `f × f*` projected on the plane across the view), so the roll about the
-//! view is free; with [`IkTarget::level`] a sixth row keeps the camera's right vector
-//! horizontal. Each iteration solves `Δq = Jᵀ (J Jᵀ + λ² I)⁻¹ e` (without the joints
+//! view is free; with [`IkTarget::level`] a sixth row drives the roll
+//! `atan2(right · Y, up · Y)` to 0 (right vector horizontal, up vector above it). Each iteration solves `Δq = Jᵀ (J Jᵀ + λ² I)⁻¹ e` (without the joints
 //! that sit at a limit the step pushes against), clamps the step and the joints, and
 //! stops when the camera is within [`IkOptions::position_tolerance_m`] and
 //! [`IkOptions::angle_tolerance_rad`].
 
 use glam::Vec3A;
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{Matrix6, Vector6};
 
 use super::Rig;
 use crate::camera::Pose5;
@@ -80,6 +80,12 @@ pub struct Unreachable {
 /// parts of the task are minimized together.
 const ANGLE_WEIGHT_M: f32 = 0.3;
 
+/// Iterations without an improvement of [`STALL_IMPROVEMENT`] (relative) that end a
+/// start's descent.
+const STALL_ITERATIONS: usize = 12;
+/// Relative improvement of the task error that counts as progress.
+const STALL_IMPROVEMENT: f32 = 1e-3;
+
 impl Rig {
     /// Joint values that put the camera at `target`, searched from `start` (e.g. the
     /// previous frame's joints, so that a path stays in one configuration), then from all
@@ -127,10 +133,13 @@ impl Rig {
         let want_f = Vec3A::from(target.pose.forward());
         let want_p = Vec3A::from(target.pose.position);
         let (local_f, local_u) = self.camera.axes();
-        let rows = if target.level { 6 } else { 5 };
-        let mut j = DMatrix::<f32>::zeros(rows, n);
-        let mut e = DVector::<f32>::zeros(rows);
+        // The task is at most 6 rows: fixed-size algebra, no allocation per iteration (the
+        // sixth row stays 0 when the roll is free).
+        let mut j = vec![Vector6::<f32>::zeros(); n];
+        let mut e = Vector6::<f32>::zeros();
+        let dofs = self.dofs();
         let mut errors = (f32::INFINITY, f32::INFINITY);
+        let (mut best_cost, mut best_at) = (f32::INFINITY, 0);
         for it in 0..=o.max_iterations {
             let chain = self.chain_transforms(q);
             let camera = chain.last().map_or_else(|| self.base.transform(), |c| c.0);
@@ -142,10 +151,21 @@ impl Rig {
             let rot_err = f.cross(want_f);
             let angle = f.dot(want_f).clamp(-1.0, 1.0).acos();
             let (a, b) = across(f);
-            let level_err = if target.level { right.dot(Vec3A::Y) } else { 0.0 };
+            // Roll: the right vector's rise against the up vector's, so that an upside-down
+            // camera (right level too) is π away, not level.
+            let (right_y, up_y) = (right.dot(Vec3A::Y), u.dot(Vec3A::Y));
+            let roll = if target.level { right_y.atan2(up_y) } else { 0.0 };
             let pos_err = (want_p - p).length();
-            errors = (pos_err, angle.max(level_err.abs().asin()));
+            errors = (pos_err, angle.max(roll.abs()));
             if (pos_err <= o.position_tolerance_m && errors.1 <= o.angle_tolerance_rad) || it == o.max_iterations {
+                return (errors.0, errors.1, it);
+            }
+            // A descent that has not improved for a while is stuck (the target is out of
+            // reach from here): give the next start its turn.
+            let cost = pos_err + ANGLE_WEIGHT_M * errors.1;
+            if cost < best_cost * (1.0 - STALL_IMPROVEMENT) {
+                (best_cost, best_at) = (cost, it);
+            } else if it - best_at >= STALL_ITERATIONS {
                 return (errors.0, errors.1, it);
             }
             let d = want_p - p;
@@ -158,8 +178,14 @@ impl Rig {
             e[3] = ANGLE_WEIGHT_M * rot.dot(a);
             e[4] = ANGLE_WEIGHT_M * rot.dot(b);
             if target.level {
-                e[5] = -ANGLE_WEIGHT_M * level_err;
+                e[5] = -ANGLE_WEIGHT_M * roll;
             }
+            // d(roll) = ω · roll_axis (the derivative of atan2(right·Y, up·Y) under a
+            // rotation ω: d(v·Y) = ω · (v × Y)).
+            let roll_axis = {
+                let norm = (right_y * right_y + up_y * up_y).max(1e-6);
+                (right.cross(Vec3A::Y) * up_y - u.cross(Vec3A::Y) * right_y) / norm
+            };
             let mut col = 0;
             for (k, &ji) in self.chain.iter().enumerate() {
                 let joint = &self.joints[ji];
@@ -172,35 +198,30 @@ impl Rig {
                     super::JointKind::Prismatic => (axis, Vec3A::ZERO),
                     _ => (axis.cross(p - frame.translation), axis),
                 };
-                j[(0, col)] = lin.x;
-                j[(1, col)] = lin.y;
-                j[(2, col)] = lin.z;
-                j[(3, col)] = ANGLE_WEIGHT_M * ang.dot(a);
-                j[(4, col)] = ANGLE_WEIGHT_M * ang.dot(b);
-                if target.level {
-                    // d(right · Y) = ω · (right × Y).
-                    j[(5, col)] = ANGLE_WEIGHT_M * ang.dot(right.cross(Vec3A::Y));
-                }
+                let level_row = if target.level { ANGLE_WEIGHT_M * ang.dot(roll_axis) } else { 0.0 };
+                j[col] = Vector6::new(lin.x, lin.y, lin.z, ANGLE_WEIGHT_M * ang.dot(a), ANGLE_WEIGHT_M * ang.dot(b), level_row);
                 col += 1;
             }
             // A joint at a limit that the step would push further is taken out of the
             // Jacobian and the step solved again, so the others make up for it instead
             // of the search stalling against the limit.
-            let dofs = self.dofs();
-            let mut dq = DVector::<f32>::zeros(n);
+            let mut dq = vec![0.0f32; n];
             for _ in 0..=n {
-                let mut jjt = &j * j.transpose();
-                for r in 0..rows {
-                    jjt[(r, r)] += o.damping * o.damping;
+                let mut jjt = Matrix6::<f32>::identity() * (o.damping * o.damping);
+                for c in &j {
+                    jjt += c * c.transpose();
                 }
                 let Some(y) = jjt.cholesky().map(|c| c.solve(&e)) else { return (errors.0, errors.1, it) };
-                dq = j.transpose() * y;
-                let blocked: Vec<usize> = (0..n).filter(|&k| (dq[k] > 0.0 && q[k] >= dofs[k].upper) || (dq[k] < 0.0 && q[k] <= dofs[k].lower)).collect();
-                if blocked.is_empty() {
-                    break;
+                let mut blocked = false;
+                for k in 0..n {
+                    dq[k] = j[k].dot(&y);
+                    if (dq[k] > 0.0 && q[k] >= dofs[k].upper) || (dq[k] < 0.0 && q[k] <= dofs[k].lower) {
+                        j[k] = Vector6::zeros();
+                        blocked = true;
+                    }
                 }
-                for k in blocked {
-                    j.column_mut(k).fill(0.0);
+                if !blocked {
+                    break;
                 }
             }
             let largest = dq.iter().fold(0.0f32, |m, v| m.max(v.abs()));

@@ -16,8 +16,10 @@
 //! the camera link, root first ([`Rig::dofs`]): radians for revolute and continuous
 //! joints, meters for prismatic ones. Movable joints off that path stay at 0.
 
+mod constraint;
 mod ik;
 
+pub use constraint::{RigConstraint, RigConstraintOptions, RigReach};
 pub use ik::{view_angle, IkOptions, IkSolution, IkTarget, Unreachable};
 
 use glam::{Affine3A, Quat, Vec3, Vec3A};
