@@ -35,6 +35,11 @@ pub struct RigArgs {
 }
 
 impl RigArgs {
+    /// The arguments `gait bench ik` was given, as `--rig` would take them.
+    pub fn for_bench(rig: &std::path::Path, attach: &[PathBuf], camera_link: Option<&str>, rig_base: &str) -> Self {
+        Self { rig: Some(rig.to_path_buf()), attach: attach.to_vec(), rig_base: Some(rig_base.to_string()), camera_link: camera_link.map(str::to_string), packages: Vec::new() }
+    }
+
     /// The rig asked for, if any.
     pub fn spec(&self) -> anyhow::Result<Option<RigSpec>> {
         let Some(urdf) = &self.rig else { return Ok(None) };

@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use gait_host::prelude::*;
 use gait_runtime::plan::RigTrack;
 use gait_runtime::rig::{Rig, RigConstraint, RigConstraintOptions};
+use glam::Vec3;
 
 fn shared(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/rigs").join(name)
@@ -88,3 +89,40 @@ fn the_crane_tours_builtin_apartment_within_its_limits() {
     assert_rig_tour(&host, &spec, &tour);
 }
 
+
+#[test]
+fn the_builtin_policy_drives_the_ur3e_and_shots_stay_reachable() {
+    let host = HostScene::load("builtin:room", &SceneOptions::default()).unwrap();
+    let spec = ur3e([2.6, 0.8, 2.5], 0.0);
+    // The built-in policy was trained without a rig: the steps the arm cannot take are
+    // refused and repaired, like steps into geometry.
+    let planned = host.tour(&TourSpec { seed: 3, frames_between: 6, rig: Some(spec.clone()), ..TourSpec::default() }).unwrap();
+    assert!(planned.policy.is_some(), "builtin:room rolls out its policy");
+    assert_rig_tour(&host, &spec, &planned.tour);
+    // Shots: every one a view the arm reaches, level, with its links clear.
+    let rig = spec.load().unwrap();
+    let constraint = RigConstraint::new(rig.clone(), RigConstraintOptions::default());
+    let shots = host.shots(&ShotSpec { k: 3, samples: 48, generations: 2, rig: Some(spec), ..ShotSpec::default() }).unwrap();
+    assert!(!shots.is_empty());
+    for shot in &shots {
+        let (pose, q) = constraint.solve(&shot.pose, None).unwrap_or_else(|e| panic!("{shot:?}: {e:?}"));
+        assert_eq!(pose, shot.pose);
+        assert!(constraint.check_joints(host.stage().collision(), &q).is_ok());
+        assert!((shot.pose.position - Vec3::new(2.6, 0.8 + 0.152, 2.5)).length() < 0.75, "{shot:?} is beyond the arm's reach");
+    }
+}
+
+#[test]
+fn a_rig_that_reaches_nothing_or_cannot_be_read_is_refused_by_name() {
+    let host = HostScene::load("builtin:room", &SceneOptions::default()).unwrap();
+    let quick = |rig: RigSpec| host.tour(&TourSpec { policy: PolicyChoice::Planner, popsize: 4, generations: 1, start_candidates: 2, rig: Some(rig), ..TourSpec::default() }).map(|t| t.tour);
+    // Standing under the floor: no camera pose of the arm is in the room.
+    let e = quick(ur3e([2.6, -3.0, 2.5], 0.0)).unwrap_err().to_string();
+    assert!(e.contains("rig \"ur3e\"") && e.contains("reaches no valid camera pose"), "{e}");
+    let e = quick(RigSpec::new(own("absent.urdf"))).unwrap_err().to_string();
+    assert!(e.contains("absent.urdf") && e.starts_with("rig:"), "{e}");
+    let e = quick(RigSpec { base_position: [f32::NAN, 0.0, 0.0], ..ur3e([0.0; 3], 0.0) }).unwrap_err().to_string();
+    assert!(e.contains("rig_base") && e.contains("not finite"), "{e}");
+    let e = quick(RigSpec { camera_link: Some("lens".into()), ..ur3e([2.6, 0.8, 2.5], 0.0) }).unwrap_err().to_string();
+    assert!(e.contains("\"lens\" is not a link"), "{e}");
+}

@@ -275,12 +275,12 @@ impl CollisionWorld {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::scene::{Material, Mesh, SceneMetadata};
 
     /// An axis-aligned box mesh with outward (`inward = false`) or inward faces.
-    fn box_mesh(min: Vec3, max: Vec3, inward: bool, id: u32) -> Mesh {
+    pub(crate) fn box_mesh(min: Vec3, max: Vec3, inward: bool, id: u32) -> Mesh {
         let c = |i: usize| Vec3::new(if i & 1 == 0 { min.x } else { max.x }, if i & 2 == 0 { min.y } else { max.y }, if i & 4 == 0 { min.z } else { max.z });
         let positions: Vec<Vec3> = (0..8).map(c).collect();
         // Outward-facing CCW quads of the unit cube corners.
@@ -300,7 +300,9 @@ mod tests {
         m
     }
 
-    fn room_with_cabinet() -> Scene {
+    /// A 6 × 2.8 × 6 m room (inward faces) around the origin with a 1 m cabinet at
+    /// (0..1, 0..1, 0..1).
+    pub(crate) fn room_with_cabinet() -> Scene {
         let mut s = Scene::new(SceneMetadata { name: "room".into(), ..Default::default() });
         s.meshes.push(box_mesh(Vec3::new(-3.0, 0.0, -3.0), Vec3::new(3.0, 2.8, 3.0), true, 1));
         s.meshes.push(box_mesh(Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 1.0, 1.0), false, 2));

@@ -1,13 +1,15 @@
 //! `gait bench ik`: inverse kinematics of a URDF rig. Warm solves (from the previous
 //! frame's joints, as a rig-constrained tour asks them: a random walk in joint space)
 //! and cold solves (no start: random reachable poses), each timed per pose, with the
-//! share solved within 1 mm and 0.1°.
+//! share solved within 1 mm and 0.1°. With `--scene`, also the planning time of the
+//! default CMA-ES tour with the camera free and on the rig (the goal: within 2×).
 
 use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::Context;
 use clap::Args;
+use gait_host::prelude::*;
 use gait_importers::urdf::{load_rig, Attachment, RigOptions};
 use gait_runtime::rig::{IkOptions, IkTarget, Rig};
 use gait_runtime::seed::SplitMix64;
@@ -27,6 +29,15 @@ pub struct IkBenchArgs {
     /// Poses solved per row.
     #[arg(long, default_value_t = 2000)]
     samples: usize,
+    /// Also plan default CMA-ES tours on this scene, free and on the rig.
+    #[arg(long)]
+    scene: Option<String>,
+    /// Where the rig stands for the tours: `x,y,z,yaw` (meters, degrees).
+    #[arg(long, requires = "scene", allow_hyphen_values = true, default_value = "0,0,0,0")]
+    rig_base: String,
+    /// Tours per row (seeds 0, 1, …).
+    #[arg(long, requires = "scene", default_value_t = 2)]
+    seeds: u64,
 }
 
 fn random_q(rig: &Rig, rng: &mut SplitMix64) -> Vec<f32> {
@@ -75,6 +86,41 @@ pub fn run(args: IkBenchArgs) -> anyhow::Result<()> {
         let mean = times.iter().sum::<f64>() / times.len().max(1) as f64;
         times.sort_by(f64::total_cmp);
         println!("| {} | {:.1} | {:.1} | {:.1} | {:.1} % |", if warm { "warm (previous frame's joints)" } else { "cold (no start)" }, percentile(&times, 0.5), percentile(&times, 0.95), mean, 100.0 * solved as f64 / args.samples.max(1) as f64);
+    }
+    if let Some(scene) = &args.scene {
+        tours(&args, scene)?;
+    }
+    Ok(())
+}
+
+/// Default CMA-ES tours on `scene`, free and on the rig: wall time of the whole request
+/// (start, search, final rollout, dense path), the return and the tour's duration.
+fn tours(args: &IkBenchArgs, scene: &str) -> anyhow::Result<()> {
+    let rig_args = crate::rig::RigArgs::for_bench(&args.rig, &args.attach, args.camera_link.as_deref(), &args.rig_base);
+    let rig = rig_args.spec()?;
+    let host = HostScene::load(scene, &SceneOptions::default())?;
+    println!();
+    println!("default CMA-ES tours on {scene}, {} seeds, rig base {}", args.seeds, args.rig_base);
+    println!("| camera | request s (mean) | return (mean) | tour s (mean) |");
+    println!("| --- | ---: | ---: | ---: |");
+    let mut means = Vec::new();
+    for rig in [None, rig] {
+        let label = if rig.is_some() { "on the rig" } else { "free" };
+        let (mut seconds, mut total, mut duration) = (0.0, 0.0, 0.0);
+        for seed in 0..args.seeds {
+            let spec = TourSpec { seed, policy: PolicyChoice::Planner, rig: rig.clone(), ..TourSpec::default() };
+            let t = Instant::now();
+            let tour = host.tour(&spec)?.tour;
+            seconds += t.elapsed().as_secs_f64();
+            total += tour.total_return as f64;
+            duration += tour.duration_s as f64;
+        }
+        let n = args.seeds.max(1) as f64;
+        println!("| {label} | {:.1} | {:.2} | {:.2} |", seconds / n, total / n, duration / n);
+        means.push(seconds / n);
+    }
+    if let [free, rig] = means[..] {
+        println!("rig / free planning time: {:.2}×", rig / free);
     }
     Ok(())
 }

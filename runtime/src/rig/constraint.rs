@@ -207,3 +207,89 @@ impl RigConstraint {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::collide::tests::room_with_cabinet;
+    use crate::rig::{CameraConvention, RigBase, RigJoint, RigLink};
+
+    /// A slider on a rail along world +X at `height` m: its link carries a vertical
+    /// cylinder (URDF +Z, world +Y) of `length` m, and the camera 0.5 m above it.
+    pub(crate) fn slider(height: f32, length: f32) -> Rig {
+        let links = vec![
+            RigLink { name: "rail".into(), shapes: vec![] },
+            RigLink { name: "carriage".into(), shapes: vec![LinkShape::Cylinder { origin: Affine3A::IDENTITY, radius: 0.05, length }] },
+            RigLink { name: "camera".into(), shapes: vec![] },
+        ];
+        let joints = vec![
+            RigJoint { name: "slide".into(), kind: JointKind::Prismatic, parent: 0, child: 1, origin: Affine3A::IDENTITY, axis: Vec3::X, lower: 0.0, upper: 4.0, velocity: 1.0 },
+            RigJoint { name: "mount".into(), kind: JointKind::Fixed, parent: 1, child: 2, origin: Affine3A::from_translation(Vec3::new(0.0, 0.0, 0.5)), axis: Vec3::Z, lower: 0.0, upper: 0.0, velocity: f32::INFINITY },
+        ];
+        // The rail starts at x = −2.5, z = 0.5 (through the cabinet's middle).
+        Rig::new("slider", links, joints, "camera", CameraConvention::XForward, RigBase { position: Vec3::new(-2.5, height, 0.5), yaw: 0.0 }).unwrap()
+    }
+
+    #[test]
+    fn moving_links_collide_with_the_scene_by_their_true_shape() {
+        let world = CollisionWorld::new(&room_with_cabinet()).unwrap();
+        // At 1.15 m over the 1 m cabinet: a 0.4 m vertical cylinder reaches down to
+        // 0.95 m (into the cabinet), a 0.2 m one to 1.05 m (clear). A cylinder lying
+        // along X or Z (the wrong axis) would clear the top either way.
+        let long = RigConstraint::new(slider(1.15, 0.4), RigConstraintOptions::default());
+        let short = RigConstraint::new(slider(1.15, 0.2), RigConstraintOptions::default());
+        let over_cabinet = [3.0]; // x = 0.5
+        let beside = [1.0]; // x = −1.5
+        assert_eq!(long.check_joints(&world, &over_cabinet), Err(Invalid::RigCollides));
+        assert!(short.check_joints(&world, &over_cabinet).is_ok());
+        assert!(long.check_joints(&world, &beside).is_ok());
+        // Outside the joint's limits: not a pose the rig takes.
+        assert_eq!(long.check_joints(&world, &[4.5]), Err(Invalid::Unreachable));
+        // Moving across the cabinet: the long carriage hits it on the way, the short
+        // one passes over.
+        assert_eq!(long.check_move(&world, &beside, &[4.0]), Err(Invalid::RigCollides));
+        assert_eq!(short.check_move(&world, &beside, &[4.0]), Ok(()));
+        // A step of 0.1 s allows 0.1 m at 1 m/s.
+        let timed = RigConstraint::new(slider(1.15, 0.2), RigConstraintOptions { step_time_s: Some(0.1), ..RigConstraintOptions::default() });
+        assert_eq!(timed.check_move(&world, &beside, &[1.5]), Err(Invalid::TooFast));
+        assert_eq!(timed.check_move(&world, &beside, &[1.09]), Ok(()));
+        // A one-joint rig follows the nearest reachable pose: asked for a view off
+        // the rail, it slides to the closest point and keeps the view direction.
+        assert_eq!(long.reach(), RigReach::Nearest);
+        let wanted = Pose5::new(Vec3::new(-1.0, 1.9, 0.9), -std::f32::consts::FRAC_PI_2, 0.0);
+        let (reached, q) = long.solve(&wanted, Some(&beside)).unwrap();
+        assert!((q[0] - 1.5).abs() < 0.01 && (reached.position - Vec3::new(-1.0, 1.65, 0.5)).length() < 0.01, "{q:?} {reached:?}");
+    }
+
+    #[test]
+    fn a_tour_too_fast_for_the_rig_is_slowed_down_and_keeps_its_frame_rate() {
+        use crate::plan::rig_path::follow;
+        use crate::plan::Interpolation;
+        let world = CollisionWorld::new(&room_with_cabinet()).unwrap();
+        let rig = RigConstraint::new(slider(1.15, 0.2), RigConstraintOptions::default());
+        // 1 m there and back in 0.5 s: 4 m/s on a 1 m/s slide.
+        let keys = vec![vec![1.0], vec![2.0], vec![1.0]];
+        for interpolation in [Interpolation::Linear, Interpolation::Smooth] {
+            let path = follow(&rig, &world, &keys, interpolation, 9, 0.5);
+            let track = &path.track;
+            assert!(track.retimed() && track.limiting_joint.as_deref() == Some("slide"), "{interpolation:?}");
+            assert!(track.duration_s >= 2.0 && track.duration_s < 2.0 * 1.6, "{interpolation:?}: {}", track.duration_s);
+            // As many frames per second as asked (20 frames over 0.5 s: 38 fps).
+            let fps = (path.poses.len() - 1) as f32 / track.duration_s;
+            assert!((fps - 20.0 / 0.5).abs() < 2.0, "{interpolation:?}: {fps} fps");
+            assert_eq!(path.poses.len(), 2 * (path.frames_between + 1) + 1);
+            let dt = track.duration_s / (path.poses.len() - 1) as f32;
+            for w in track.frames.windows(2) {
+                assert!((w[1][0] - w[0][0]).abs() / dt <= 1.0 + 1e-4, "{interpolation:?}: {w:?}");
+            }
+            assert!(track.peak_velocity[0] <= 1.0 + 1e-4 && track.peak_velocity[0] > 0.9);
+            // The keyframes stay where they were, the camera is the rig's.
+            assert_eq!(track.frames[path.frames_between + 1], vec![2.0]);
+            assert!((path.poses[0].position - rig.rig().camera_pose(&[1.0]).0.position).length() < 1e-6);
+            assert!(track.blocked_frames.is_empty());
+        }
+        // Slow enough already: untouched.
+        let path = follow(&rig, &world, &keys, Interpolation::Linear, 9, 10.0);
+        assert!(!path.track.retimed() && path.frames_between == 9 && path.track.duration_s == 10.0);
+    }
+}
