@@ -37,7 +37,7 @@ pub struct ShotsArgs {
     aesthetic_size: u32,
     /// Preset shots of an object scene instead of the k best: hero, front, side or top
     /// (repeatable, or comma-separated; `all` for the four).
-    #[arg(long, value_delimiter = ',', value_parser = parse_preset)]
+    #[arg(long, value_delimiter = ',', value_parser = parse_preset, conflicts_with = "rig")]
     preset: Vec<Vec<ShotPreset>>,
     /// Seed of the sampling and refinement.
     #[arg(long, default_value_t = 0)]

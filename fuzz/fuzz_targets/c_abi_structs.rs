@@ -1,16 +1,20 @@
 //! The C ABI's argument structs from arbitrary bytes: the first byte picks the struct,
 //! the rest are its bytes (an 8-aligned copy, at least as long as the current struct so
 //! any `struct_size` the bytes claim up to that is readable). Runtime configs and scene
-//! descriptions go through the real entry points; tour and shot requests are read and
-//! checked as `gait_suggest_tour` / `gait_suggest_shots` read them, without planning.
-//! Pointer fields are kept NULL or valid, as the header requires of a caller. A panic
-//! crossing the boundary (`GAIT_STATUS_INTERNAL`) or a read past `struct_size` (ASan) is
-//! a bug.
+//! descriptions go through the real entry points; tour and shot requests, and rig
+//! descriptions on a tour request, are read and checked as `gait_suggest_tour` /
+//! `gait_suggest_shots` read them, without planning (nor loading the rig's files).
+//! Pointer fields are kept NULL or valid, as the header requires of a caller (a rig's
+//! arrays hold `GAIT_MAX_RIG_*` strings, so any count the bytes claim up to that is
+//! readable). A panic crossing the boundary (`GAIT_STATUS_INTERNAL`) or a read past
+//! `struct_size` (ASan) is a bug.
 #![no_main]
 
 use std::mem::size_of;
 
-use gait::{GaitRuntime, GaitRuntimeConfig, GaitSceneBuilder, GaitSceneDesc, GaitShotsRequest, GaitStatus, GaitTourRequest};
+use std::ffi::{c_char, CString};
+
+use gait::{GaitRigDesc, GaitRuntime, GaitRuntimeConfig, GaitSceneBuilder, GaitSceneDesc, GaitShotsRequest, GaitStatus, GaitTourRequest, GAIT_MAX_RIG_ATTACHMENTS, GAIT_MAX_RIG_PACKAGES};
 use libfuzzer_sys::fuzz_target;
 
 /// `bytes` in 8-aligned storage of at least `size_of::<T>()` bytes, and the caller's
@@ -26,9 +30,46 @@ fn as_struct<T>(bytes: &[u8]) -> Vec<u64> {
     storage
 }
 
+/// Strings and arrays of them that a fuzzed `GaitRigDesc`'s non-NULL pointers are
+/// replaced by: distinct names, so a repeated one is the fuzzer's choice of count only.
+struct RigStrings {
+    strings: Vec<CString>,
+    pointers: Vec<*const c_char>,
+}
+
+impl RigStrings {
+    fn new() -> Self {
+        let n = GAIT_MAX_RIG_ATTACHMENTS.max(GAIT_MAX_RIG_PACKAGES) as usize;
+        let strings: Vec<CString> = (0..n).map(|i| CString::new(format!("fuzz{i}")).unwrap()).collect();
+        let pointers = strings.iter().map(|s| s.as_ptr()).collect();
+        Self { strings, pointers }
+    }
+
+    /// `desc`'s pointers kept NULL or made valid.
+    fn fix(&self, desc: &mut GaitRigDesc) {
+        let one = |p: *const c_char| if p.is_null() { p } else { self.strings[0].as_ptr() };
+        let many = |p: *const *const c_char| if p.is_null() { p } else { self.pointers.as_ptr() };
+        desc.urdf = one(desc.urdf);
+        desc.camera_link = one(desc.camera_link);
+        desc.attach = many(desc.attach);
+        desc.package_names = many(desc.package_names);
+        desc.package_folders = many(desc.package_folders);
+    }
+}
+
+/// A request's `rig`, kept NULL or pointed at a valid description.
+fn fix_rig(rig: &mut *const GaitRigDesc, valid: &GaitRigDesc) {
+    if !rig.is_null() {
+        *rig = valid;
+    }
+}
+
 fuzz_target!(|data: &[u8]| {
     let Some((&kind, bytes)) = data.split_first() else { return };
-    let status = match kind % 4 {
+    let strings = RigStrings::new();
+    // The rig a fuzzed request's non-NULL `rig` points to: one URDF, nothing else.
+    let valid_rig = GaitRigDesc { struct_size: size_of::<GaitRigDesc>() as u32, urdf: strings.strings[0].as_ptr(), attach_count: 0, attach: std::ptr::null(), base_position: [0.0; 3], base_yaw: 0.0, camera_link: std::ptr::null(), package_count: 0, package_names: std::ptr::null(), package_folders: std::ptr::null() };
+    let status = match kind % 5 {
         0 => {
             let storage = as_struct::<GaitRuntimeConfig>(bytes);
             let mut runtime: *mut GaitRuntime = std::ptr::null_mut();
@@ -61,14 +102,34 @@ fuzz_target!(|data: &[u8]| {
             status
         }
         2 => {
-            let storage = as_struct::<GaitTourRequest>(bytes);
+            let mut storage = as_struct::<GaitTourRequest>(bytes);
+            let request = storage.as_mut_ptr().cast::<GaitTourRequest>();
+            // SAFETY: `storage` is 8-aligned and at least `sizeof(GaitTourRequest)` long.
+            unsafe { fix_rig(&mut (*request).rig, &valid_rig) };
             // SAFETY: `storage` holds `struct_size` readable bytes.
             unsafe { gait::fuzzing::check_tour_request(storage.as_ptr().cast()) }
         }
-        _ => {
-            let storage = as_struct::<GaitShotsRequest>(bytes);
+        3 => {
+            let mut storage = as_struct::<GaitShotsRequest>(bytes);
+            let request = storage.as_mut_ptr().cast::<GaitShotsRequest>();
+            // SAFETY: `storage` is 8-aligned and at least `sizeof(GaitShotsRequest)` long.
+            unsafe { fix_rig(&mut (*request).rig, &valid_rig) };
             // SAFETY: `storage` holds `struct_size` readable bytes.
             unsafe { gait::fuzzing::check_shots_request(storage.as_ptr().cast()) }
+        }
+        _ => {
+            // A rig description on an otherwise default tour request.
+            let mut storage = as_struct::<GaitRigDesc>(bytes);
+            let desc = storage.as_mut_ptr().cast::<GaitRigDesc>();
+            // SAFETY: `storage` is 8-aligned and at least `sizeof(GaitRigDesc)` long.
+            unsafe { strings.fix(&mut *desc) };
+            // SAFETY: all-zero is a valid request (integers, floats, NULL pointers).
+            let mut request: GaitTourRequest = unsafe { std::mem::zeroed() };
+            request.struct_size = size_of::<GaitTourRequest>() as u32;
+            request.rig = desc;
+            // SAFETY: the request is complete; its rig holds `struct_size` readable bytes
+            // whose pointers are NULL or valid for any count up to the maxima.
+            unsafe { gait::fuzzing::check_tour_request(&request) }
         }
     };
     assert_ne!(status, GaitStatus::Internal, "an internal error (a caught panic) on a caller's struct");

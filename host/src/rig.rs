@@ -39,6 +39,10 @@ impl RigSpec {
 
     /// Largest distance of a rig's base from the scene's origin, meters.
     pub const MAX_BASE_DISTANCE_M: f32 = 100_000.0;
+    /// Most URDF files mounted on one rig.
+    pub const MAX_ATTACHMENTS: usize = 64;
+    /// Most entries of the package map.
+    pub const MAX_PACKAGES: usize = 64;
 
     /// Reads and checks the rig: the files exist and describe one tree, the camera link is
     /// one of its links, the base is finite.
@@ -49,6 +53,12 @@ impl RigSpec {
         }
         if Vec3::new(x, y, z).length() > Self::MAX_BASE_DISTANCE_M {
             return Err(HostError::out_of_range("rig_base", format!("({x}, {y}, {z}) m"), format!("within {} m of the origin", Self::MAX_BASE_DISTANCE_M)));
+        }
+        if self.attach.len() > Self::MAX_ATTACHMENTS {
+            return Err(HostError::out_of_range("rig_attach", format!("{} files", self.attach.len()), format!("at most {}", Self::MAX_ATTACHMENTS)));
+        }
+        if self.packages.len() > Self::MAX_PACKAGES {
+            return Err(HostError::out_of_range("rig_packages", format!("{} packages", self.packages.len()), format!("at most {}", Self::MAX_PACKAGES)));
         }
         let options = RigOptions {
             camera_link: self.camera_link.clone(),

@@ -102,9 +102,26 @@ pub enum UrdfError {
     },
 }
 
+/// Largest URDF file read, bytes (a UR arm's description is about 20 kB; the limit keeps
+/// `/dev/zero` or a mistaken path to a large file from filling the memory).
+pub const MAX_URDF_BYTES: u64 = 16 << 20;
+
+/// The text of the URDF file `path`, at most [`MAX_URDF_BYTES`].
+fn read_text(path: &Path) -> Result<String, UrdfError> {
+    use std::io::Read;
+    let fail = |source| UrdfError::Read { path: path.to_path_buf(), source };
+    let file = std::fs::File::open(path).map_err(fail)?;
+    let mut bytes = Vec::new();
+    file.take(MAX_URDF_BYTES + 1).read_to_end(&mut bytes).map_err(fail)?;
+    if bytes.len() as u64 > MAX_URDF_BYTES {
+        return Err(fail(std::io::Error::new(std::io::ErrorKind::InvalidData, format!("larger than {MAX_URDF_BYTES} bytes, the most a URDF may have"))));
+    }
+    String::from_utf8(bytes).map_err(|_| fail(std::io::Error::new(std::io::ErrorKind::InvalidData, "not UTF-8 text")))
+}
+
 /// Reads the rig in `path` with its attachments.
 pub fn load_rig(path: &Path, options: &RigOptions) -> Result<Rig, UrdfError> {
-    let text = std::fs::read_to_string(path).map_err(|source| UrdfError::Read { path: path.to_path_buf(), source })?;
+    let text = read_text(path)?;
     rig_from_str(&text, path, options)
 }
 
@@ -137,7 +154,7 @@ pub fn rig_from_str(text: &str, path: &Path, options: &RigOptions) -> Result<Rig
 }
 
 fn read(path: &Path) -> Result<urdf_rs::Robot, UrdfError> {
-    let text = std::fs::read_to_string(path).map_err(|source| UrdfError::Read { path: path.to_path_buf(), source })?;
+    let text = read_text(path)?;
     parse(&text, path)
 }
 
@@ -229,7 +246,7 @@ pub fn resolve_uri(urdf: &Path, uri: &str, packages: &BTreeMap<String, PathBuf>)
     };
     if let Some(rest) = uri.strip_prefix("package://") {
         let (name, rest) = rest.split_once('/').ok_or_else(|| "expected package://NAME/PATH".to_string())?;
-        let root = packages.get(name).ok_or_else(|| format!("package {name:?} is not in the package map (give it as NAME=FOLDER, e.g. --package {name}=/path/to/{name})"))?;
+        let root = packages.get(name).ok_or_else(|| format!("package {name:?} is not in the package map (give its folder: `--package {name}=FOLDER` on the command line, `packages` in Python, `package_names` / `package_folders` in C)"))?;
         inside(root, rest)
     } else if let Some(file) = uri.strip_prefix("file://") {
         Ok(PathBuf::from(file))
@@ -289,7 +306,7 @@ mod tests {
         let packages = BTreeMap::from([("arm".to_string(), PathBuf::from("/opt/arm"))]);
         let urdf = Path::new("/rigs/crane.urdf");
         assert_eq!(resolve_uri(urdf, "package://arm/meshes/a.glb", &packages).unwrap(), PathBuf::from("/opt/arm/meshes/a.glb"));
-        assert!(resolve_uri(urdf, "package://cam/x.glb", &packages).unwrap_err().contains("--package cam="));
+        assert!(resolve_uri(urdf, "package://cam/x.glb", &packages).unwrap_err().contains("--package cam=FOLDER"));
         assert_eq!(resolve_uri(urdf, "meshes/b.glb", &packages).unwrap(), PathBuf::from("/rigs/meshes/b.glb"));
         assert!(resolve_uri(urdf, "../secret.glb", &packages).unwrap_err().contains("leaves its folder"));
         assert!(resolve_uri(urdf, "package://arm/../../etc/x", &packages).is_err());

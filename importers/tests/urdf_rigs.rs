@@ -136,6 +136,11 @@ fn bad_rig_files_are_refused_with_their_name_and_cause() {
     assert!(e.contains("\"lens\" is not a link"), "{e}");
     let e = load_rig(&dir.join("absent.urdf"), &RigOptions::default()).unwrap_err().to_string();
     assert!(e.contains("absent.urdf") && e.contains("cannot read"), "{e}");
+    // An endless file stops at the size limit instead of filling the memory.
+    if Path::new("/dev/zero").exists() {
+        let e = load_rig(Path::new("/dev/zero"), &RigOptions::default()).unwrap_err().to_string();
+        assert!(e.contains("/dev/zero") && e.contains("larger than"), "{e}");
+    }
     let garbage = dir.join("garbage.urdf");
     std::fs::write(&garbage, "not xml at all <<<").unwrap();
     assert!(load_rig(&garbage, &RigOptions::default()).unwrap_err().to_string().contains("not a valid URDF"));

@@ -30,8 +30,12 @@
 // a struct grows. 4: `GaitRuntimeConfig` grew the load limits; NULL handles are
 // `GAIT_STATUS_NULL_POINTER`; every out-of-range value is `GAIT_STATUS_INVALID_ARGUMENT`
 // (pitch beyond ±89° included); output structs report the bytes filled in
-// `struct_size`; frees wait for calls in flight (`GAIT_STATUS_DESTROYED`).
-#define GAIT_ABI_VERSION 5
+// `struct_size`; frees wait for calls in flight (`GAIT_STATUS_DESTROYED`). 5: scene
+// kinds (`scene_kind` in `GaitRuntimeConfig`, `GaitSceneDesc` and `GaitSceneInfo`). 6:
+// camera rigs: `GaitRigDesc`, `rig` in `GaitTourRequest` and `GaitShotsRequest`, and a
+// rig tour's joints (`gait_tour_rig_info`, `gait_tour_rig_joint_info`,
+// `gait_tour_rig_joint_name`, `gait_tour_rig_joints`).
+#define GAIT_ABI_VERSION 6
 
 // The oldest ABI whose callers this library serves: their smaller structs are read
 // with the newer fields at their defaults.
@@ -90,6 +94,16 @@
 
 // Largest side of a `GaitMeshDesc` texture, pixels.
 #define GAIT_MAX_TEXTURE_SIDE 16384
+
+// Most URDF files mounted on one rig (`GaitRigDesc.attach_count`).
+#define GAIT_MAX_RIG_ATTACHMENTS 64
+
+// Most `package://` names of one rig (`GaitRigDesc.package_count`).
+#define GAIT_MAX_RIG_PACKAGES 64
+
+// Largest distance of a rig's base from the scene's origin, meters
+// (`GaitRigDesc.base_position`).
+#define GAIT_MAX_RIG_BASE_DISTANCE 100000.0
 
 // What a `gait_*` call returns. `GAIT_STATUS_OK` is 0; every other value comes with a
 // message from `gait_last_error`.
@@ -207,6 +221,25 @@ typedef uint32_t GaitSceneKind;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 
+// The unit of a rig joint's values (`GaitRigJointInfo::unit`). (ABI 6)
+enum GaitJointUnit
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  // Radians (revolute and continuous joints); velocities in rad/s.
+  GAIT_JOINT_UNIT_RADIAN = 0,
+  // Meters (prismatic joints); velocities in m/s.
+  GAIT_JOINT_UNIT_METER = 1,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum GaitJointUnit GaitJointUnit;
+#else
+typedef uint32_t GaitJointUnit;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
 // Opaque handle of a trained policy (policy.onnx + policy.json).
 typedef struct GaitPolicy GaitPolicy;
 
@@ -238,6 +271,52 @@ typedef struct GaitPose {
   float yaw;
   float pitch;
 } GaitPose;
+
+// The rig of a tour (`gait_tour_rig_info`). Without a rig every field past `struct_size`
+// is 0. (ABI 6)
+typedef struct GaitTourRigInfo {
+  // Set by the caller to `sizeof(GaitTourRigInfo)`; on return, the bytes the library
+  // filled.
+  uint32_t struct_size;
+  // Nonzero when the tour was planned with a rig (`GaitTourRequest::rig`).
+  uint32_t has_rig;
+  // Joints of each frame's joint vector: the movable joints from the rig's root to the
+  // camera link, root first.
+  uint32_t joint_count;
+  // Frames with joints: the tour's dense frame count (`GaitTourInfo::frame_count`).
+  uint32_t frame_count;
+  // Nonzero when the tour was slowed down to keep every joint within its velocity
+  // limit (`duration_s` > `requested_duration_s`).
+  uint32_t retimed;
+  // Frames where the camera or a link is not in free space (0 when the path is clear).
+  uint32_t blocked_frame_count;
+  // Keyframe segments whose smooth joint curve was replaced by the straight joint
+  // move (it would have left free space).
+  uint32_t straight_segment_count;
+  // The duration the request asked for, seconds.
+  float requested_duration_s;
+  // The tour's duration, seconds (≥ `requested_duration_s`; `GaitTourInfo::duration_s`).
+  float duration_s;
+  // Largest roll of the camera about its view over the frames, radians (keyframes are
+  // level; a joint-space in-between may roll a little).
+  float max_roll;
+} GaitTourRigInfo;
+
+// One joint of a rig tour (`gait_tour_rig_joint_info`). (ABI 6)
+typedef struct GaitRigJointInfo {
+  // Set by the caller to `sizeof(GaitRigJointInfo)`; on return, the bytes the library
+  // filled.
+  uint32_t struct_size;
+  // A `GaitJointUnit`: radians or meters.
+  uint32_t unit;
+  // The joint's velocity limit, rad/s or m/s; +∞ when the rig gives none.
+  float velocity_limit;
+  // Its largest speed between consecutive frames at the tour's timing, rad/s or m/s.
+  float peak_velocity;
+  // Bytes of its name (UTF-8, without the NUL): `gait_tour_rig_joint_name` needs
+  // `name_len + 1`.
+  uint32_t name_len;
+} GaitRigJointInfo;
 
 // Settings of a runtime. Zero means "the default" for every field, so
 // `GaitRuntimeConfig c = {sizeof c, GAIT_ABI_VERSION};` (or `{sizeof c}`) is a complete
@@ -364,6 +443,41 @@ typedef struct GaitSceneInfo {
   uint32_t scene_kind;
 } GaitSceneInfo;
 
+// A camera rig for `GaitTourRequest::rig` and `GaitShotsRequest::rig`: the URDF file
+// `urdf` with the `attach` files mounted in order, each on the deepest link so far (a
+// camera on an arm's flange), standing at `base_position` turned by `base_yaw`. Paths
+// are NUL-terminated UTF-8; a relative one is taken from the process's working
+// directory. Everything is read during the call only (copied). (ABI 6)
+typedef struct GaitRigDesc {
+  // `sizeof(GaitRigDesc)`.
+  uint32_t struct_size;
+  // The rig's URDF file (revolute, continuous, prismatic and fixed joints). Required.
+  const char *urdf;
+  // Number of `attach` paths, 0..=`GAIT_MAX_RIG_ATTACHMENTS` (64).
+  uint32_t attach_count;
+  // `attach_count` URDF files mounted on the rig, in order, each by a fixed joint on
+  // the deepest link so far; NULL when `attach_count` is 0. Link names must be unique
+  // across all the files.
+  const char *const *attach;
+  // Where the rig's root link stands: meters in the scene (+Y up), finite, within
+  // `GAIT_MAX_RIG_BASE_DISTANCE` (100 km) of the origin.
+  float base_position[3];
+  // The base's yaw about +Y in radians, finite: 0 puts the rig's +X along the scene's
+  // +X, positive turns it left. (The URDF's +Z becomes the scene's +Y.)
+  float base_yaw;
+  // The link that carries the camera, or NULL: a `*color_optical_frame`, else any
+  // `*_optical_frame`, else the deepest link.
+  const char *camera_link;
+  // Number of packages, 0..=`GAIT_MAX_RIG_PACKAGES` (64).
+  uint32_t package_count;
+  // `package_count` package names, each distinct: `package://NAME/…` URIs in the
+  // files resolve to `package_folders[i]/…` for `package_names[i]` = NAME. NULL when
+  // `package_count` is 0.
+  const char *const *package_names;
+  // `package_count` folders, one per name (a relative one from the working directory).
+  const char *const *package_folders;
+} GaitRigDesc;
+
 // What `gait_suggest_tour` plans. Zero means "the default" for every numeric field; a
 // value outside a field's range is `GAIT_STATUS_INVALID_ARGUMENT`.
 typedef struct GaitTourRequest {
@@ -407,6 +521,14 @@ typedef struct GaitTourRequest {
   // Nonzero: plan with CMA-ES even where a built-in policy fits the scene (`policy`
   // must then be NULL). (ABI 3)
   uint32_t no_policy;
+  // The rig that carries the camera (a `GaitRigDesc`, read during the call), or NULL:
+  // a free camera. With a rig every keyframe is a pose it reaches with its links clear
+  // of the scene, the frames between move in joint space within its velocity limits
+  // (the tour is slowed down when they need it: `GaitTourInfo::duration_s` then exceeds
+  // `duration_s`), and `gait_tour_rig_info` / `gait_tour_rig_joints` read its joints.
+  // A rig that cannot be read is `GAIT_STATUS_INVALID_ARGUMENT` naming the file.
+  // (ABI 6)
+  const struct GaitRigDesc *rig;
 } GaitTourRequest;
 
 // Summary of a tour.
@@ -452,7 +574,7 @@ typedef struct GaitKeyframe {
 // What `gait_suggest_shots` looks for. Zero means "the default" for every numeric field
 // but `k`; a value outside a field's range is `GAIT_STATUS_INVALID_ARGUMENT`.
 typedef struct GaitShotsRequest {
-  // `sizeof(GaitShotsRequest)`.
+  // `sizeof(GaitShotsRequest)`, at least 32 (the first version, up to `remember`).
   uint32_t struct_size;
   // Number of shots wanted, 1..=`GAIT_MAX_SHOTS` (64).
   uint32_t k;
@@ -466,6 +588,11 @@ typedef struct GaitShotsRequest {
   uint32_t samples;
   // Nonzero: add the best shots (at most 4) to the scene's exclusions.
   uint32_t remember;
+  // The rig that carries the camera (a `GaitRigDesc`, read during the call), or NULL:
+  // a free camera. With a rig only views it reaches with its links clear of the scene.
+  // A rig that cannot be read is `GAIT_STATUS_INVALID_ARGUMENT` naming the file.
+  // (ABI 6)
+  const struct GaitRigDesc *rig;
 } GaitShotsRequest;
 
 // One suggested shot.
@@ -497,6 +624,44 @@ const char *gait_last_error(void);
 // # Safety
 // `pose` points to a `GaitPose`; `rgba` points to `rgba_len` writable bytes.
 enum GaitStatus gait_render_view(struct GaitScene *scene_handle, const struct GaitPose *pose, uint32_t width, uint32_t height, float vertical_fov, uint8_t *rgba, size_t rgba_len);
+
+// Fills `*info` with the tour's rig: the caller sets `struct_size`, the library writes
+// `min(struct_size, sizeof(GaitTourRigInfo))` bytes and sets `struct_size` to that. A
+// tour without a rig is not an error: `has_rig` is 0 (and every count 0). (ABI 6)
+//
+// # Safety
+// `info` points to `info->struct_size` writable bytes.
+enum GaitStatus gait_tour_rig_info(struct GaitTour *tour_handle, struct GaitTourRigInfo *info);
+
+// Fills `*joint` with joint `index` (0-based, below `GaitTourRigInfo::joint_count`) of
+// the tour's rig: the caller sets `struct_size`, the library writes `min(struct_size,
+// sizeof(GaitRigJointInfo))` bytes and sets `struct_size` to that. A tour without a rig
+// is `GAIT_STATUS_INVALID_ARGUMENT`. (ABI 6)
+//
+// # Safety
+// `joint` points to `joint->struct_size` writable bytes.
+enum GaitStatus gait_tour_rig_joint_info(struct GaitTour *tour_handle, uint32_t index, struct GaitRigJointInfo *joint);
+
+// Writes the name of joint `index` (0-based, below `GaitTourRigInfo::joint_count`; the
+// URDF joint's name) into `name` as NUL-terminated UTF-8. `name_len` is the buffer's size
+// in bytes, at least the name's bytes plus the NUL (`GaitRigJointInfo::name_len` + 1),
+// else `GAIT_STATUS_BUFFER_TOO_SMALL` (nothing written). A tour without a rig is
+// `GAIT_STATUS_INVALID_ARGUMENT`. (ABI 6)
+//
+// # Safety
+// `name` points to `name_len` writable bytes.
+enum GaitStatus gait_tour_rig_joint_name(struct GaitTour *tour_handle, uint32_t index, char *name, size_t name_len);
+
+// Writes the joint values of dense frame `frame` (0-based, below
+// `GaitTourRigInfo::frame_count`) into `values`: `joint_count` floats in joint order,
+// each in its joint's unit (radians or meters). `values_len` is the buffer's length in
+// floats, at least `joint_count`, else `GAIT_STATUS_BUFFER_TOO_SMALL` (nothing written).
+// Keyframe k is frame k × (frame_count − 1) / (keyframe_count − 1). A tour without a rig
+// is `GAIT_STATUS_INVALID_ARGUMENT`. (ABI 6)
+//
+// # Safety
+// `values` points to `values_len` writable floats.
+enum GaitStatus gait_tour_rig_joints(struct GaitTour *tour_handle, uint32_t frame, float *values, size_t values_len);
 
 // Version of this library as a NUL-terminated string, e.g. "0.1.0". Static; never NULL.
 const char *gait_version(void);
@@ -598,8 +763,8 @@ enum GaitStatus gait_policy_free(struct GaitPolicy *policy);
 // creates nothing.
 //
 // # Safety
-// `request` points to `request->struct_size` readable bytes; `out` points to writable
-// storage.
+// `request` points to `request->struct_size` readable bytes (and `request->rig`, when
+// set, to a `GaitRigDesc` as documented there); `out` points to writable storage.
 enum GaitStatus gait_suggest_tour(struct GaitRuntime *runtime_handle, struct GaitScene *scene_handle, const struct GaitTourRequest *request, struct GaitTour **out);
 
 // Fills `*info` with the tour's summary: the caller sets `struct_size`, the library
@@ -640,8 +805,8 @@ enum GaitStatus gait_tour_free(struct GaitTour *tour_handle);
 // creates nothing.
 //
 // # Safety
-// `request` points to `request->struct_size` readable bytes; `out` points to writable
-// storage.
+// `request` points to `request->struct_size` readable bytes (and `request->rig`, when
+// set, to a `GaitRigDesc` as documented there); `out` points to writable storage.
 enum GaitStatus gait_suggest_shots(struct GaitRuntime *runtime_handle, struct GaitScene *scene_handle, const struct GaitShotsRequest *request, struct GaitShots **out);
 
 // Writes the number of shots found to `*count` (at most k; fewer when the scene has

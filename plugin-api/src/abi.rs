@@ -13,7 +13,9 @@
 //!
 //! A field added later must start at or after the previous version's `sizeof` (never in
 //! its tail padding), or an old caller's padding bytes would be read as the new field;
-//! `tests/c_api.rs` checks the offsets of every released version.
+//! `tests/c_api.rs` checks the offsets of every released version. A pointer field past
+//! the first version is read only when `struct_size` covers all of it ([`holds`]): a
+//! `struct_size` that cuts through it would leave a pointer of mixed bytes.
 
 use crate::error::{checked_ptr, FfiError, FfiResult, GaitStatus};
 
@@ -67,6 +69,15 @@ pub unsafe fn read_struct<T: Versioned>(ptr: *const T, name: &str) -> FfiResult<
     unsafe { std::ptr::copy_nonoverlapping(ptr.cast::<u8>(), value.as_mut_ptr().cast::<u8>(), n) };
     // SAFETY: every bit pattern is a valid T (the trait's contract).
     Ok(unsafe { value.assume_init() })
+}
+
+/// Whether the caller's struct that [`read_struct`] copied into `value` holds the bytes
+/// up to `end` (a field's offset plus its size): a field its `struct_size` does not cover
+/// whole keeps its default.
+pub fn holds<T: Versioned>(value: &T, end: usize) -> bool {
+    // SAFETY: struct_size is the u32 at offset 0 of T (the trait's contract).
+    let size = unsafe { std::ptr::from_ref(value).cast::<u32>().read() } as usize;
+    size >= end
 }
 
 /// A caller's output struct, checked before the library computes what goes in it.

@@ -11,12 +11,14 @@ use crate::{GaitShotsRequest, GaitStatus, GaitTourRequest};
 /// Reads `request` as `gait_suggest_tour` does and checks it in the host layer.
 ///
 /// # Safety
-/// As `gait_suggest_tour`'s `request`: NULL or `struct_size` readable bytes.
+/// As `gait_suggest_tour`'s `request`: NULL or `struct_size` readable bytes, its `rig`
+/// NULL or a valid `GaitRigDesc`.
 pub unsafe fn check_tour_request(request: *const GaitTourRequest) -> GaitStatus {
     guard("check_tour_request", || {
         // SAFETY: forwarded contract.
         let r = unsafe { read_struct(request, "request") }?;
-        tour_spec(&r, None)?.to_request()?;
+        // SAFETY: `r.rig` is NULL or valid, as `gait_suggest_tour` requires.
+        unsafe { tour_spec(&r, None) }?.to_request()?;
         Ok(())
     })
 }
@@ -25,12 +27,14 @@ pub unsafe fn check_tour_request(request: *const GaitTourRequest) -> GaitStatus 
 /// the default judge size).
 ///
 /// # Safety
-/// As `gait_suggest_shots`'s `request`: NULL or `struct_size` readable bytes.
+/// As `gait_suggest_shots`'s `request`: NULL or `struct_size` readable bytes, its `rig`
+/// NULL or a valid `GaitRigDesc`.
 pub unsafe fn check_shots_request(request: *const GaitShotsRequest) -> GaitStatus {
     guard("check_shots_request", || {
         // SAFETY: forwarded contract.
         let r = unsafe { read_struct(request, "request") }?;
-        shot_spec(&r).to_options(gait_host::SceneOptions::default().aesthetic_size)?;
+        // SAFETY: `r.rig` is NULL or valid, as `gait_suggest_shots` requires.
+        unsafe { shot_spec(&r) }?.to_options(gait_host::SceneOptions::default().aesthetic_size)?;
         Ok(())
     })
 }

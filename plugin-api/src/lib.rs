@@ -28,12 +28,14 @@ mod error;
 pub mod fuzzing;
 mod handle;
 mod render;
+mod rig;
 mod runtime;
 mod scene;
 mod tour;
 
 pub use error::{gait_last_error, GaitStatus};
 pub use render::{gait_render_view, GaitPose};
+pub use rig::{gait_tour_rig_info, gait_tour_rig_joint_info, gait_tour_rig_joint_name, gait_tour_rig_joints, GaitJointUnit, GaitRigDesc, GaitRigJointInfo, GaitTourRigInfo};
 pub use runtime::{gait_abi_version, gait_runtime_create, gait_runtime_destroy, gait_version, GaitRuntime, GaitRuntimeConfig, GaitSceneKind};
 pub use tour::{
     gait_exclusion_add, gait_exclusion_clear, gait_exclusion_count, gait_exclusion_remove, gait_policy_free, gait_policy_load, gait_shot, gait_shots_count, gait_shots_free, gait_suggest_shots, gait_suggest_tour, gait_tour_free, gait_tour_info, gait_tour_keyframe,
@@ -45,8 +47,12 @@ pub use scene::{gait_scene_add_mesh, gait_scene_begin, gait_scene_builder_free, 
 /// a struct grows. 4: `GaitRuntimeConfig` grew the load limits; NULL handles are
 /// `GAIT_STATUS_NULL_POINTER`; every out-of-range value is `GAIT_STATUS_INVALID_ARGUMENT`
 /// (pitch beyond ±89° included); output structs report the bytes filled in
-/// `struct_size`; frees wait for calls in flight (`GAIT_STATUS_DESTROYED`).
-pub const GAIT_ABI_VERSION: u32 = 5;
+/// `struct_size`; frees wait for calls in flight (`GAIT_STATUS_DESTROYED`). 5: scene
+/// kinds (`scene_kind` in `GaitRuntimeConfig`, `GaitSceneDesc` and `GaitSceneInfo`). 6:
+/// camera rigs: `GaitRigDesc`, `rig` in `GaitTourRequest` and `GaitShotsRequest`, and a
+/// rig tour's joints (`gait_tour_rig_info`, `gait_tour_rig_joint_info`,
+/// `gait_tour_rig_joint_name`, `gait_tour_rig_joints`).
+pub const GAIT_ABI_VERSION: u32 = 6;
 
 /// The oldest ABI whose callers this library serves: their smaller structs are read
 /// with the newer fields at their defaults.
@@ -91,6 +97,13 @@ pub const GAIT_MIN_VERTICAL_FOV: f32 = 0.017_453_292;
 pub const GAIT_MAX_VERTICAL_FOV: f32 = 3.124_139_3;
 /// Largest side of a `GaitMeshDesc` texture, pixels.
 pub const GAIT_MAX_TEXTURE_SIDE: u32 = 16_384;
+/// Most URDF files mounted on one rig (`GaitRigDesc.attach_count`).
+pub const GAIT_MAX_RIG_ATTACHMENTS: u32 = 64;
+/// Most `package://` names of one rig (`GaitRigDesc.package_count`).
+pub const GAIT_MAX_RIG_PACKAGES: u32 = 64;
+/// Largest distance of a rig's base from the scene's origin, meters
+/// (`GaitRigDesc.base_position`).
+pub const GAIT_MAX_RIG_BASE_DISTANCE: f32 = 100_000.0;
 
 const _: () = {
     use gait_host::{HostScene, ShotSpec, TourSpec, AESTHETIC_SIZE_RANGE};
@@ -104,6 +117,8 @@ const _: () = {
     assert!(GAIT_MIN_AESTHETIC_SIZE == *AESTHETIC_SIZE_RANGE.start() && GAIT_MAX_AESTHETIC_SIZE == *AESTHETIC_SIZE_RANGE.end());
     assert!(GAIT_MAX_VIEW_SIDE == HostScene::MAX_VIEW_SIDE);
     assert!(GAIT_MIN_VERTICAL_FOV == *HostScene::VERTICAL_FOV_RANGE.start() && GAIT_MAX_VERTICAL_FOV == *HostScene::VERTICAL_FOV_RANGE.end());
+    assert!(GAIT_MAX_RIG_BASE_DISTANCE == gait_host::RigSpec::MAX_BASE_DISTANCE_M);
+    assert!(GAIT_MAX_RIG_ATTACHMENTS as usize == gait_host::RigSpec::MAX_ATTACHMENTS && GAIT_MAX_RIG_PACKAGES as usize == gait_host::RigSpec::MAX_PACKAGES);
 };
 
 /// Live handles of every kind (for leak checks in tests).

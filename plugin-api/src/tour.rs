@@ -7,10 +7,11 @@ use gait_host::{HostScene, PolicyChoice, ShotSpec, TourSpec};
 use gait_runtime::plan::{self, ExclusionId, Interpolation, PlannerMode, Shot, Tour};
 use gait_runtime::policy::Policy;
 
-use crate::abi::{read_struct, OutStruct, Versioned};
+use crate::abi::{holds, read_struct, OutStruct, Versioned};
 use crate::error::{arg, guard, out_ptr, string_arg, write_out, FfiError, FfiResult, GaitStatus};
 use crate::handle::{self, Call, Object};
 use crate::render::GaitPose;
+use crate::rig::{rig_spec, GaitRigDesc};
 use crate::runtime::{runtime, GaitRuntime};
 use crate::scene::{scene, GaitScene};
 
@@ -86,9 +87,17 @@ pub struct GaitTourRequest {
     /// Nonzero: plan with CMA-ES even where a built-in policy fits the scene (`policy`
     /// must then be NULL). (ABI 3)
     pub no_policy: u32,
+    /// The rig that carries the camera (a `GaitRigDesc`, read during the call), or NULL:
+    /// a free camera. With a rig every keyframe is a pose it reaches with its links clear
+    /// of the scene, the frames between move in joint space within its velocity limits
+    /// (the tour is slowed down when they need it: `GaitTourInfo::duration_s` then exceeds
+    /// `duration_s`), and `gait_tour_rig_info` / `gait_tour_rig_joints` read its joints.
+    /// A rig that cannot be read is `GAIT_STATUS_INVALID_ARGUMENT` naming the file.
+    /// (ABI 6)
+    pub rig: *const GaitRigDesc,
 }
 
-// SAFETY: repr(C), struct_size first, integers, floats and a raw pointer.
+// SAFETY: repr(C), struct_size first, integers, floats and raw pointers.
 unsafe impl Versioned for GaitTourRequest {
     const NAME: &'static str = "GaitTourRequest";
     const MIN_SIZE: usize = std::mem::offset_of!(GaitTourRequest, no_policy);
@@ -155,7 +164,7 @@ unsafe impl Versioned for GaitTourInfo {
 #[repr(C)]
 #[derive(Clone, Copy, Debug)]
 pub struct GaitShotsRequest {
-    /// `sizeof(GaitShotsRequest)`.
+    /// `sizeof(GaitShotsRequest)`, at least 32 (the first version, up to `remember`).
     pub struct_size: u32,
     /// Number of shots wanted, 1..=`GAIT_MAX_SHOTS` (64).
     pub k: u32,
@@ -169,12 +178,17 @@ pub struct GaitShotsRequest {
     pub samples: u32,
     /// Nonzero: add the best shots (at most 4) to the scene's exclusions.
     pub remember: u32,
+    /// The rig that carries the camera (a `GaitRigDesc`, read during the call), or NULL:
+    /// a free camera. With a rig only views it reaches with its links clear of the scene.
+    /// A rig that cannot be read is `GAIT_STATUS_INVALID_ARGUMENT` naming the file.
+    /// (ABI 6)
+    pub rig: *const GaitRigDesc,
 }
 
-// SAFETY: repr(C), struct_size first, integers and floats.
+// SAFETY: repr(C), struct_size first, integers, floats and a raw pointer.
 unsafe impl Versioned for GaitShotsRequest {
     const NAME: &'static str = "GaitShotsRequest";
-    const MIN_SIZE: usize = std::mem::size_of::<GaitShotsRequest>();
+    const MIN_SIZE: usize = std::mem::offset_of!(GaitShotsRequest, rig);
 }
 
 /// One suggested shot.
@@ -237,8 +251,15 @@ pub extern "C" fn gait_policy_free(policy: *mut GaitPolicy) -> GaitStatus {
 /// The host layer's tour spec for `r` (zero fields keep the host's defaults; the host
 /// layer checks every range) and policy `policy` (NULL: `r.no_policy` decides between the
 /// built-in policy and the planner).
-pub(crate) fn tour_spec(r: &GaitTourRequest, policy: Option<Arc<Policy>>) -> FfiResult<TourSpec> {
-    let mut spec = TourSpec { seed: r.seed, remember: r.remember != 0, ..TourSpec::default() };
+///
+/// # Safety
+/// `r.rig` is NULL or points to a `GaitRigDesc` as its documentation requires.
+pub(crate) unsafe fn tour_spec(r: &GaitTourRequest, policy: Option<Arc<Policy>>) -> FfiResult<TourSpec> {
+    // A `struct_size` that cuts through `rig` is a caller without it: NULL.
+    let rig = if holds(r, std::mem::offset_of!(GaitTourRequest, rig) + std::mem::size_of::<*const GaitRigDesc>()) { r.rig } else { std::ptr::null() };
+    // SAFETY: forwarded contract.
+    let rig = unsafe { rig_spec(rig, "request->rig") }?;
+    let mut spec = TourSpec { seed: r.seed, remember: r.remember != 0, rig, ..TourSpec::default() };
     if r.has_start != 0 {
         spec.start = Some(r.start.to_pose("start")?);
     }
@@ -289,8 +310,8 @@ pub(crate) fn tour_spec(r: &GaitTourRequest, policy: Option<Arc<Policy>>) -> Ffi
 /// creates nothing.
 ///
 /// # Safety
-/// `request` points to `request->struct_size` readable bytes; `out` points to writable
-/// storage.
+/// `request` points to `request->struct_size` readable bytes (and `request->rig`, when
+/// set, to a `GaitRigDesc` as documented there); `out` points to writable storage.
 #[no_mangle]
 pub unsafe extern "C" fn gait_suggest_tour(runtime_handle: *mut GaitRuntime, scene_handle: *mut GaitScene, request: *const GaitTourRequest, out: *mut *mut GaitTour) -> GaitStatus {
     guard("gait_suggest_tour", || {
@@ -311,7 +332,8 @@ pub unsafe extern "C" fn gait_suggest_tour(runtime_handle: *mut GaitRuntime, sce
             same_runtime(rt_key, owner, "policy")?;
             Some(p)
         };
-        let tour = s.tour(&tour_spec(&r, policy)?)?.tour;
+        // SAFETY: `r.rig` is NULL or valid by contract.
+        let tour = s.tour(&unsafe { tour_spec(&r, policy) }?)?.tour;
         let key = call.insert(rt_key, Object::Tour(Arc::new(tour)))?;
         // SAFETY: checked non-null above.
         unsafe { *out = handle::ptr(key) };
@@ -319,7 +341,7 @@ pub unsafe extern "C" fn gait_suggest_tour(runtime_handle: *mut GaitRuntime, sce
     })
 }
 
-fn tour(call: &mut Call, ptr: *const GaitTour) -> FfiResult<Arc<Tour>> {
+pub(crate) fn tour(call: &mut Call, ptr: *const GaitTour) -> FfiResult<Arc<Tour>> {
     call.get(handle::key(ptr), "tour", |o| match o {
         Object::Tour(t) => Some(t.clone()),
         _ => None,
@@ -426,8 +448,8 @@ pub extern "C" fn gait_tour_free(tour_handle: *mut GaitTour) -> GaitStatus {
 /// creates nothing.
 ///
 /// # Safety
-/// `request` points to `request->struct_size` readable bytes; `out` points to writable
-/// storage.
+/// `request` points to `request->struct_size` readable bytes (and `request->rig`, when
+/// set, to a `GaitRigDesc` as documented there); `out` points to writable storage.
 #[no_mangle]
 pub unsafe extern "C" fn gait_suggest_shots(runtime_handle: *mut GaitRuntime, scene_handle: *mut GaitScene, request: *const GaitShotsRequest, out: *mut *mut GaitShots) -> GaitStatus {
     guard("gait_suggest_shots", || {
@@ -438,7 +460,8 @@ pub unsafe extern "C" fn gait_suggest_shots(runtime_handle: *mut GaitRuntime, sc
         let (_, rt_key) = runtime(&mut call, runtime_handle)?;
         let (s, owner) = scene(&mut call, scene_handle)?;
         same_runtime(rt_key, owner, "scene")?;
-        let shots = s.shots(&shot_spec(&r))?;
+        // SAFETY: `r.rig` is NULL or valid by contract.
+        let shots = s.shots(&unsafe { shot_spec(&r) }?)?;
         let key = call.insert(rt_key, Object::Shots(Arc::new(shots)))?;
         // SAFETY: checked non-null above.
         unsafe { *out = handle::ptr(key) };
@@ -448,15 +471,22 @@ pub unsafe extern "C" fn gait_suggest_shots(runtime_handle: *mut GaitRuntime, sc
 
 /// The host layer's shot spec for `r` (zero fields keep the host's defaults; the host
 /// layer checks every range).
-pub(crate) fn shot_spec(r: &GaitShotsRequest) -> ShotSpec {
-    let mut spec = ShotSpec { k: r.k as usize, seed: r.seed, remember: r.remember != 0, ..ShotSpec::default() };
+///
+/// # Safety
+/// `r.rig` is NULL or points to a `GaitRigDesc` as its documentation requires.
+pub(crate) unsafe fn shot_spec(r: &GaitShotsRequest) -> FfiResult<ShotSpec> {
+    // A `struct_size` that cuts through `rig` is a caller without it: NULL.
+    let rig = if holds(r, std::mem::offset_of!(GaitShotsRequest, rig) + std::mem::size_of::<*const GaitRigDesc>()) { r.rig } else { std::ptr::null() };
+    // SAFETY: forwarded contract.
+    let rig = unsafe { rig_spec(rig, "request->rig") }?;
+    let mut spec = ShotSpec { k: r.k as usize, seed: r.seed, remember: r.remember != 0, rig, ..ShotSpec::default() };
     if r.min_separation != 0.0 {
         spec.min_separation = r.min_separation;
     }
     if r.samples != 0 {
         spec.samples = r.samples as usize;
     }
-    spec
+    Ok(spec)
 }
 
 fn shots(call: &mut Call, ptr: *const GaitShots) -> FfiResult<Arc<Vec<Shot>>> {

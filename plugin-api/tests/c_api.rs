@@ -1,7 +1,7 @@
 //! The C ABI called as C would call it (through the `extern "C"` functions), with the
 //! real renderer: happy paths and every error path. The hardening promises (old and
 //! misaligned structs, NULL handles, ranges, frees during calls) are in
-//! `c_api/hardening.rs`.
+//! `c_api/hardening.rs`; camera rigs in `c_api/rig.rs`.
 
 use std::ffi::{CStr, CString};
 use std::ptr::{null, null_mut};
@@ -10,6 +10,8 @@ use gait::*;
 
 #[path = "c_api/hardening.rs"]
 mod hardening;
+#[path = "c_api/rig.rs"]
+mod rig;
 
 /// A real glTF scene from the shared test data.
 const LIVING_ROOM: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/scenes/living-room/furnished_living_room.gltf");
@@ -241,6 +243,7 @@ fn quick_request(seed: u64) -> GaitTourRequest {
         remember: 0,
         // These tests are of the planner: no built-in policy even on builtin:room.
         no_policy: 1,
+        rig: null(),
     }
 }
 
@@ -329,7 +332,7 @@ fn tour_shot_and_exclusion_errors_are_reported() {
     assert_eq!(gait_tour_free(tour), GaitStatus::Ok);
     assert_eq!(unsafe { gait_tour_sample(tour, 0.0, &mut pose) }, GaitStatus::InvalidHandle, "a freed tour");
 
-    let shots_req = GaitShotsRequest { struct_size: std::mem::size_of::<GaitShotsRequest>() as u32, k: 0, seed: 1, min_separation: 0.0, samples: 16, remember: 0 };
+    let shots_req = GaitShotsRequest { struct_size: std::mem::size_of::<GaitShotsRequest>() as u32, k: 0, seed: 1, min_separation: 0.0, samples: 16, remember: 0, rig: null() };
     let mut shots = null_mut();
     assert_eq!(unsafe { gait_suggest_shots(rt, scene, &shots_req, &mut shots) }, GaitStatus::InvalidArgument);
     assert_eq!(unsafe { gait_suggest_shots(rt, scene, &GaitShotsRequest { k: 2, ..shots_req }, &mut shots) }, GaitStatus::Ok, "{}", last_error());

@@ -1,7 +1,9 @@
 //! The C host example (examples/c_host/gait_host.c), compiled with the system's C
 //! compiler as plain C99 with warnings as errors, linked against the real shared
 //! library, run on builtin:apartment and the living room, and run under valgrind's
-//! memcheck with a policy tour on builtin:room.
+//! memcheck with a policy tour on builtin:room. And the C rig test
+//! (tests/c_api/rig_tour.c): a tour and a shot on the UR3e arm with the D415 (the files
+//! under `../shared/rigs`), its joints read back, and bad rigs refused.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -17,22 +19,29 @@ fn library_dir() -> PathBuf {
 
 /// Compiles the C host into a fresh work folder; returns (folder, executable).
 fn build_host(name: &str) -> (PathBuf, PathBuf) {
+    build_c(name, "examples/c_host/gait_host.c")
+}
+
+/// Compiles `source` (relative to the repository root) into a fresh work folder; returns
+/// (folder, executable).
+fn build_c(name: &str, source: &str) -> (PathBuf, PathBuf) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let lib = library_dir();
     assert!(lib.join("libgait.so").exists(), "libgait.so not built in {}", lib.display());
     let work = std::env::temp_dir().join(format!("gait-{name}-{}", std::process::id()));
     std::fs::create_dir_all(&work).unwrap();
-    let exe = work.join("gait_host");
+    let exe = work.join(Path::new(source).file_stem().expect("a source file name"));
     let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
     let out = Command::new(&cc)
         .args(["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror", "-O1", "-g"])
-        .arg(root.join("examples/c_host/gait_host.c"))
+        .arg(root.join(source))
         .arg("-I")
         .arg(root.join("plugin-api/include"))
         .arg("-L")
         .arg(&lib)
         .args(["-lgait", &format!("-Wl,-rpath,{}", lib.display()), "-o"])
         .arg(&exe)
+        .arg("-lm")
         .output()
         .expect("a C compiler (cc) runs");
     assert!(out.status.success(), "cc failed:\n{}", String::from_utf8_lossy(&out.stderr));
@@ -63,35 +72,83 @@ fn the_c_host_plans_tours_and_shots_and_writes_pngs() {
     std::fs::remove_dir_all(&work).ok();
 }
 
-/// No invalid read or write and no definite leak in memcheck's view, except the
-/// third-party findings listed (with their reasons) in tests/valgrind.supp.
-#[test]
-fn the_c_host_runs_clean_under_valgrind() {
+/// Whether valgrind can run here (it must on CI); prints why a test is skipped otherwise.
+fn have_valgrind() -> bool {
     if Command::new("valgrind").arg("--version").output().is_err() {
         assert!(std::env::var_os("CI").is_none(), "valgrind is not installed (apt-get install valgrind)");
         eprintln!("skipped: valgrind is not installed");
-        return;
+        return false;
     }
+    true
+}
+
+/// Runs `exe args` in `dir` under memcheck (its log in `work`) and asserts no invalid
+/// read or write and no definite leak, except the third-party findings listed (with
+/// their reasons) in tests/valgrind.supp. Returns the program's stdout.
+fn memcheck(work: &Path, exe: &Path, args: &[std::ffi::OsString], dir: &Path) -> String {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let (work, exe) = build_host("c-host-valgrind");
     let log = work.join("memcheck.log");
     let run = Command::new("valgrind")
         .args(["--tool=memcheck", "--leak-check=full", "--errors-for-leak-kinds=definite", "--error-exitcode=99", "--num-callers=40"])
         .arg(format!("--suppressions={}", root.join("plugin-api/tests/valgrind.supp").display()))
         .arg(format!("--log-file={}", log.display()))
-        .arg(&exe)
-        .args(["--quick", "--policy"])
-        .arg(root.join("runtime/tests/data/policy"))
-        .arg(&work)
-        .arg("builtin:room")
+        .arg(exe)
+        .args(args)
+        .current_dir(dir)
         .env("XDG_RUNTIME_DIR", std::env::temp_dir())
         .output()
         .unwrap();
     let report = std::fs::read_to_string(&log).unwrap_or_default();
-    let stdout = String::from_utf8_lossy(&run.stdout);
-    assert!(run.status.success(), "memcheck found errors (exit {:?}):\n{}", run.status.code(), report.lines().filter(|l| !l.trim_end().ends_with("==")).take(200).collect::<Vec<_>>().join("\n"));
+    let stdout = String::from_utf8_lossy(&run.stdout).into_owned();
+    assert!(run.status.success(), "memcheck found errors (exit {:?}):\n{}\n{stdout}", run.status.code(), report.lines().filter(|l| !l.trim_end().ends_with("==")).take(200).collect::<Vec<_>>().join("\n"));
     assert!(report.contains("ERROR SUMMARY: 0 errors"), "{report}");
     assert!(report.contains("definitely lost: 0 bytes") || report.contains("All heap blocks were freed"), "{report}");
+    stdout
+}
+
+/// No invalid read or write and no definite leak in memcheck's view, except the
+/// third-party findings listed (with their reasons) in tests/valgrind.supp.
+#[test]
+fn the_c_host_runs_clean_under_valgrind() {
+    if !have_valgrind() {
+        return;
+    }
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let (work, exe) = build_host("c-host-valgrind");
+    let args = ["--quick".into(), "--policy".into(), root.join("runtime/tests/data/policy").into_os_string(), work.clone().into_os_string(), "builtin:room".into()];
+    let stdout = memcheck(&work, &exe, &args, &root);
     assert!(stdout.contains("tour: 16 keyframes") && stdout.lines().filter(|l| l.starts_with("shot ")).count() == 5, "{stdout}");
+    std::fs::remove_dir_all(&work).ok();
+}
+
+/// The rig test's arguments, relative to the repository root (its working folder): the
+/// UR3e, the D415 mounted on it, and a URDF that does not exist.
+const RIG_ARGS: [&str; 3] = ["../shared/rigs/ur3e_cylinders_collision.urdf", "../shared/rigs/d415.urdf", "../shared/rigs/no_such_rig.urdf"];
+
+#[test]
+fn the_c_rig_test_tours_builtin_room_on_the_ur3e_and_reads_its_joints() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let (work, exe) = build_c("c-rig", "plugin-api/tests/c_api/rig_tour.c");
+    let run = Command::new(&exe).args(RIG_ARGS).current_dir(&root).env("XDG_RUNTIME_DIR", std::env::temp_dir()).output().unwrap();
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    assert!(run.status.success(), "rig_tour failed:\n{stdout}\n{}", String::from_utf8_lossy(&run.stderr));
+    assert!(stdout.contains("rig checks passed"), "{stdout}");
+    assert!(stdout.contains("joint 0 ur_shoulder_pan_joint (rad)"), "{stdout}");
+    assert_eq!(stdout.lines().filter(|l| l.starts_with("joint ")).count(), 6, "{stdout}");
+    assert!(stdout.contains("missing rig: gait_suggest_tour: rig: ../shared/rigs/no_such_rig.urdf: cannot read"), "{stdout}");
+    std::fs::remove_dir_all(&work).ok();
+}
+
+/// The rig test under memcheck: the rig desc read, the rig tour's readback into C
+/// buffers, the refusals, with no invalid access and no definite leak.
+#[test]
+fn the_c_rig_test_runs_clean_under_valgrind() {
+    if !have_valgrind() {
+        return;
+    }
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let (work, exe) = build_c("c-rig-valgrind", "plugin-api/tests/c_api/rig_tour.c");
+    let stdout = memcheck(&work, &exe, &RIG_ARGS.map(std::ffi::OsString::from), &root);
+    assert!(stdout.contains("rig checks passed"), "{stdout}");
     std::fs::remove_dir_all(&work).ok();
 }

@@ -1,13 +1,14 @@
 //! Scenes, policies, tours, shots and exclusions for Python.
 
 use std::collections::BTreeMap;
+use std::path::PathBuf;
 use std::sync::{Arc, MutexGuard};
 
-use gait_host::{HostScene, PolicyChoice, SceneOptions, ShotSpec, TourSpec};
+use gait_host::{HostScene, PolicyChoice, RigSpec, SceneOptions, ShotSpec, TourSpec};
 use gait_importers::{AssetAccess, LoadLimits, LoadOptions};
 use gait_importers::usd::camera_layer::{stage_camera_matrix, CameraLayerOptions, APERTURE};
 use gait_runtime::env::{EnvConfig, EnvScene};
-use gait_runtime::plan::{ExclusionId, ExclusionSession, Interpolation, ObjectMove, PlannerMode, ShotPreset};
+use gait_runtime::plan::{ExclusionId, ExclusionSession, Interpolation, ObjectMove, PlannerMode, ShotPreset, Tour};
 use gait_runtime::policy::Policy as RuntimePolicy;
 use gait_runtime::render::{Outputs, RenderSettings, DEFAULT_VERTICAL_FOV};
 use gait_runtime::roles::RoleOverride;
@@ -377,10 +378,99 @@ impl Policy {
     }
 }
 
+/// The rig arguments of `suggest_tour` and `suggest_shots`, the Python spelling of the
+/// CLI's `--rig`, `--attach`, `--rig-base`, `--camera-link` and `--package`
+/// (docs/architecture.md § Rigs), as the host layer's [`RigSpec`]: `rig` the URDF file,
+/// `attach` the URDFs mounted on it in order (each on the deepest link so far; one path
+/// or a sequence), `rig_base` (x, y, z, yaw) in meters (+Y up) and RADIANS (None: the
+/// origin), the `camera_link` (None: the default one) and `packages` {NAME: folder} for
+/// `package://NAME/…`. None without `rig`; any companion given without `rig` is an
+/// error naming it. Loading and checking the files is the host's, per request.
+struct RigArgs {
+    rig: Option<PathBuf>,
+    attach: Paths,
+    rig_base: Option<(f32, f32, f32, f32)>,
+    camera_link: Option<String>,
+    packages: Option<BTreeMap<String, PathBuf>>,
+}
+
+/// Files: one path (str or os.PathLike), as the CLI's repeatable `--attach FILE` takes
+/// one, or a sequence of them.
+#[derive(FromPyObject)]
+pub(crate) enum Paths {
+    One(PathBuf),
+    Many(Vec<PathBuf>),
+}
+
+impl Paths {
+    fn is_empty(&self) -> bool {
+        matches!(self, Self::Many(v) if v.is_empty())
+    }
+
+    fn into_vec(self) -> Vec<PathBuf> {
+        match self {
+            Self::One(p) => vec![p],
+            Self::Many(v) => v,
+        }
+    }
+}
+
+impl RigArgs {
+    fn spec(self) -> PyResult<Option<RigSpec>> {
+        let Some(urdf) = self.rig else {
+            let given = [("attach", !self.attach.is_empty()), ("rig_base", self.rig_base.is_some()), ("camera_link", self.camera_link.is_some()), ("packages", self.packages.is_some())];
+            return match given.iter().find(|(_, given)| *given) {
+                Some((name, _)) => Err(gait_msg(format!("{name}: given without rig (the URDF file of the rig that carries the camera)"))),
+                None => Ok(None),
+            };
+        };
+        let mut spec = RigSpec::new(urdf);
+        spec.attach = self.attach.into_vec();
+        spec.camera_link = self.camera_link;
+        if let Some((x, y, z, yaw)) = self.rig_base {
+            spec.base_position = [x, y, z];
+            spec.base_yaw = yaw;
+        }
+        for (name, folder) in self.packages.into_iter().flatten() {
+            if name.is_empty() || folder.as_os_str().is_empty() {
+                return Err(gait_msg(format!("packages: {name:?}: {folder:?}: expected a package name and its folder")));
+            }
+            spec.packages.insert(name, folder);
+        }
+        Ok(Some(spec))
+    }
+}
+
+/// Completes the tour dict `out` (`tour`'s JSON) for Python: "rig" is None for a tour
+/// without a rig, else the track with "retimed" added and the velocity limits as floats
+/// (a joint without a limit is `inf`, which JSON carried as null); each keyframe's
+/// "joints" is None without a rig.
+fn finish_tour_dict(py: Python<'_>, out: &Bound<'_, PyAny>, tour: &Tour) -> PyResult<()> {
+    match &tour.rig {
+        Some(track) => {
+            let rig = out.get_item("rig")?;
+            rig.set_item("retimed", track.retimed())?;
+            let limits = rig.get_item("velocity_limits")?;
+            for (i, limit) in track.velocity_limits.iter().enumerate() {
+                if !limit.is_finite() {
+                    limits.set_item(i, f64::INFINITY)?;
+                }
+            }
+        }
+        None => {
+            out.set_item("rig", py.None())?;
+            for keyframe in out.get_item("keyframes")?.try_iter()? {
+                keyframe?.set_item("joints", py.None())?;
+            }
+        }
+    }
+    Ok(())
+}
+
 /// A tour against the scene's exclusions (see the stubs for the arguments). Arguments
 /// left at None take the host layer's defaults ([`TourSpec::default`]).
 #[pyfunction]
-#[pyo3(signature = (scene, *, policy = None, no_policy = false, start = None, seed = 0, start_candidates = None, greedy = None, popsize = None, sigma = None, generations = None, plan_size = None, smooth = false, remember = false, camera_move = None))]
+#[pyo3(signature = (scene, *, policy = None, no_policy = false, start = None, seed = 0, start_candidates = None, greedy = None, popsize = None, sigma = None, generations = None, plan_size = None, smooth = false, remember = false, camera_move = None, rig = None, attach = Paths::Many(Vec::new()), rig_base = None, camera_link = None, packages = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn suggest_tour<'py>(
     py: Python<'py>,
@@ -398,8 +488,14 @@ pub fn suggest_tour<'py>(
     smooth: bool,
     remember: bool,
     camera_move: Option<&str>,
+    rig: Option<PathBuf>,
+    attach: Paths,
+    rig_base: Option<(f32, f32, f32, f32)>,
+    camera_link: Option<String>,
+    packages: Option<BTreeMap<String, PathBuf>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let d = TourSpec::default();
+    let rig = RigArgs { rig, attach, rig_base, camera_link, packages }.spec()?;
     let camera_move = camera_move.map(|m| ObjectMove::from_name(m).ok_or_else(|| gait_msg(format!("camera_move: unknown move {m:?} (orbit or turntable)")))).transpose()?;
     let policy = match (policy, no_policy) {
         (Some(_), true) => return Err(gait_msg("policy is given and no_policy asks for none")),
@@ -424,29 +520,51 @@ pub fn suggest_tour<'py>(
         interpolation: if smooth { Interpolation::Smooth } else { Interpolation::Linear },
         remember,
         camera_move,
+        rig,
         ..d
     };
     let tour = py.detach(|| scene.host.tour(&spec)).map_err(gait_err)?;
     let out = to_py(py, &tour.tour)?;
+    finish_tour_dict(py, &out, &tour.tour)?;
     // Which policy rolled the tour out (None: the planner).
     out.set_item("policy", tour.policy)?;
     Ok(out)
 }
 
 /// The k best distinct views, best first. Arguments left at None take the host layer's
-/// defaults ([`ShotSpec::default`]).
+/// defaults ([`ShotSpec::default`]); with `rig`, only views the rig reaches with its
+/// links clear ([`RigArgs`]).
 #[pyfunction]
-#[pyo3(signature = (scene, k = None, *, seed = 0, samples = None, generations = None, min_separation = None, remember = false, presets = None))]
+#[pyo3(signature = (scene, k = None, *, seed = 0, samples = None, generations = None, min_separation = None, remember = false, presets = None, rig = None, attach = Paths::Many(Vec::new()), rig_base = None, camera_link = None, packages = None))]
 #[allow(clippy::too_many_arguments)]
-pub fn suggest_shots<'py>(py: Python<'py>, scene: &Scene, k: Option<usize>, seed: u64, samples: Option<usize>, generations: Option<u64>, min_separation: Option<f32>, remember: bool, presets: Option<Vec<String>>) -> PyResult<Bound<'py, PyAny>> {
+pub fn suggest_shots<'py>(
+    py: Python<'py>,
+    scene: &Scene,
+    k: Option<usize>,
+    seed: u64,
+    samples: Option<usize>,
+    generations: Option<u64>,
+    min_separation: Option<f32>,
+    remember: bool,
+    presets: Option<Vec<String>>,
+    rig: Option<PathBuf>,
+    attach: Paths,
+    rig_base: Option<(f32, f32, f32, f32)>,
+    camera_link: Option<String>,
+    packages: Option<BTreeMap<String, PathBuf>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let rig = RigArgs { rig, attach, rig_base, camera_link, packages }.spec()?;
     if let Some(names) = presets {
+        if rig.is_some() {
+            return Err(gait_msg("presets: preset shots take no rig (give rig or presets, not both)"));
+        }
         let presets: Vec<ShotPreset> = names.iter().map(|n| ShotPreset::from_name(n).ok_or_else(|| gait_msg(format!("presets: unknown preset {n:?} (hero, front, side, top)")))).collect::<PyResult<_>>()?;
         let shots = py.detach(|| scene.host.preset_shots(&presets)).map_err(gait_err)?;
         let list: Vec<serde_json::Value> = shots.iter().map(|(p, s)| serde_json::json!({ "preset": p, "pose": s.pose, "normalized": s.normalized, "score": s.score })).collect();
         return to_py(py, &list);
     }
     let d = ShotSpec::default();
-    let spec = ShotSpec { rig: None, k: k.unwrap_or(d.k), min_separation: min_separation.unwrap_or(d.min_separation), samples: samples.unwrap_or(d.samples), generations: generations.unwrap_or(d.generations), seed, remember };
+    let spec = ShotSpec { rig, k: k.unwrap_or(d.k), min_separation: min_separation.unwrap_or(d.min_separation), samples: samples.unwrap_or(d.samples), generations: generations.unwrap_or(d.generations), seed, remember };
     let shots = py.detach(|| scene.host.shots(&spec)).map_err(gait_err)?;
     to_py(py, &shots)
 }

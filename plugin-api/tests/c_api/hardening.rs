@@ -87,6 +87,13 @@ fn later_fields_start_past_the_older_versions_and_old_sizes_are_the_minimum() {
     assert_eq!(offset_of!(GaitSceneDesc, has_camera_domain), 24);
     // ABI 2 GaitTourRequest ended with `remember` (sizeof 88); ABI 3 added `no_policy`.
     assert_eq!(offset_of!(GaitTourRequest, no_policy), 88);
+    // ABI 5's GaitTourRequest ended with `no_policy` (sizeof 96) and GaitShotsRequest
+    // with `remember` (sizeof 32); ABI 6 added `rig` to both.
+    assert_eq!(offset_of!(GaitTourRequest, rig), 96);
+    assert_eq!(offset_of!(GaitShotsRequest, rig), 32);
+    assert_eq!((size_of::<GaitTourRequest>(), size_of::<GaitShotsRequest>()), (104, 40));
+    // ABI 6's rig structs, their first versions.
+    assert_eq!((size_of::<GaitRigDesc>(), size_of::<GaitTourRigInfo>(), size_of::<GaitRigJointInfo>()), (80, 40, 20));
     // ABI 1 GaitSceneInfo ended with `fingerprint` (byte 129, sizeof 136).
     assert_eq!(offset_of!(GaitSceneInfo, fingerprint) + 65, 129);
     let rt = new_runtime();
@@ -101,6 +108,10 @@ fn later_fields_start_past_the_older_versions_and_old_sizes_are_the_minimum() {
     assert_eq!(unsafe { gait_scene_info(scene, &mut info) }, GaitStatus::StructSize);
     let short = GaitTourRequest { struct_size: 87, ..quick_request(0) };
     assert_eq!(plan(rt, scene, &short).unwrap_err().0, GaitStatus::StructSize);
+    let request = GaitShotsRequest { struct_size: 31, k: 1, seed: 0, min_separation: 0.0, samples: 8, remember: 0, rig: null() };
+    let mut shots = null_mut();
+    assert_eq!(unsafe { gait_suggest_shots(rt, scene, &request, &mut shots) }, GaitStatus::StructSize);
+    assert!(last_error().contains("32 bytes or more"), "{}", last_error());
     assert_eq!(gait_runtime_destroy(rt), GaitStatus::Ok);
 }
 
@@ -125,6 +136,28 @@ fn an_older_callers_structs_are_read_and_written_to_their_size_and_no_further() 
     let mut tour = null_mut();
     assert_eq!(unsafe { gait_suggest_tour(rt, scene, page.place(&v2, 88), &mut tour) }, GaitStatus::Ok, "{}", last_error());
     assert_eq!(tour_info(tour).from_policy, 1, "no_policy past the caller's struct took its default");
+
+    // ABI 5 tour and shot requests (96 and 32 bytes, before `rig`): a free camera.
+    let v5 = GaitTourRequest { struct_size: 96, ..quick_request(3) };
+    assert_eq!(unsafe { gait_suggest_tour(rt, scene, page.place(&v5, 96), &mut tour) }, GaitStatus::Ok, "{}", last_error());
+    let mut rig = GaitTourRigInfo { struct_size: size_of::<GaitTourRigInfo>() as u32, has_rig: 1, ..Default::default() };
+    assert_eq!(unsafe { gait_tour_rig_info(tour, &mut rig) }, GaitStatus::Ok, "{}", last_error());
+    assert_eq!(rig.has_rig, 0, "no rig past the caller's struct");
+    let v5_shots = GaitShotsRequest { struct_size: 32, k: 1, seed: 0, min_separation: 0.0, samples: 8, remember: 0, rig: null() };
+    let mut shots = null_mut();
+    assert_eq!(unsafe { gait_suggest_shots(rt, scene, page.place(&v5_shots, 32), &mut shots) }, GaitStatus::Ok, "{}", last_error());
+    assert_eq!(gait_shots_free(shots), GaitStatus::Ok);
+
+    // A struct_size that cuts through `rig` (found by the c_abi_structs fuzzer): the
+    // pointer's first bytes are not read as a pointer; a free camera.
+    let bogus = 0x0014_2876_94e4usize as *const GaitRigDesc;
+    let cut_shots = GaitShotsRequest { struct_size: 37, rig: bogus, ..v5_shots };
+    assert_eq!(unsafe { gait_suggest_shots(rt, scene, &cut_shots, &mut shots) }, GaitStatus::Ok, "{}", last_error());
+    assert_eq!(gait_shots_free(shots), GaitStatus::Ok);
+    let cut_tour = GaitTourRequest { struct_size: 100, rig: bogus, ..quick_request(3) };
+    assert_eq!(unsafe { gait_suggest_tour(rt, scene, &cut_tour, &mut tour) }, GaitStatus::Ok, "{}", last_error());
+    assert_eq!(unsafe { gait_tour_rig_info(tour, &mut rig) }, GaitStatus::Ok, "{}", last_error());
+    assert_eq!(rig.has_rig, 0);
 
     // ABI 1 scene desc (24 bytes, before the camera box).
     let name = CString::new("v1 host").unwrap();
@@ -176,7 +209,7 @@ fn output_structs_report_the_bytes_filled_and_leave_a_newer_callers_tail_alone()
     assert_eq!(unsafe { gait_scene_info(scene, &mut s.value) }, GaitStatus::Ok);
     assert_eq!((s.value.struct_size as usize, s.canary), (size_of::<GaitSceneInfo>(), [0xC3; 40]));
 
-    let request = GaitShotsRequest { struct_size: size_of::<GaitShotsRequest>() as u32, k: 1, seed: 0, min_separation: 0.0, samples: 8, remember: 0 };
+    let request = GaitShotsRequest { struct_size: size_of::<GaitShotsRequest>() as u32, k: 1, seed: 0, min_separation: 0.0, samples: 8, remember: 0, rig: null() };
     let mut shots = null_mut();
     assert_eq!(unsafe { gait_suggest_shots(rt, scene, &request, &mut shots) }, GaitStatus::Ok, "{}", last_error());
     let mut shot = Newer { value: GaitShot { struct_size: grow(size_of::<GaitShot>()), ..Default::default() }, canary: [0x3C; 40] };
@@ -252,8 +285,11 @@ fn null_handles_are_null_pointer_everywhere() {
     let label = CString::new("wall").unwrap();
     let mesh = super::box_room_desc(&positions, &indices, &label);
     let request = quick_request(0);
-    let shots_request = GaitShotsRequest { struct_size: size_of::<GaitShotsRequest>() as u32, k: 1, seed: 0, min_separation: 0.0, samples: 8, remember: 0 };
+    let shots_request = GaitShotsRequest { struct_size: size_of::<GaitShotsRequest>() as u32, k: 1, seed: 0, min_separation: 0.0, samples: 8, remember: 0, rig: null() };
     let mut rgba = [0u8; 4];
+    let mut rig_info = GaitTourRigInfo { struct_size: size_of::<GaitTourRigInfo>() as u32, ..Default::default() };
+    let mut joint = GaitRigJointInfo { struct_size: size_of::<GaitRigJointInfo>() as u32, ..Default::default() };
+    let (mut name, mut values) = ([0 as std::ffi::c_char; 8], [0.0f32; 8]);
     let calls: Vec<(&str, GaitStatus)> = unsafe {
         vec![
             ("gait_scene_load", gait_scene_load(null_mut(), spec.as_ptr(), &mut s)),
@@ -274,6 +310,10 @@ fn null_handles_are_null_pointer_everywhere() {
             ("gait_tour_keyframe", gait_tour_keyframe(null_mut(), 0, &mut k)),
             ("gait_tour_sample", gait_tour_sample(null_mut(), 0.0, &mut pose)),
             ("gait_tour_free", gait_tour_free(null_mut())),
+            ("gait_tour_rig_info", gait_tour_rig_info(null_mut(), &mut rig_info)),
+            ("gait_tour_rig_joint_info", gait_tour_rig_joint_info(null_mut(), 0, &mut joint)),
+            ("gait_tour_rig_joint_name", gait_tour_rig_joint_name(null_mut(), 0, name.as_mut_ptr(), name.len())),
+            ("gait_tour_rig_joints", gait_tour_rig_joints(null_mut(), 0, values.as_mut_ptr(), values.len())),
             ("gait_suggest_shots (runtime)", gait_suggest_shots(null_mut(), scene, &shots_request, &mut sh)),
             ("gait_suggest_shots (scene)", gait_suggest_shots(rt, null_mut(), &shots_request, &mut sh)),
             ("gait_shots_count", gait_shots_count(null_mut(), &mut n)),
@@ -307,7 +347,7 @@ fn abi_version_zero_is_the_current_one_and_older_served_ones_are_accepted() {
             assert!(last_error().contains("abi_version"), "{}", last_error());
         }
     }
-    assert_eq!(gait_abi_version(), 5);
+    assert_eq!(gait_abi_version(), 6);
 }
 
 /// Every numeric field and parameter: a value past its documented range (NaN and ∞
@@ -352,7 +392,7 @@ fn every_numeric_field_refuses_values_out_of_its_range() {
     }
 
     let shots = |k: u32, min_separation: f32, samples: u32| {
-        let r = GaitShotsRequest { struct_size: size_of::<GaitShotsRequest>() as u32, k, seed: 0, min_separation, samples, remember: 0 };
+        let r = GaitShotsRequest { struct_size: size_of::<GaitShotsRequest>() as u32, k, seed: 0, min_separation, samples, remember: 0, rig: null() };
         let mut out = null_mut();
         let status = unsafe { gait_suggest_shots(rt, scene, &r, &mut out) };
         (status, last_error())

@@ -6,7 +6,8 @@ Normalized poses (exclusions, observations) map the camera domain to [-1, 1]^3 a
 yaw/pi, pitch/(pi/2).
 """
 
-from typing import Any, Optional, Sequence, Tuple
+import os
+from typing import Any, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -27,6 +28,10 @@ POLICY_FORMAT_VERSION: int
 Pose = Tuple[float, float, float, float, float]
 #: An axis-aligned box as its ((x0, y0, z0), (x1, y1, z1)) corners, meters.
 Corners = Tuple[Tuple[float, float, float], Tuple[float, float, float]]
+#: A file or folder: a str or an os.PathLike (pathlib.Path).
+StrPath = Union[str, "os.PathLike[str]"]
+#: Where a rig stands: (x, y, z, yaw), meters (+Y up) and radians about +Y.
+RigBase = Tuple[float, float, float, float]
 
 class GaitError(RuntimeError):
     """Any failure of the runtime; the message names the file or argument and the cause."""
@@ -172,6 +177,11 @@ def suggest_tour(
     smooth: bool = False,
     remember: bool = False,
     camera_move: Optional[str] = None,
+    rig: Optional[StrPath] = None,
+    attach: Union[StrPath, Sequence[StrPath]] = (),
+    rig_base: Optional[RigBase] = None,
+    camera_link: Optional[str] = None,
+    packages: Optional[Mapping[str, StrPath]] = None,
 ) -> dict[str, Any]:
     """A tour against the scene's exclusions: a policy rollout (`policy`, else the
     built-in policy trained on this scene, if there is one: builtin:room), or CMA-ES
@@ -186,7 +196,35 @@ def suggest_tour(
     `remember` adds its end pose to the scene's exclusions. `camera_move` ("orbit":
     half a turn, rising; "turntable": a full turn that loops) gives an object scene's
     move instead of a planned tour (source "ObjectMove"). Releases the GIL while it
-    plans."""
+    plans.
+
+    A camera rig, as the CLI's `--rig`, `--attach`, `--rig-base`, `--camera-link` and
+    `--package` (docs/architecture.md § Rigs): `rig` the URDF file of the rig that
+    carries the camera (a crane, an arm, a pan-tilt head); `attach` URDF files (one
+    path or a sequence) mounted on it in order, each on the deepest link so far (a
+    camera on an arm's flange); `rig_base` (x, y, z, yaw) where its root link stands,
+    meters (+Y up) and RADIANS (yaw 0 puts the rig's +X along the scene's +X, yaw > 0
+    turns it left; None: the origin, (0, 0, 0, 0)); `camera_link` the link that carries the camera (None: a
+    `*color_optical_frame`, else any `*_optical_frame`, else the deepest link);
+    `packages` {NAME: folder} where `package://NAME/...` mesh URIs resolve. Relative
+    paths are relative to the working directory. Every keyframe is then a pose the rig
+    reaches with its links clear of the scene, the in-betweens move in joint space
+    within its velocity limits, and the tour slows down when they need it. A companion
+    without `rig`, a file that cannot be read or a bad rig raises GaitError naming the
+    argument and the file.
+
+    "rig" is None for a tour without a rig, else its joint track: "rig" (the rig's
+    name), "base" [x, y, z, yaw] (meters, radians), "joints" (the movable joints from
+    the root to the camera link, root first), "units" per joint ("rad" or "m"),
+    "velocity_limits" per joint (rad/s or m/s; inf where the URDF gives none),
+    "frames" (one list of joint values per dense frame, in "units"),
+    "peak_velocity" per joint at the final timing, "requested_duration_s" and
+    "duration_s" (seconds; the tour's "duration_s" and "fps" are the rig's),
+    "retimed" (slowed down for the velocity limits), "limiting_joint" (the joint that
+    set the duration when retimed, else None), "straight_segments" (keyframe segments
+    moved by the straight joint move), "blocked_frames" (frames where the camera or a
+    link is not in free space; normally empty) and "max_roll_rad". Each keyframe's
+    "joints" is its joint values (None without a rig)."""
 
 def suggest_shots(
     scene: Scene,
@@ -198,6 +236,11 @@ def suggest_shots(
     min_separation: Optional[float] = None,
     remember: bool = False,
     presets: Optional[Sequence[str]] = None,
+    rig: Optional[StrPath] = None,
+    attach: Union[StrPath, Sequence[StrPath]] = (),
+    rig_base: Optional[RigBase] = None,
+    camera_link: Optional[str] = None,
+    packages: Optional[Mapping[str, StrPath]] = None,
 ) -> list[dict[str, Any]]:
     """The k best distinct views (1..64; default 5), best first: [{"pose": {"position",
     "yaw", "pitch"}, "normalized", "score"}]; they keep `min_separation` (normalized,
@@ -205,7 +248,9 @@ def suggest_shots(
     generations 6. `remember` adds the best (at most 4) to the scene's exclusions.
     `presets` (object scenes: "hero", "front", "side", "top") gives those shots
     instead, in that order, each with its "preset" name and at the distance the judge
-    prefers. Releases the GIL."""
+    prefers. `rig`, `attach`, `rig_base` (meters, radians), `camera_link`, `packages`:
+    a camera rig as in `suggest_tour`; only views it reaches with its links clear of
+    the scene (not with `presets`). Releases the GIL."""
 
 def camera_matrices(poses: npt.ArrayLike, *, z_up: bool = False, meters_per_unit: float = 1.0) -> np.ndarray:
     """Camera-to-stage matrices (N, 4, 4) float64 of poses (N, 5) in USD's layout (row
