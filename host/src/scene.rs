@@ -224,11 +224,12 @@ impl HostScene {
     /// CMA-ES generation or policy step; returning `ControlFlow::Break` cancels.
     pub fn tour_with_progress(&self, spec: &TourSpec, progress: &mut dyn FnMut(Progress) -> std::ops::ControlFlow<()>) -> Result<HostTour, HostError> {
         let request = spec.to_request()?;
-        // Each keyframe step has the tour's duration over its steps for the rig's move.
-        let step_time = request.duration_s / self.config.steps.max(1) as f32;
-        let stage = self.stage_for(spec.rig.as_ref(), Some(step_time))?;
+        // Each keyframe step has the tour's duration over the steps of the config it runs
+        // with for the rig's move.
+        let step_time = |config: &EnvConfig| Some(request.duration_s / config.steps.max(1) as f32);
         let plan_error = |source| HostError::Plan { scene: self.source.clone(), source };
         if let Some(movement) = spec.camera_move {
+            let stage = self.stage_for(spec.rig.as_ref(), step_time(&self.config))?;
             let exclusions = self.exclusions().snapshot(&[], spec.remember).map_err(plan_error)?;
             let tour = plan::object_move_tour(&stage, &self.config, &TourRequest { exclusions, ..request }, movement).map_err(plan_error)?;
             if spec.remember {
@@ -242,6 +243,7 @@ impl HostScene {
             Some((p, label)) => p.tour_config(&self.config, &self.identity).map_err(|source| HostError::Policy { what: label.clone(), scene: self.source.clone(), source })?,
             None => self.config.clone(),
         };
+        let stage = self.stage_for(spec.rig.as_ref(), step_time(&config))?;
         let exclusions = self.exclusions().snapshot(&[], spec.remember).map_err(plan_error)?;
         let actor = policy.as_ref().map(|(p, _)| p.as_ref() as &dyn plan::Actor);
         let tour = plan::suggest_tour_with_progress(&stage, &config, &TourRequest { exclusions, ..request }, actor, progress).map_err(plan_error)?;

@@ -231,6 +231,6 @@ pub fn follow(rig: &RigConstraint, world: &CollisionWorld, keys: &[Vec<f32>], in
         poses.push(pose);
         track.frames.push(q);
     }
-    let repairs = curve.smooth.iter().enumerate().map(|(k, &s)| if !s && track.straight_segments.contains(&k) { SegmentRepair::Straight } else { SegmentRepair::None }).collect();
+    let repairs = (0..segments).map(|k| if track.straight_segments.contains(&k) { SegmentRepair::Straight } else { SegmentRepair::None }).collect();
     RigPath { poses, track, repairs, frames_between }
 }
