@@ -5,6 +5,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod bench;
+mod follow;
 mod info;
 mod progress;
 mod render;
@@ -37,6 +38,8 @@ enum Command {
     Score(score::ScoreArgs),
     /// Suggest the k best distinct single views of a scene.
     Shots(shots::ShotsArgs),
+    /// Film a moving subject: follow, side, lead, orbit, dronie, rise, reveal or lock-off.
+    Follow(follow::FollowArgs),
     /// Measure performance (`gait bench render|collide|env`).
     Bench(bench::BenchArgs),
 }
@@ -65,6 +68,7 @@ fn main() -> ExitCode {
         Command::Tour(args) => tour::run(args),
         Command::Score(args) => score::run(args),
         Command::Shots(args) => shots::run(args),
+        Command::Follow(args) => follow::run(args),
         Command::Bench(args) => bench::run(args),
     };
     match result {

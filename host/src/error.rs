@@ -1,6 +1,6 @@
 //! What can go wrong in a host request.
 
-use gait_runtime::plan::PlanError;
+use gait_runtime::plan::{FollowError, PlanError};
 use gait_runtime::policy::PolicyError;
 
 /// A failed host request. Every message names the scene, the argument or the file.
@@ -39,6 +39,14 @@ pub enum HostError {
         scene: String,
         /// Why.
         source: PlanError,
+    },
+    /// A moving-subject shot could not be planned.
+    #[error("scene {scene}: {source}")]
+    Follow {
+        /// The scene's source.
+        scene: String,
+        /// Why.
+        source: FollowError,
     },
     /// An export file or folder could not be written (`gait_host::export`).
     #[error("cannot write {what}: {cause}")]

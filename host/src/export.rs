@@ -14,11 +14,12 @@ use std::error::Error;
 use std::path::{Path, PathBuf};
 
 use gait_importers::gltf::camera_glb;
-use gait_importers::usd::camera_layer::{tour_camera_layer, CameraLayerOptions};
+use gait_importers::usd::camera_layer::{follow_layer, tour_camera_layer, CameraLayerOptions};
 use gait_runtime::env::{EnvConfig, EnvScene};
 use gait_runtime::export::{self, contact_sheet, top_down_map, write_atomic, write_png, ExportFolder, MapOptions, Mp4Outcome, SheetCell, EXPORT_MARKER};
-use gait_runtime::plan::{Shot, Tour};
-use gait_runtime::render::{Outputs, RenderSettings, Views};
+use gait_runtime::aesthetics::framing::FrameProjection;
+use gait_runtime::plan::{FollowShot, Shot, Tour};
+use gait_runtime::render::{Camera, Outputs, RenderSettings, Views};
 use gait_runtime::Pose5;
 
 use crate::error::{error_chain, HostError};
@@ -284,4 +285,152 @@ pub fn write_shots(dir: &Path, host: &HostScene, size: u32, report: &serde_json:
     written.push(path);
     export::finish_export_dir(dir, "shots", &written).map_err(at(&marker))?;
     Ok(written)
+}
+
+/// What [`write_follow`] writes besides the JSON, USD and glTF files and the contact sheet.
+#[derive(Clone, Debug)]
+pub struct FollowExportOptions {
+    /// Width in pixels of the dense frames (the height follows the shot's aspect); 0 skips
+    /// the frames and the MP4. Default 384.
+    pub frame_width: u32,
+    /// Write into a non-empty folder that holds no earlier export of ours. Default false.
+    pub force: bool,
+}
+
+impl Default for FollowExportOptions {
+    fn default() -> Self {
+        Self { frame_width: 384, force: false }
+    }
+}
+
+/// Views on a moving-subject contact sheet.
+const FOLLOW_SHEET_CELLS: usize = 12;
+
+/// The `follow.json` document of `shot` on `host`: the request, the measures, and per
+/// frame its time, camera pose, framing and the subject's keypoints.
+pub fn follow_document(host: &HostScene, shot: &FollowShot) -> Result<serde_json::Value, HostError> {
+    let subject = host.subject(Some(&shot.subject))?;
+    let frames: Vec<serde_json::Value> = shot
+        .frames
+        .iter()
+        .zip(&shot.times_s)
+        .zip(&shot.framing)
+        .map(|((pose, &t), framing)| {
+            let state = subject.state_at(t);
+            serde_json::json!({
+                "time_s": t,
+                "pose": pose,
+                "framing": framing,
+                "subject_center": state.center().to_array(),
+                "keypoints": state.keypoints.iter().map(|k| k.to_array()).collect::<Vec<_>>(),
+            })
+        })
+        .collect();
+    Ok(serde_json::json!({
+        "format": "gait-follow",
+        "version": 1,
+        "scene": host.source(),
+        "fingerprint": host.fingerprint(),
+        "units": { "position": "m", "angles": "rad", "time": "s", "screen": "fractions of the frame, x right, y down; errors in fractions of the width" },
+        "subject": shot.subject,
+        "keypoint_names": subject.keypoint_names(),
+        "mode": shot.request.mode,
+        "request": shot.request,
+        "metrics": shot.metrics,
+        "revealed_at": shot.revealed_at,
+        "frames": frames,
+    }))
+}
+
+/// Writes every export of the moving-subject shot `shot` planned on `host` into `dir`
+/// (created if missing; new, empty, an earlier export of ours, or anything when
+/// `options.force`): `follow.json` ([`follow_document`]), `follow.usda` (the camera and
+/// the subject's animation), `follow.glb` (the camera animation), `contact_sheet.png` (12
+/// frames, the subject's box and the framing target marked), and unless
+/// `options.frame_width` is 0 `frames/frame_NNN.png` and `follow.mp4` (with `ffmpeg` on
+/// PATH). `progress(done, total)` counts the dense frames rendered.
+pub fn write_follow(dir: &Path, host: &HostScene, shot: &FollowShot, options: &FollowExportOptions, progress: &mut dyn FnMut(usize, usize)) -> Result<TourExport, HostError> {
+    let folder = export::prepare_export_dir(dir, "follow", options.force).map_err(folder_error(dir, "follow"))?;
+    let mut out = TourExport::default();
+    let subject = host.subject(Some(&shot.subject))?;
+    let request = &shot.request;
+
+    let path = dir.join("follow.json");
+    let text = serde_json::to_string_pretty(&follow_document(host, shot)?).map_err(at(&path))?;
+    write_atomic(&path, text.as_bytes()).map_err(at(&path))?;
+    out.written.push(path);
+
+    let path = dir.join("follow.usda");
+    let mut layer_options = camera_layer_options(host.source(), &path)?;
+    layer_options.vertical_fov = request.vertical_fov;
+    layer_options.aspect = request.aspect;
+    layer_options.root_prim = "GaitFollow".into();
+    layer_options.doc = format!("GAIT {} shot of {:?} in {}; sublayer it over the scene.", request.mode.name(), shot.subject, host.source());
+    let layer = follow_layer(&shot.frames, &shot.times_s, request.fps, subject, &layer_options).map_err(at(&path))?;
+    write_atomic(&path, layer.as_bytes()).map_err(at(&path))?;
+    out.written.push(path);
+
+    let path = dir.join("follow.glb");
+    write_atomic(&path, &camera_glb(&shot.frames, request.fps, Some(request.vertical_fov))).map_err(at(&path))?;
+    out.written.push(path);
+
+    // Contact sheet: frames spread over the shot, the subject's box and target marked.
+    let n = shot.frames.len();
+    let picks: Vec<usize> = (0..FOLLOW_SHEET_CELLS.min(n)).map(|k| if FOLLOW_SHEET_CELLS.min(n) > 1 { k * (n - 1) / (FOLLOW_SHEET_CELLS.min(n) - 1) } else { 0 }).collect();
+    let cell_w = 256u32;
+    let cell_h = ((cell_w as f32 / request.aspect).round() as u32).max(1);
+    let settings = RenderSettings { width: cell_w, height: cell_h, outputs: Outputs::COLOR, camera: Camera { vertical_fov: request.vertical_fov }, lod_error_px: 0.0 };
+    let poses: Vec<Pose5> = picks.iter().map(|&i| shot.frames[i]).collect();
+    let times: Vec<f32> = picks.iter().map(|&i| shot.times_s[i]).collect();
+    let path = dir.join("contact_sheet.png");
+    let mut views = host.stage().renderer().render_at(&poses, &times, &settings).map_err(|e| HostError::export(path.display().to_string(), format!("cannot render the contact sheet: {}", error_chain(&e))))?;
+    let projection = FrameProjection { vertical_fov: request.vertical_fov, aspect: request.aspect };
+    let pixels = (cell_w * cell_h * 3) as usize;
+    for (k, &i) in picks.iter().enumerate() {
+        let state = subject.state_at(shot.times_s[i]);
+        let screen: Vec<[f32; 2]> = state.keypoints.iter().filter_map(|&p| projection.project(&shot.frames[i], p)).collect();
+        if screen.is_empty() {
+            continue;
+        }
+        let b = screen.iter().fold([f32::INFINITY, f32::INFINITY, f32::NEG_INFINITY, f32::NEG_INFINITY], |b, p| [b[0].min(p[0]), b[1].min(p[1]), b[2].max(p[0]), b[3].max(p[1])]);
+        let f = &shot.framing[i];
+        let color = if f.occluded { [255, 60, 60] } else if f.cut { [255, 200, 0] } else { [60, 230, 90] };
+        if let Some(rgb) = views.rgb.get_mut(k * pixels..(k + 1) * pixels) {
+            export::mark_subject(rgb, cell_w, cell_h, b, f.target, color);
+        }
+    }
+    let captions: Vec<String> = picks.iter().map(|&i| {
+        let f = &shot.framing[i];
+        format!("{:5.2}s err {:.3} vis {:.2}{}", shot.times_s[i], f.error, f.visible, if f.cut { " CUT" } else { "" })
+    }).collect();
+    let m = &shot.metrics;
+    let title = format!("{} {} of {}  err p95 {:.3}  occl {:.2}s", host.source(), request.mode.name(), shot.subject, m.framing_error_p95, m.longest_occlusion_s);
+    write_png(&path, &contact_sheet(&title, &sheet_cells(&views, &captions), 4)).map_err(at(&path))?;
+    out.written.push(path);
+
+    let fdir = dir.join("frames");
+    let mp4 = dir.join("follow.mp4");
+    if folder == ExportFolder::Previous {
+        export::clear_numbered(&fdir, "frame", "png").map_err(at(&fdir))?;
+        remove_if_present(&mp4).map_err(|e| HostError::export(format!("the follow export to {}", dir.display()), format!("cannot remove the earlier export's {}: {e}", mp4.display())))?;
+    }
+    if options.frame_width > 0 {
+        export::prepare_subdir(&fdir).map_err(at(&fdir))?;
+        progress(0, n);
+        let height = ((options.frame_width as f32 / request.aspect).round() as u32).max(1);
+        let settings = RenderSettings { width: options.frame_width, height, ..settings };
+        let files = export::render_frames_at(host.stage().renderer(), &shot.frames, &shot.times_s, &settings, &fdir, progress).map_err(at(&fdir))?;
+        out.written.push(fdir.clone());
+        out.frames = Some(fdir.clone());
+        match export::encode_mp4(&fdir, files.len(), request.fps, &mp4).map_err(at(&mp4))? {
+            Mp4Outcome::Written { .. } => {
+                out.written.push(mp4.clone());
+                out.mp4 = Some(mp4);
+            }
+            Mp4Outcome::NoFfmpeg => out.no_ffmpeg = true,
+        }
+    }
+    let marker = dir.join(EXPORT_MARKER);
+    export::finish_export_dir(dir, "follow", &out.written).map_err(at(&marker))?;
+    Ok(out)
 }

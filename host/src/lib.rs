@@ -11,6 +11,8 @@
 //! - [`TourSpec`] and [`ShotSpec`]: a tour or shot request with its defaults, checked
 //!   once; [`PolicyChoice`] says who picks a tour's actions; [`RigSpec`] the rig that
 //!   carries the camera.
+//! - [`FollowSpec`]: a moving-subject shot ([`HostScene::follow`]); [`SubjectSpec`] adds
+//!   the built-in figure or a path-driven instance to a scene ([`SceneOptions::subjects`]).
 //! - [`bundled`]: the policies compiled into the runtime (`policies/` in the
 //!   repository), chosen by default on the scene they were trained on.
 //! - [`export`]: a tour's or shots' file exports in one folder ([`write_tour`],
@@ -27,20 +29,26 @@
 
 pub mod bundled;
 mod error;
+mod follow;
 pub mod export;
 mod request;
 mod rig;
 mod scene;
+pub mod subject;
 
 pub use error::{error_chain, HostError};
-pub use export::{write_shots, write_tour, TourExport, TourExportOptions};
+pub use export::{write_follow, write_shots, write_tour, FollowExportOptions, TourExport, TourExportOptions};
+pub use follow::FollowSpec;
+pub use subject::{FigureSpec, PathSubjectSpec, SubjectSpec};
 pub use request::{PolicyChoice, ShotSpec, TourSpec, MAX_SHOTS};
 pub use rig::RigSpec;
 pub use scene::{HostScene, HostTour, SceneOptions, AESTHETIC_SIZE_RANGE};
 
 /// The types a front end needs.
 pub mod prelude {
-    pub use crate::{HostError, HostScene, HostTour, PolicyChoice, RigSpec, SceneOptions, ShotSpec, TourSpec};
+    pub use crate::{FigureSpec, FollowSpec, HostError, HostScene, HostTour, PolicyChoice, RigSpec, SceneOptions, ShotSpec, SubjectSpec, TourSpec};
+    pub use gait_runtime::plan::{FollowShot, ShotMode, ShotSide};
+    pub use gait_runtime::subject::Gait;
     pub use gait_runtime::plan::{Interpolation, ObjectMove, PlannerMode, Shot, ShotPreset, Tour};
     pub use gait_runtime::{Pose5, Role, SceneKind, SourceFrame, UpAxis};
 }

@@ -14,7 +14,7 @@ use gait_runtime::{Aabb, CameraDomain, Scene};
 
 use crate::bundled::{self, BuiltinPolicy};
 use crate::error::error_chain;
-use crate::{HostError, PolicyChoice, RigSpec, ShotSpec, TourSpec};
+use crate::{HostError, PolicyChoice, RigSpec, ShotSpec, SubjectSpec, TourSpec};
 
 /// Sides in pixels the judge's views may have.
 pub const AESTHETIC_SIZE_RANGE: RangeInclusive<u32> = 16..=4096;
@@ -43,12 +43,15 @@ pub struct SceneOptions {
     /// host-built scene ignores it). Default: [`gait_importers::LoadOptions::default`],
     /// assets only under the scene's folder.
     pub load: gait_importers::LoadOptions,
+    /// Moving subjects to add (the built-in figure, instances on a path), after those the
+    /// file animates. Default none.
+    pub subjects: Vec<SubjectSpec>,
 }
 
 impl Default for SceneOptions {
     fn default() -> Self {
         let env = EnvConfig::default();
-        Self { aesthetic_size: env.aesthetic_size, clearance_m: env.clearance, camera_domain: None, roles: Vec::new(), scene_kind: None, load: gait_importers::LoadOptions::default() }
+        Self { aesthetic_size: env.aesthetic_size, clearance_m: env.clearance, camera_domain: None, roles: Vec::new(), scene_kind: None, load: gait_importers::LoadOptions::default(), subjects: Vec::new() }
     }
 }
 
@@ -125,6 +128,7 @@ impl HostScene {
         for o in &options.roles {
             scene.set_role(&o.selector, o.role);
         }
+        crate::subject::add_subjects(&mut scene, &source, &options.subjects)?;
         let mut stage = EnvScene::new(&scene, &config, None).map_err(|e| fail(format!("cannot prepare: {}", error_chain(&e))))?;
         let kind_probe = scene_kind::probe(stage.collision(), scene.bounds());
         let identity = SceneIdentity { fingerprint: scene.fingerprint(), kind: options.scene_kind.unwrap_or(kind_probe.kind) };

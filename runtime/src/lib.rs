@@ -29,6 +29,7 @@ pub mod roles;
 pub mod scene;
 pub mod scene_kind;
 pub mod seed;
+pub mod subject;
 mod tract_cpu;
 
 pub use camera::{NormalizedPose, Pose5};
@@ -39,4 +40,5 @@ pub use render::{Outputs, RenderError, RenderSettings, Renderer, Views};
 pub use reward::{Exclusion, RewardParts};
 pub use roles::{Role, RoleSource, SceneRoles};
 pub use scene_kind::SceneKind;
+pub use subject::{Subject, SubjectMotion, SubjectState};
 pub use scene::{Aabb, Material, Mesh, Scene, SceneError, SceneMetadata, Texture, TextureId};

@@ -8,6 +8,7 @@ use glam::{Vec2, Vec3};
 use serde::{Deserialize, Serialize};
 
 use crate::camera::Pose5;
+use crate::subject::Subject;
 use crate::roles::{infer_roles, Role, RoleOverride, RoleRules, SceneRoles};
 
 /// Default distance in meters by which the camera domain is kept inside the scene bounds.
@@ -163,6 +164,9 @@ pub struct Scene {
     pub textures: Vec<Texture>,
     /// Camera poses suggested by the source (glTF / USD cameras, builtin viewpoints).
     pub start_poses: Vec<Pose5>,
+    /// Moving subjects (animated nodes, the built-in figure, host paths): drawn at each
+    /// view's time, not part of [`Scene::meshes`] nor of the collision world.
+    pub subjects: Vec<Subject>,
     domain_override: Option<Aabb>,
     role_overrides: Vec<RoleOverride>,
 }
@@ -177,7 +181,7 @@ pub const FINGERPRINT_NORMAL_STEP: f32 = 1e-3;
 impl Scene {
     /// An empty scene with the given metadata.
     pub fn new(metadata: SceneMetadata) -> Self {
-        Self { metadata, meshes: Vec::new(), textures: Vec::new(), start_poses: Vec::new(), domain_override: None, role_overrides: Vec::new() }
+        Self { metadata, meshes: Vec::new(), textures: Vec::new(), start_poses: Vec::new(), subjects: Vec::new(), domain_override: None, role_overrides: Vec::new() }
     }
 
     /// Adds a texture and returns its id.
@@ -266,38 +270,55 @@ impl Scene {
             }
         }
         for (i, m) in self.meshes.iter().enumerate() {
-            let name = || m.name.clone();
-            let n = m.positions.len();
-            if m.indices.len() % 3 != 0 {
-                return Err(SceneError::NotTriangles { mesh: i, name: name(), count: m.indices.len() });
-            }
-            if let Some(&index) = m.indices.iter().find(|&&ix| ix as usize >= n) {
-                return Err(SceneError::IndexOutOfRange { mesh: i, name: name(), index, vertices: n });
-            }
-            if m.normals.len() != n {
-                return Err(SceneError::AttributeLength { mesh: i, name: name(), attribute: "normals", got: m.normals.len(), expected: n });
-            }
-            if !m.uvs.is_empty() && m.uvs.len() != n {
-                return Err(SceneError::AttributeLength { mesh: i, name: name(), attribute: "uvs", got: m.uvs.len(), expected: n });
-            }
-            if !m.positions.iter().all(|p| p.is_finite()) {
-                return Err(SceneError::NonFinite { mesh: i, name: name(), attribute: "positions" });
-            }
-            if !m.normals.iter().all(|p| p.is_finite()) {
-                return Err(SceneError::NonFinite { mesh: i, name: name(), attribute: "normals" });
-            }
-            if let Some(TextureId(t)) = m.material.base_color_texture {
-                if t as usize >= self.textures.len() {
-                    return Err(SceneError::MissingTexture { mesh: i, name: name(), texture: t, count: self.textures.len() });
-                }
+            self.validate_mesh(i, m)?;
+        }
+        for (s, subject) in self.subjects.iter().enumerate() {
+            for m in &subject.parts {
+                self.validate_mesh(self.meshes.len() + s, m)?;
             }
         }
         Ok(())
     }
 
+    /// The checks of [`Scene::validate`] for one mesh (`i` names it in errors).
+    fn validate_mesh(&self, i: usize, m: &Mesh) -> Result<(), SceneError> {
+        let name = || m.name.clone();
+        let n = m.positions.len();
+        if m.indices.len() % 3 != 0 {
+            return Err(SceneError::NotTriangles { mesh: i, name: name(), count: m.indices.len() });
+        }
+        if let Some(&index) = m.indices.iter().find(|&&ix| ix as usize >= n) {
+            return Err(SceneError::IndexOutOfRange { mesh: i, name: name(), index, vertices: n });
+        }
+        if m.normals.len() != n {
+            return Err(SceneError::AttributeLength { mesh: i, name: name(), attribute: "normals", got: m.normals.len(), expected: n });
+        }
+        if !m.uvs.is_empty() && m.uvs.len() != n {
+            return Err(SceneError::AttributeLength { mesh: i, name: name(), attribute: "uvs", got: m.uvs.len(), expected: n });
+        }
+        if !m.positions.iter().all(|p| p.is_finite()) {
+            return Err(SceneError::NonFinite { mesh: i, name: name(), attribute: "positions" });
+        }
+        if !m.normals.iter().all(|p| p.is_finite()) {
+            return Err(SceneError::NonFinite { mesh: i, name: name(), attribute: "normals" });
+        }
+        if let Some(TextureId(t)) = m.material.base_color_texture {
+            if t as usize >= self.textures.len() {
+                return Err(SceneError::MissingTexture { mesh: i, name: name(), texture: t, count: self.textures.len() });
+            }
+        }
+        Ok(())
+    }
+
+    /// The next free instance id: one above every mesh's and subject's.
+    pub fn next_instance_id(&self) -> u32 {
+        self.meshes.iter().map(|m| m.instance_id).chain(self.subjects.iter().map(|s| s.instance_id)).max().unwrap_or(0).saturating_add(1)
+    }
+
     /// Stable content hash (BLAKE3, hex) of geometry, labels, instance ids, materials and
-    /// texture pixels, in mesh order. Names, source and warnings are not part of it, so a
-    /// renamed or moved file keeps its fingerprint. Positions are hashed on a grid of
+    /// texture pixels, in mesh order. Names, source, warnings and moving subjects are not
+    /// part of it, so a renamed or moved file keeps its fingerprint, and a policy trained on
+    /// a room still fits it whoever walks through. Positions are hashed on a grid of
     /// [`FINGERPRINT_POSITION_STEP_M`] and normals on one of [`FINGERPRINT_NORMAL_STEP`],
     /// so the same scene authored Z-up in centimeters and Y-up in meters, whose world
     /// coordinates differ in the last bits after conversion, has one fingerprint

@@ -14,7 +14,7 @@ use std::fmt::Write;
 
 use gait_runtime::plan::Tour;
 use gait_runtime::render::DEFAULT_VERTICAL_FOV;
-use gait_runtime::Pose5;
+use gait_runtime::{Pose5, Subject};
 use glam::{DMat4, DVec4};
 
 use super::StageUnits;
@@ -39,11 +39,14 @@ pub struct CameraLayerOptions {
     pub vertical_fov: f32,
     /// Free text stored as the layer's `doc`.
     pub doc: String,
+    /// Frame width / height: the horizontal aperture is this times the vertical one.
+    /// Default 1 (the square views of tours).
+    pub aspect: f32,
 }
 
 impl Default for CameraLayerOptions {
     fn default() -> Self {
-        Self { z_up: false, meters_per_unit: 1.0, root_prim: "GaitTour".into(), camera_prim: "Camera".into(), vertical_fov: DEFAULT_VERTICAL_FOV, doc: String::new() }
+        Self { z_up: false, meters_per_unit: 1.0, root_prim: "GaitTour".into(), camera_prim: "Camera".into(), vertical_fov: DEFAULT_VERTICAL_FOV, doc: String::new(), aspect: 1.0 }
     }
 }
 
@@ -119,6 +122,9 @@ pub fn camera_layer(frames: &[Pose5], fps: f32, options: &CameraLayerOptions) ->
     if !(fov > 0.0 && fov < std::f64::consts::PI) {
         return Err(CameraLayerError::BadOption { field: "vertical_fov", cause: format!("must be in (0, pi) radians, got {fov}") });
     }
+    if !(options.aspect.is_finite() && options.aspect > 0.0) {
+        return Err(CameraLayerError::BadOption { field: "aspect", cause: format!("must be finite and > 0, got {}", options.aspect) });
+    }
     if frames.is_empty() {
         return Err(CameraLayerError::EmptyTour);
     }
@@ -136,7 +142,7 @@ pub fn camera_layer(frames: &[Pose5], fps: f32, options: &CameraLayerOptions) ->
     let _ = writeln!(s, "def Xform \"{}\"\n{{\n    def Camera \"{}\"\n    {{", options.root_prim, options.camera_prim);
     let near = 0.05 / options.meters_per_unit;
     let _ = writeln!(s, "        float2 clippingRange = ({near}, {})", 1000.0 / options.meters_per_unit);
-    let _ = writeln!(s, "        float horizontalAperture = {APERTURE}\n        float verticalAperture = {APERTURE}\n        token projection = \"perspective\"");
+    let _ = writeln!(s, "        float horizontalAperture = {}\n        float verticalAperture = {APERTURE}\n        token projection = \"perspective\"", APERTURE * options.aspect as f64);
     let _ = writeln!(s, "        float focalLength.timeSamples = {{");
     for i in 0..=last {
         let _ = writeln!(s, "            {i}: {focal},");
@@ -149,6 +155,46 @@ pub fn camera_layer(frames: &[Pose5], fps: f32, options: &CameraLayerOptions) ->
         let _ = writeln!(s, "            {i}: ( {}, {}, {}, {} ),", row(m.x_axis), row(m.y_axis), row(m.z_axis), row(m.w_axis));
     }
     let _ = writeln!(s, "        }}\n        uniform token[] xformOpOrder = [\"xformOp:transform\"]\n    }}\n}}");
+    Ok(s)
+}
+
+/// A moving-subject shot as a USD layer: the camera as [`camera_layer`] writes it
+/// (sample `i` at frame `i`), and beside it an Xform `Subject` holding every part of
+/// `subject` as a `Mesh` (its local points, display color) whose `xformOp:transform` is
+/// sampled at the same frames, at subject clock `times[i]`.
+pub fn follow_layer(frames: &[Pose5], times: &[f32], fps: f32, subject: &Subject, options: &CameraLayerOptions) -> Result<String, CameraLayerError> {
+    let mut s = camera_layer(frames, fps, options)?;
+    // Reopen the root prim: the camera layer ends by closing it.
+    if s.ends_with("}\n") {
+        s.truncate(s.len() - 2);
+    }
+    let states: Vec<_> = times.iter().map(|&t| subject.state_at(t)).collect();
+    let _ = writeln!(s, "    def Xform \"Subject\"\n    {{\n        custom string gait:name = {}", quote(&subject.name));
+    let units = options.meters_per_unit;
+    for (p, mesh) in subject.parts.iter().enumerate() {
+        let _ = writeln!(s, "        def Mesh \"part_{p}\"\n        {{");
+        let pts: Vec<String> = mesh.positions.iter().map(|v| format!("({}, {}, {})", v.x as f64 / units, v.y as f64 / units, v.z as f64 / units)).collect();
+        let _ = writeln!(s, "            point3f[] points = [{}]", pts.join(", "));
+        let _ = writeln!(s, "            int[] faceVertexCounts = [{}]", vec!["3"; mesh.indices.len() / 3].join(", "));
+        let _ = writeln!(s, "            int[] faceVertexIndices = [{}]", mesh.indices.iter().map(|i| i.to_string()).collect::<Vec<_>>().join(", "));
+        let c = mesh.material.base_color;
+        let _ = writeln!(s, "            color3f[] primvars:displayColor = [({}, {}, {})]", c[0], c[1], c[2]);
+        let _ = writeln!(s, "            uniform token subdivisionScheme = \"none\"\n            matrix4d xformOp:transform.timeSamples = {{");
+        for (i, state) in states.iter().enumerate() {
+            let mut m = glam::Mat4::from(state.parts[p]).as_dmat4();
+            if options.z_up {
+                // Points stay in the part's own frame; the transform takes them to the stage.
+                m = DMat4::from_cols(DVec4::X, DVec4::Z, DVec4::NEG_Y, DVec4::W) * m;
+            }
+            m.w_axis.x /= units;
+            m.w_axis.y /= units;
+            m.w_axis.z /= units;
+            let row = |c: DVec4| format!("({}, {}, {}, {})", c.x, c.y, c.z, c.w);
+            let _ = writeln!(s, "                {i}: ( {}, {}, {}, {} ),", row(m.x_axis), row(m.y_axis), row(m.z_axis), row(m.w_axis));
+        }
+        let _ = writeln!(s, "            }}\n            uniform token[] xformOpOrder = [\"xformOp:transform\"]\n        }}");
+    }
+    let _ = writeln!(s, "    }}\n}}");
     Ok(s)
 }
 

@@ -4,8 +4,10 @@
 //! - [`composition::CompositionModel`] (default, built in): computational-aesthetics
 //!   terms on the renderer's RGB, depth and instance-id buffers.
 //! - [`onnx::OnnxAesthetics`]: any ONNX image-aesthetics model with a sidecar JSON.
+//! - [`framing`]: the per-frame framing of a moving subject, from geometry (no pixels).
 
 pub mod composition;
+pub mod framing;
 pub mod object;
 pub mod onnx;
 

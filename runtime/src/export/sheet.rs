@@ -52,3 +52,33 @@ pub fn contact_sheet(title: &str, cells: &[SheetCell], columns: u32) -> RgbImage
     }
     image
 }
+
+/// Marks a subject on an RGB8 view in place (`width × height × 3` bytes): the rectangle
+/// `bounds` = `[x0, y0, x1, y1]` in screen fractions (0..1, top left origin; clipped to the
+/// view) in `color`, and a cross at `target`. Used on moving-subject contact sheets.
+pub fn mark_subject(rgb: &mut [u8], width: u32, height: u32, bounds: [f32; 4], target: [f32; 2], color: [u8; 3]) {
+    let (w, h) = (width as i64, height as i64);
+    let mut put = |x: i64, y: i64, c: [u8; 3]| {
+        if (0..w).contains(&x) && (0..h).contains(&y) {
+            let k = ((y * w + x) * 3) as usize;
+            if let Some(px) = rgb.get_mut(k..k + 3) {
+                px.copy_from_slice(&c);
+            }
+        }
+    };
+    let px = |f: f32, n: i64| ((f * n as f32).round() as i64).clamp(-1, n);
+    let (x0, y0, x1, y1) = (px(bounds[0], w), px(bounds[1], h), px(bounds[2], w), px(bounds[3], h));
+    for x in x0.min(x1)..=x0.max(x1) {
+        put(x, y0, color);
+        put(x, y1, color);
+    }
+    for y in y0.min(y1)..=y0.max(y1) {
+        put(x0, y, color);
+        put(x1, y, color);
+    }
+    let (tx, ty) = (px(target[0], w), px(target[1], h));
+    for d in -4..=4 {
+        put(tx + d, ty, [255, 255, 255]);
+        put(tx, ty + d, [255, 255, 255]);
+    }
+}

@@ -18,13 +18,20 @@ const FRAMES_PER_BATCH: usize = 32;
 /// these frames (an earlier, longer path leaves none behind for the MP4 to pick up).
 /// `progress(done, total)` is called after each batch. Returns the files in order.
 pub fn render_frames(renderer: &Renderer, poses: &[Pose5], size: u32, dir: &Path, progress: &mut dyn FnMut(usize, usize)) -> Result<Vec<PathBuf>, ExportError> {
+    render_frames_at(renderer, poses, &[], &RenderSettings::square(size, Outputs::COLOR), dir, progress)
+}
+
+/// [`render_frames`] with `settings` (color is what is written) and the scene's moving
+/// subjects of frame `i` at `times[i]` seconds (`times` empty: all at 0).
+pub fn render_frames_at(renderer: &Renderer, poses: &[Pose5], times: &[f32], settings: &RenderSettings, dir: &Path, progress: &mut dyn FnMut(usize, usize)) -> Result<Vec<PathBuf>, ExportError> {
     std::fs::create_dir_all(dir).map_err(|source| ExportError::Io { path: dir.to_path_buf(), source })?;
     clear_numbered(dir, "frame", "png")?;
-    let settings = RenderSettings::square(size, Outputs::COLOR);
+    let settings = RenderSettings { outputs: Outputs::COLOR, ..*settings };
     let digits = frame_digits(poses.len());
     let mut files = Vec::with_capacity(poses.len());
-    for chunk in poses.chunks(FRAMES_PER_BATCH) {
-        let views = renderer.render(chunk, &settings)?;
+    for (c, chunk) in poses.chunks(FRAMES_PER_BATCH).enumerate() {
+        let chunk_times = times.get(c * FRAMES_PER_BATCH..c * FRAMES_PER_BATCH + chunk.len()).unwrap_or(&[]);
+        let views = renderer.render_at(chunk, chunk_times, &settings)?;
         for i in 0..views.count {
             let path = dir.join(format!("frame_{:0digits$}.png", files.len()));
             let rgb = views.rgb_of(i).unwrap_or(&[]).to_vec();

@@ -9,6 +9,8 @@
 //! - [`interp`]: keyframe interpolation (linear + slerp, or a C² cubic spline) and the
 //!   collision repair of the dense path.
 //! - [`shots`]: [`suggest_shots`], the k best distinct single views.
+//! - [`follow`]: [`plan_follow`], shots of a moving subject (follow, side, lead, orbit,
+//!   dronie, rise, reveal, lock-off) with per-frame framing.
 //! - [`moves`]: an object's preset shots (hero, front, side, top) and moves (orbit,
 //!   turntable) on its orbit shell.
 //! - [`session`]: [`ExclusionSession`], exclusion control across successive requests.
@@ -19,6 +21,7 @@
 //! and exclusions in normalized pose units (docs/architecture.md § Conventions).
 
 pub mod cmaes;
+pub mod follow;
 pub mod interp;
 pub mod moves;
 pub mod planner;
@@ -27,6 +30,7 @@ pub mod session;
 pub mod shots;
 pub mod tour;
 
+pub use follow::{plan_follow, FollowError, FollowMetrics, FollowRequest, FollowShot, ShotMode, ShotSide};
 pub use interp::{Interpolation, SegmentRepair};
 pub use moves::{object_move_tour, preset_shots, ObjectMove, ShotPreset};
 pub use planner::{PlannerMode, PlannerOptions};

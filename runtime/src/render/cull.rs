@@ -198,7 +198,7 @@ mod tests {
         }
         let chunks: Vec<Chunk> = (0..triangles.len()).step_by(6).map(|s| Chunk { triangles: s..(s + 6).min(triangles.len()), bounds: Aabb::from_points(triangles[s..(s + 6).min(triangles.len())].iter().flat_map(|t| t.corners)) }).collect();
         let groups = chunks.iter().enumerate().map(|(i, c): (usize, &Chunk)| LodGroup { bounds: c.bounds, levels: vec![LodLevel { error_m: 0.0, chunks: i..i + 1 }] }).collect();
-        SceneGeometry { bounds: Aabb::from_points(triangles.iter().flat_map(|t| t.corners)), chunks: [chunks, Vec::new(), Vec::new(), Vec::new()], groups: [groups, Vec::new(), Vec::new(), Vec::new()], triangles }
+        SceneGeometry { bounds: Aabb::from_points(triangles.iter().flat_map(|t| t.corners)), chunks: [chunks, Vec::new(), Vec::new(), Vec::new()], groups: [groups, Vec::new(), Vec::new(), Vec::new()], triangles, subjects: Default::default() }
     }
 
     #[test]

@@ -58,6 +58,41 @@ pub(crate) struct SceneGeometry {
     /// Every triangle, chunk after chunk.
     pub triangles: Vec<CullTriangle>,
     pub bounds: Aabb,
+    /// The moving subjects, posed per view on the CPU.
+    pub subjects: SubjectGeometry,
+}
+
+/// The parts of a scene's moving subjects in local coordinates: one block of vertices
+/// that each view poses at its time and draws with its own base vertex.
+#[derive(Default)]
+pub(crate) struct SubjectGeometry {
+    pub scene_subjects: Vec<crate::subject::Subject>,
+    /// Local vertices of every part, part after part (normals as unit vectors, posed and
+    /// packed per view).
+    pub vertices: Vec<(Vec3, Vec3, [f32; 2], u32)>,
+    /// Per part: (subject, part index, range in `vertices`).
+    pub parts: Vec<(usize, usize, std::ops::Range<usize>)>,
+    /// Per draw list, triangle indices into the block.
+    pub indices: [Vec<u32>; 4],
+}
+
+impl SubjectGeometry {
+    /// Vertices of one posed block.
+    pub fn block_len(&self) -> usize {
+        self.vertices.len()
+    }
+
+    /// Appends the block posed at `t` seconds to `out`.
+    pub fn pose_into(&self, t: f32, out: &mut Vec<Vertex>) {
+        let states: Vec<_> = self.scene_subjects.iter().map(|s| s.state_at(t)).collect();
+        for (subject, part, range) in &self.parts {
+            let xf = states[*subject].parts[*part];
+            for &(p, n, uv, mesh) in &self.vertices[range.clone()] {
+                let n = xf.transform_vector3(n).normalize_or_zero();
+                out.push(Vertex { position: xf.transform_point3(p).to_array(), normal: [snorm8(n.x), snorm8(n.y), snorm8(n.z), 0], uv, mesh });
+            }
+        }
+    }
 }
 
 /// A scene's GPU-ready data, built once and uploaded to any number of devices.
@@ -170,6 +205,28 @@ impl PreparedScene {
             }
             groups[list].push(LodGroup { bounds: mesh_bounds, levels });
         }
+        let mut subjects = SubjectGeometry { scene_subjects: scene.subjects.clone(), ..Default::default() };
+        for (si, subject) in scene.subjects.iter().enumerate() {
+            for (pi, mesh) in subject.parts.iter().enumerate() {
+                let mat = &mesh.material;
+                table.push(MeshInfo {
+                    base_color: mat.base_color,
+                    emissive: mat.emissive,
+                    layer: mat.base_color_texture.map_or(-1, |t| t.0 as i32),
+                    instance_id: subject.instance_id,
+                    pad: [0; 3],
+                });
+                let table_index = table.len() as u32 - 1;
+                let base = subjects.vertices.len();
+                for (i, p) in mesh.positions.iter().enumerate() {
+                    let n = mesh.normals.get(i).copied().unwrap_or(Vec3::Y);
+                    let uv = mesh.uvs.get(i).copied().unwrap_or(glam::Vec2::ZERO);
+                    subjects.vertices.push((*p, n, uv.to_array(), table_index));
+                }
+                subjects.parts.push((si, pi, base..subjects.vertices.len()));
+                subjects.indices[list_of(mesh)].extend(mesh.indices.iter().map(|&i| base as u32 + i));
+            }
+        }
         if table.is_empty() {
             table.push(MeshInfo::zeroed());
         }
@@ -179,7 +236,7 @@ impl PreparedScene {
         }
         let size = texture_array::layer_size(&scene.textures, max_texture_size);
         let layers = texture_array::build_layers(&scene.textures, size);
-        Self { vertices, table, geometry: Arc::new(SceneGeometry { chunks, groups, triangles: cull, bounds }), texture_layer_size: size, layers }
+        Self { vertices, table, geometry: Arc::new(SceneGeometry { chunks, groups, triangles: cull, bounds, subjects }), texture_layer_size: size, layers }
     }
 }
 

@@ -153,6 +153,22 @@ pub enum RenderError {
         /// The pose as `[x, y, z, yaw, pitch]`.
         pose: [f32; 5],
     },
+    /// [`Renderer::render_at`] got a different number of times than poses.
+    #[error("{times} view times given for {poses} poses: give one time per pose")]
+    TimesLength {
+        /// Poses in the batch.
+        poses: usize,
+        /// Times given.
+        times: usize,
+    },
+    /// A view time is NaN or infinite.
+    #[error("view time {index} is not finite: {time}")]
+    NonFiniteTime {
+        /// Position in the batch.
+        index: usize,
+        /// The time.
+        time: f32,
+    },
     /// Reading the rendered images back failed.
     #[error("reading rendered images back failed: {0}")]
     Readback(String),
@@ -388,12 +404,33 @@ impl Renderer {
         Ok(views)
     }
 
-    /// Renders `poses` into `out`, reusing its allocations; returns the time split.
+    /// Renders `poses` with the scene's moving subjects ([`Scene::subjects`]) of view `i`
+    /// at `times[i]` seconds on their clock; `times` must be as long as `poses`.
+    pub fn render_at(&self, poses: &[Pose5], times: &[f32], settings: &RenderSettings) -> Result<Views, RenderError> {
+        let mut views = Views::default();
+        self.render_into_at(poses, times, settings, &mut views)?;
+        Ok(views)
+    }
+
+    /// Renders `poses` into `out`, reusing its allocations, moving subjects at time 0;
+    /// returns the time split.
+    pub fn render_into(&self, poses: &[Pose5], settings: &RenderSettings, out: &mut Views) -> Result<RenderTimings, RenderError> {
+        self.render_into_at(poses, &[], settings, out)
+    }
+
+    /// [`Renderer::render_into`] with the subjects of view `i` at `times[i]` seconds
+    /// (`times` empty: all at 0).
     ///
     /// With several devices the batch is cut into one consecutive part per device, each
     /// rendered on its own thread (the calling thread takes the first); the returned
     /// split is then, part by part, the largest over the devices.
-    pub fn render_into(&self, poses: &[Pose5], settings: &RenderSettings, out: &mut Views) -> Result<RenderTimings, RenderError> {
+    pub fn render_into_at(&self, poses: &[Pose5], times: &[f32], settings: &RenderSettings, out: &mut Views) -> Result<RenderTimings, RenderError> {
+        if !times.is_empty() && times.len() != poses.len() {
+            return Err(RenderError::TimesLength { poses: poses.len(), times: times.len() });
+        }
+        if let Some(index) = times.iter().position(|t| !t.is_finite()) {
+            return Err(RenderError::NonFiniteTime { index, time: times[index] });
+        }
         let (w, h, outputs) = (settings.width, settings.height, settings.outputs);
         let max = self.shards.first().map_or(0, |s| s.gpu.limits.max_texture_dimension_2d);
         if w == 0 || h == 0 || w > max || h > max {
@@ -428,10 +465,11 @@ impl Renderer {
         // observation and aesthetic renders) spread over them.
         let mut shards: Vec<&Shard> = self.shards.iter().collect();
         shards.sort_by_key(|s| s.is_busy());
-        let mut jobs = shards.into_iter().zip(poses.chunks(per)).zip(rgb.into_iter().zip(depth).zip(ids)).map(|((shard, poses), ((rgb, depth), ids))| {
+        let mut time_parts = times.chunks(per);
+        let mut jobs = shards.into_iter().zip(poses.chunks(per)).map(|(shard, poses)| (shard, poses, time_parts.next().unwrap_or(&[]))).zip(rgb.into_iter().zip(depth).zip(ids)).map(|((shard, poses, times), ((rgb, depth), ids))| {
             move || {
                 let mut timings = RenderTimings::default();
-                shard.render(poses, settings, &mut ViewSlices { rgb, depth, ids }, &mut timings).map(|()| timings)
+                shard.render(poses, times, settings, &mut ViewSlices { rgb, depth, ids }, &mut timings).map(|()| timings)
             }
         });
         let Some(mut first) = jobs.next() else {
@@ -531,7 +569,7 @@ mod tests {
             let shard = Shard::new(std::sync::Arc::new(gpu), &prepared).unwrap();
             let pixels = 40 * 30 * poses.len();
             let (mut rgb, mut depth, mut ids) = (vec![0u8; pixels * 3], vec![0f32; pixels], vec![0u32; pixels]);
-            shard.render(&poses, &settings, &mut ViewSlices { rgb: &mut rgb, depth: &mut depth, ids: &mut ids }, &mut RenderTimings::default()).unwrap();
+            shard.render(&poses, &[], &settings, &mut ViewSlices { rgb: &mut rgb, depth: &mut depth, ids: &mut ids }, &mut RenderTimings::default()).unwrap();
             (rgb, depth, ids)
         };
         let (rgb_f, depth_f, ids_f) = render(float);

@@ -10,6 +10,7 @@ use glam::Vec3;
 use super::cull::{self, Frustum};
 use super::gpu::Gpu;
 use super::gpu_scene::{self, GpuScene, PreparedScene};
+use super::pipeline::Vertex;
 use super::lod::LodChoice;
 use super::{Outputs, RenderError, RenderSettings, RenderTimings, COLOR_FORMAT, ID_FORMAT, NEAR_PLANE, Z_FORMAT};
 use crate::camera::Pose5;
@@ -63,6 +64,10 @@ struct State {
     /// indices).
     indices: Vec<u32>,
     index_buffer: Option<(wgpu::Buffer, usize)>,
+    /// The moving subjects posed for each view of the last call, and their vertex buffer
+    /// (its capacity in vertices).
+    subject_vertices: Vec<Vertex>,
+    subject_buffer: Option<(wgpu::Buffer, usize)>,
 }
 
 /// Render target sets a shard keeps (distinct sizes and output sets).
@@ -98,15 +103,17 @@ impl Shard {
         let _ = self.gpu.device.poll(wgpu::PollType::wait_indefinitely());
     }
 
-    /// Renders `poses` (validated by the caller) into `out`, in chunks of at most as many
+    /// Renders `poses` (validated by the caller) into `out`, the moving subjects of view `i`
+    /// at `times[i]` seconds (at 0 when `times` is empty), in chunks of at most as many
     /// views as a texture holds layers; adds the time split to `timings`.
-    pub fn render(&self, poses: &[Pose5], settings: &RenderSettings, out: &mut ViewSlices<'_>, timings: &mut RenderTimings) -> Result<(), RenderError> {
+    pub fn render(&self, poses: &[Pose5], times: &[f32], settings: &RenderSettings, out: &mut ViewSlices<'_>, timings: &mut RenderTimings) -> Result<(), RenderError> {
         let mut state = self.state.lock().map_err(|_| RenderError::Readback("renderer state was poisoned by an earlier panic".into()))?;
         let chunk = (self.gpu.limits.max_texture_array_layers.max(1) as usize).min(poses.len().max(1));
         for (c, group) in poses.chunks(chunk).enumerate() {
             // Validation errors (a format or limit this adapter lacks) come back as
             // errors of this call, where wgpu's default would panic.
-            self.gpu.checked(|| self.render_chunk(&mut state, group, c * chunk, settings, out, timings))?;
+            let group_times = times.get(c * chunk..c * chunk + group.len()).unwrap_or(&[]);
+            self.gpu.checked(|| self.render_chunk(&mut state, group, group_times, c * chunk, settings, out, timings))?;
         }
         Ok(())
     }
@@ -230,7 +237,23 @@ impl Shard {
         if b.is_empty() { NEAR_PLANE } else { super::near_plane_for(b.size().length()) }
     }
 
-    fn render_chunk(&self, cache: &mut State, poses: &[Pose5], first: usize, settings: &RenderSettings, out: &mut ViewSlices<'_>, timings: &mut RenderTimings) -> Result<(), RenderError> {
+    /// The subjects' vertex buffer, holding at least `count` vertices.
+    fn subject_buffer(&self, cache: &mut State, count: usize) -> wgpu::Buffer {
+        if cache.subject_buffer.as_ref().is_none_or(|(_, cap)| *cap < count) {
+            let cap = count.max(1).next_power_of_two();
+            let buffer = self.gpu.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("gait subjects"),
+                size: (cap * std::mem::size_of::<Vertex>()) as u64,
+                usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            cache.subject_buffer = Some((buffer, cap));
+        }
+        cache.subject_buffer.as_ref().map(|(b, _)| b.clone()).expect("subject buffer was just created")
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn render_chunk(&self, cache: &mut State, poses: &[Pose5], times: &[f32], first: usize, settings: &RenderSettings, out: &mut ViewSlices<'_>, timings: &mut RenderTimings) -> Result<(), RenderError> {
         let t0 = Instant::now();
         let (w, h, outputs) = (settings.width, settings.height, settings.outputs);
         let aspect = w as f32 / h as f32;
@@ -256,7 +279,29 @@ impl Shard {
             }
             ranges.push(view_ranges);
         }
-        timings.triangles += indices.len() / 3;
+        // Moving subjects: one posed block per view, drawn with the view's base vertex;
+        // their indices once per call, after the static lists.
+        let subjects = &geometry.subjects;
+        let block = subjects.block_len();
+        let mut subject_ranges = [(0u32, 0u32); 4];
+        let mut subject_buffer = None;
+        if block > 0 {
+            for (range, list) in subject_ranges.iter_mut().zip(&subjects.indices) {
+                *range = (indices.len() as u32, list.len() as u32);
+                indices.extend_from_slice(list);
+            }
+            let mut posed = std::mem::take(&mut cache.subject_vertices);
+            posed.clear();
+            for v in 0..poses.len() {
+                subjects.pose_into(times.get(v).copied().unwrap_or(0.0), &mut posed);
+            }
+            timings.triangles += poses.len() * subjects.indices.iter().map(Vec::len).sum::<usize>() / 3;
+            let buffer = self.subject_buffer(cache, posed.len());
+            self.gpu.queue.write_buffer(&buffer, 0, bytemuck::cast_slice(&posed));
+            cache.subject_vertices = posed;
+            subject_buffer = Some(buffer);
+        }
+        timings.triangles += indices.len() / 3 - subject_ranges.iter().map(|r| r.1 as usize).sum::<usize>() / 3;
         let index_buffer = self.index_buffer(cache, indices.len());
         if !indices.is_empty() {
             self.gpu.queue.write_buffer(&index_buffer, 0, bytemuck::cast_slice(&indices));
@@ -305,6 +350,15 @@ impl Shard {
                 if count > 0 {
                     pass.set_pipeline(pipeline);
                     pass.draw_indexed(start..start + count, 0, v as u32..v as u32 + 1);
+                }
+            }
+            if let Some(buffer) = &subject_buffer {
+                pass.set_vertex_buffer(0, buffer.slice(..));
+                for (pipeline, &(start, count)) in pipelines.iter().zip(&subject_ranges) {
+                    if count > 0 {
+                        pass.set_pipeline(pipeline);
+                        pass.draw_indexed(start..start + count, (v * block) as i32, v as u32..v as u32 + 1);
+                    }
                 }
             }
         }
