@@ -51,7 +51,7 @@ fn every_mode_keeps_the_walking_figure_in_frame_and_the_camera_in_free_space() {
         assert_eq!(cut, 0, "{}: {cut} frames with the subject cut beyond the margin", mode.name());
         let m = &shot.metrics;
         assert!(m.framing_error_p95 < 0.05, "{}: framing error p95 {}", mode.name(), m.framing_error_p95);
-        assert!(m.min_subject_distance_m >= shot.request.min_subject_distance_m - 1e-3, "{}: {}", mode.name(), m.min_subject_distance_m);
+        assert!(m.min_subject_distance_m >= gait_runtime::plan::follow::LAST_RESORT_SUBJECT_DISTANCE_M - 1e-3, "{}: {}", mode.name(), m.min_subject_distance_m);
         assert!(m.max_speed_mps <= shot.request.max_speed_mps * 1.01, "{}: {} m/s", mode.name(), m.max_speed_mps);
         match mode {
             ShotMode::LockOff => assert!(shot.frames.iter().all(|p| p.position == shot.frames[0].position), "a lock-off does not move"),

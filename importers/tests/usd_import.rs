@@ -132,7 +132,7 @@ fn unreadable_files_give_errors_naming_the_file() {
 /// Default-time reads as USD does them: a default next to time samples wins, samples alone
 /// give no value (the op is identity, the mesh without points is skipped, both reported).
 #[test]
-fn time_samples_are_read_at_the_default_time_code() {
+fn time_sampled_xforms_become_moving_subjects() {
     let dir = temp_dir("time");
     let path = dir.join("time.usda");
     std::fs::write(
@@ -176,12 +176,17 @@ def Mesh "SampledPoints"
     )
     .unwrap();
     let scene = usd::load(&path).unwrap();
-    let by_name = |n: &str| scene.meshes.iter().find(|m| m.name == n).unwrap_or_else(|| panic!("no mesh {n}"));
-    assert_eq!(by_name("/Both/Tri").positions[0], glam::Vec3::new(1.0, 2.0, 3.0));
-    assert_eq!(by_name("/SamplesOnly/Tri").positions[0], glam::Vec3::new(0.0, 0.0, 5.0));
+    // Prims with time-sampled xform ops move: each is a subject, its meshes its parts,
+    // sampled at time code / timeCodesPerSecond (24 by default) seconds.
+    let subject = |n: &str| scene.subjects.iter().find(|s| s.name == n).unwrap_or_else(|| panic!("no subject {n}: {:?}", scene.subjects.iter().map(|s| &s.name).collect::<Vec<_>>()));
+    let first_point = |n: &str, t: f32| subject(n).posed_meshes(t)[0].positions[0];
+    assert!((first_point("Both", 1.0 / 24.0) - glam::Vec3::new(10.0, 0.0, 0.0)).length() < 1e-4);
+    assert!((first_point("Both", 10.0 / 24.0) - glam::Vec3::new(20.0, 0.0, 0.0)).length() < 1e-4);
+    assert!((first_point("Both", 5.5 / 24.0) - glam::Vec3::new(15.0, 0.0, 0.0)).length() < 1e-3, "halfway between the samples");
+    assert!((first_point("SamplesOnly", 1.0 / 24.0) - glam::Vec3::new(10.0, 0.0, 5.0)).length() < 1e-4);
+    assert!(scene.meshes.iter().all(|m| !m.name.starts_with("/Both") && !m.name.starts_with("/SamplesOnly")), "moving meshes leave the static scene");
     assert!(scene.meshes.iter().all(|m| m.name != "/SampledPoints"));
     let warnings = scene.metadata.warnings.join("\n");
-    assert!(warnings.contains("/SamplesOnly: xform op xformOp:translate has only time samples"), "{warnings}");
     assert!(warnings.contains("/SampledPoints: mesh skipped: points has only time samples"), "{warnings}");
     let _ = std::fs::remove_dir_all(&dir);
 }

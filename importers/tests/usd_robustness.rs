@@ -29,7 +29,6 @@ const STAGE: &str = r#"#usda 1.0
 def Xform "World"
 {
     double3 xformOp:translate = (10, 20, 30)
-    double3 xformOp:translate.timeSamples = { 1: (0, 0, 0), 10: (5, 5, 5) }
     float3 xformOp:rotateXYZ = (10, 20, 30)
     float3 xformOp:scale = (2, 2, 2)
     uniform token[] xformOpOrder = ["xformOp:translate", "xformOp:rotateXYZ", "xformOp:scale"]
@@ -62,6 +61,17 @@ def Xform "World"
         def Scope "Protos"
         {
             def Cube "Box" { double size = 1.5 }
+        }
+    }
+    def Xform "Mover"
+    {
+        double3 xformOp:translate.timeSamples = { 1: (0, 0, 0), 10: (5, 5, 5) }
+        uniform token[] xformOpOrder = ["xformOp:translate"]
+        def Mesh "Cart"
+        {
+            point3f[] points = [(0,0,0), (1,0,0), (1,1,0)]
+            int[] faceVertexCounts = [3]
+            int[] faceVertexIndices = [0, 1, 2]
         }
     }
     def Sphere "Ball" { double radius = 3 }
@@ -207,6 +217,7 @@ fn damaged_usda_and_usdc_never_panic() {
     // Both intact sources load to the same scene, so the damage is what the variants test.
     assert_eq!(intact_a.fingerprint(), intact_c.fingerprint());
     assert!(intact_a.meshes.len() >= 7 && intact_a.start_poses.len() == 1, "{} meshes", intact_a.meshes.len());
+    assert_eq!(intact_a.subjects.len(), 1, "the time-sampled Mover is a moving subject");
 
     let mut report = Vec::new();
     let mut problems = Vec::new();

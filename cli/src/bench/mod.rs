@@ -11,6 +11,7 @@ use gait_runtime::render::{Outputs, RenderSettings, RenderTimings, Renderer, Ren
 use gait_runtime::{Pose5, Scene};
 use glam::Vec3;
 
+mod follow;
 mod ik;
 mod judge;
 mod quality;
@@ -50,6 +51,9 @@ enum BenchWhat {
     /// Inverse kinematics of a URDF rig: µs per pose, warm (from the previous frame's
     /// joints) and cold, and the share solved within 1 mm and 0.1°.
     Ik(ik::IkBenchArgs),
+    /// Moving-subject shots of every mode with the built-in figure walking seeded paths:
+    /// framing error, cut and occluded frames, jerk, clearance, planning time.
+    Follow(follow::FollowBenchArgs),
     /// Memory over many tours in one process: the resident set every N tours (goal:
     /// flat after the first thousand).
     Soak(soak::SoakBenchArgs),
@@ -448,5 +452,6 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         BenchWhat::Quality(a) => quality::run(a),
         BenchWhat::Soak(a) => soak::run(a),
         BenchWhat::Ik(a) => ik::run(a),
+        BenchWhat::Follow(a) => follow::run(a),
     }
 }

@@ -171,7 +171,7 @@ pub fn load_camera_paths(path: &Path) -> Result<Vec<CameraPath>, GltfError> {
     let mut paths = Vec::new();
     for animation in document.animations() {
         let mut tracks: HashMap<usize, (Option<(Vec<f32>, Vec<Vec3>)>, Option<(Vec<f32>, Vec<Quat>)>)> = HashMap::new();
-        for channel in animation.channels() {
+        for (c, channel) in animation.channels().enumerate() {
             let node = channel.target().node();
             if node.camera().is_none() {
                 continue;
@@ -189,13 +189,14 @@ pub fn load_camera_paths(path: &Path) -> Result<Vec<CameraPath>, GltfError> {
                 }
             };
             let entry = tracks.entry(node.index()).or_default();
-            match channel.target().property() {
-                Property::Translation => {
+            // An unknown target path (`pointer`, ...) is skipped: the glTF crate panics on it.
+            match super::animation::channel_property(&document, animation.index(), c) {
+                Some(Property::Translation) => {
                     let v = reader.read_vectors::<3>(&sampler.output(), "translation output")?;
                     keyed(v.len())?;
                     entry.0 = Some((times, v.into_iter().map(Vec3::from_array).collect()));
                 }
-                Property::Rotation => {
+                Some(Property::Rotation) => {
                     let v = reader.read_vectors::<4>(&sampler.output(), "rotation output")?;
                     keyed(v.len())?;
                     entry.1 = Some((times, v.into_iter().map(|q| Quat::from_array(q).normalize()).collect()));

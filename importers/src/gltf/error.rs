@@ -2,6 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
+use gait_runtime::subject::SubjectError;
 use gait_runtime::SceneError;
 
 use crate::{AssetError, LimitError};
@@ -163,6 +164,30 @@ pub enum GltfError {
         /// The decoder's message.
         cause: String,
     },
+    /// An animation that moves a subject's node cannot be read: a missing or mistyped
+    /// accessor, key times that are not finite or do not increase, values that do not
+    /// match the times, a zero rotation, or more samples than
+    /// [`gait_runtime::subject::MAX_TRACK_SAMPLES`].
+    #[error("{}: animated node {node:?}: {cause}", path.display())]
+    BadAnimation {
+        /// The file as given.
+        path: PathBuf,
+        /// The node's name (or `node_N`).
+        node: String,
+        /// What is wrong.
+        cause: String,
+    },
+    /// The sampled track of an animated node was refused (a non-finite sample).
+    #[error("{}: animated node {node:?}: {source}", path.display())]
+    Subject {
+        /// The file as given.
+        path: PathBuf,
+        /// The node's name (or `node_N`).
+        node: String,
+        /// Why the track was refused.
+        #[source]
+        source: SubjectError,
+    },
     /// The load would exceed one of its [`LoadLimits`](crate::LoadLimits): the file is
     /// too large, or the scene it describes has too many meshes, triangles, texture bytes
     /// or levels of node nesting. `file` is the glTF / GLB.
@@ -205,6 +230,8 @@ impl GltfError {
             | Self::ImageSource { path, .. }
             | Self::BadImage { path, .. }
             | Self::Scene { path, .. }
+            | Self::BadAnimation { path, .. }
+            | Self::Subject { path, .. }
             | Self::NotRegularFile { path } => path,
             Self::Limit(e) => &e.file,
             Self::Asset(

@@ -8,6 +8,20 @@
 //! RGBA8), the emissive factor (times `KHR_materials_emissive_strength`) and
 //! `doubleSided`. Perspective cameras become candidate start poses.
 //!
+//! Animated nodes become moving subjects ([`gait_runtime::Subject`], § Moving subjects):
+//! a node of the default scene that an animation channel moves by `translation` or
+//! `rotation` takes the meshes of its subtree out of [`Scene::meshes`] (the static,
+//! colliding geometry) into one subject named by the node (`node_N` when unnamed), its
+//! parts in the node's frame at its rest pose (the node's own scale and everything below
+//! it baked in, meters), moving with a [`gait_runtime::subject::RigidTrack`] of the
+//! node's world origin and rotation sampled at its channels' key times (seconds). Only
+//! the top-most animated node of a chain becomes a subject; the animations of animated
+//! nodes below it are ignored with a warning, as are `scale` and `weights` channels.
+//! LINEAR and STEP channels are exact; CUBICSPLINE ones are read as linear between
+//! their keyframe values (with a warning). Every part of a subject carries the subject's
+//! instance id, above every static mesh's. The tracks of one file hold at most
+//! [`gait_runtime::subject::MAX_TRACK_SAMPLES`] samples in all.
+//!
 //! Out: [`camera_glb`] writes a tour's camera animation; [`load_camera_paths`] reads
 //! animated cameras back.
 //!
@@ -18,6 +32,7 @@
 //! files its asset policy allows (docs/architecture.md § Hardening).
 
 mod accessor;
+mod animation;
 mod camera_animation;
 mod error;
 mod label;
@@ -29,8 +44,8 @@ use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use gait_runtime::{Material, Mesh, Pose5, Scene, SceneMetadata};
-use glam::{Mat3, Mat4, Vec2, Vec3};
+use gait_runtime::{Material, Mesh, Pose5, Scene, SceneMetadata, Subject, SubjectMotion};
+use glam::{Mat3, Mat4, Quat, Vec2, Vec3};
 use gltf::mesh::Mode;
 
 pub use camera_animation::{camera_glb, load_camera_paths, pose_rotation, CameraPath, CAMERA_NODE};
@@ -123,17 +138,36 @@ fn load_with(bytes: &[u8], files: Files, path: PathBuf, budget: &mut LoadBudget)
     // at once instead of after gigabytes (docs/architecture.md § Hardening).
     // Depth-first, children in file order; a node reached twice (a cycle or a shared
     // child, both invalid glTF) is skipped rather than recursed into.
+    // A mesh under an animated node is placed in that node's subject (`owner`, an index
+    // into `pending`) instead of the static scene.
+    let animated = animation::animated_nodes(&document, &mut warnings);
+    let mut pending: Vec<PendingSubject> = Vec::new();
     let mut visited = HashSet::new();
-    let mut placed: Vec<(gltf::Node, gltf::Mesh, Mat4)> = Vec::new();
-    let mut stack: Vec<(gltf::Node, Mat4, usize)> = gscene.nodes().map(|n| (n, Mat4::IDENTITY, 0)).collect();
+    let mut placed: Vec<(gltf::Node, gltf::Mesh, Mat4, Option<usize>)> = Vec::new();
+    let mut stack: Vec<Visit> = gscene.nodes().map(|node| Visit { node, parent: Mat4::IDENTITY, parent_rotation: Quat::IDENTITY, owner: None, depth: 0 }).collect();
     stack.reverse();
-    while let Some((node, parent, depth)) = stack.pop() {
+    while let Some(Visit { node, parent, parent_rotation, mut owner, depth }) = stack.pop() {
         if !visited.insert(node.index()) {
             warnings.push(format!("node {} is reached twice in the hierarchy; the second visit is skipped", node.index()));
             continue;
         }
         budget.check_depth(&path, depth)?;
         let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
+        let rotation = parent_rotation * animation::unit_quat(node.transform().decomposed().1);
+        if let Some(&channels) = animated.get(&node.index()) {
+            match owner {
+                Some(top) => warnings.push(format!(
+                    "node {}: animated below animated node {:?}; its own animation is ignored, it moves with that subject",
+                    node.index(),
+                    pending[top].name
+                )),
+                None => {
+                    let name = node.name().map_or_else(|| format!("node_{}", node.index()), str::to_string);
+                    pending.push(PendingSubject { node: node.clone(), name, channels, parent, parent_rotation, has_mesh: false });
+                    owner = Some(pending.len() - 1);
+                }
+            }
+        }
         if let Some(mesh) = node.mesh() {
             if node.skin().is_some() {
                 warnings.push(format!("node {}: skinning is not supported; the mesh is placed by its node transform", node.index()));
@@ -143,31 +177,71 @@ fn load_with(bytes: &[u8], files: Files, path: PathBuf, budget: &mut LoadBudget)
                     budget.add_mesh(&path, cost)?;
                 }
             }
-            placed.push((node.clone(), mesh, world));
+            if let Some(top) = owner {
+                pending[top].has_mesh = true;
+            }
+            placed.push((node.clone(), mesh, world, owner));
         }
         if let Some(camera) = node.camera() {
             start_pose(&document, camera.index(), node.index(), world, &mut scene, &mut warnings);
         }
         let children: Vec<_> = node.children().collect();
         for child in children.into_iter().rev() {
-            stack.push((child, world, depth + 1));
+            stack.push(Visit { node: child, parent: world, parent_rotation: rotation, owner, depth: depth + 1 });
         }
     }
 
-    // Pass 2 builds the charged meshes.
-    for (node, mesh, world) in placed {
+    // The tracks of the subjects that hold meshes: animations of nodes with nothing to
+    // draw (an animated camera, an empty) are not read.
+    let mut tracks = Vec::with_capacity(pending.len());
+    let mut samples = 0;
+    for p in &pending {
+        tracks.push(match p.has_mesh {
+            true => Some(animation::node_track(&reader, &document, &p.node, &p.name, &p.channels, p.parent, p.parent_rotation, &mut samples, &mut warnings)?),
+            false => None,
+        });
+    }
+    let mut parts: Vec<Vec<Mesh>> = vec![Vec::new(); pending.len()];
+
+    // Pass 2 builds the charged meshes: static ones in world space, a subject's parts in
+    // its rest frame.
+    for (node, mesh, world, owner) in placed {
+        let (world, owner) = match owner.and_then(|s| Some((s, tracks.get(s)?.as_ref()?))) {
+            Some((s, track)) => (track.rest_frame.inverse() * world, Some(s)),
+            None => (world, None),
+        };
         let base_name = node.name().or(mesh.name()).map_or_else(|| format!("node {}", node.index()), str::to_string);
         let label = semantic_label(node.name().filter(|n| !semantic_label(n).is_empty()).or(mesh.name()).unwrap_or(""));
         let several = mesh.primitives().len() > 1;
         for prim in mesh.primitives() {
             let name = if several { format!("{base_name} (primitive {})", prim.index()) } else { base_name.clone() };
             let built = build_primitive(&reader, &mut textures, &mut warnings, &mesh, &prim, world, name, label.clone())?;
-            if let Some(mut m) = built {
-                m.instance_id = u32::try_from(scene.meshes.len() + 1)
-                    .map_err(|_| GltfError::Invalid { path: path.clone(), cause: "more meshes than 32-bit instance ids can number".into() })?;
-                scene.meshes.push(m);
+            let Some(mut m) = built else { continue };
+            if let Some(s) = owner {
+                parts[s].push(m);
+                continue;
             }
+            m.instance_id = u32::try_from(scene.meshes.len() + 1)
+                .map_err(|_| GltfError::Invalid { path: path.clone(), cause: "more meshes than 32-bit instance ids can number".into() })?;
+            scene.meshes.push(m);
         }
+    }
+
+    for ((p, track), parts) in pending.into_iter().zip(tracks).zip(parts) {
+        let Some(track) = track else { continue };
+        if parts.is_empty() {
+            warnings.push(format!("animated node {:?} has no triangle meshes; it is not a subject", p.name));
+            continue;
+        }
+        let mut name = p.name;
+        if scene.subjects.iter().any(|s| s.name == name) {
+            let unique = format!("{name}_{}", p.node.index());
+            warnings.push(format!("two animated nodes are named {name:?}; node {} is subject {unique:?}", p.node.index()));
+            name = unique;
+        }
+        let instance_id = scene.next_instance_id();
+        let parts = parts.into_iter().map(|m| Mesh { instance_id, ..m }).collect();
+        scene.subjects.push(Subject { name, instance_id, parts, motion: SubjectMotion::Rigid(track.track) });
     }
 
     scene.textures = textures.decode(&buffers, budget)?;
@@ -222,6 +296,17 @@ fn parse(bytes: &[u8], path: &Path) -> Result<(gltf::Document, Option<Vec<u8>>),
                 return Err(GltfError::Invalid {
                     path: path.to_path_buf(),
                     cause: format!("mesh {m} primitive {p}: POSITION accessor {} does not exist ({} accessors)", index.value(), root.accessors.len()),
+                });
+            }
+        }
+    }
+    // The glTF crate validates no animation channel's target node and indexes it unchecked.
+    for (a, animation) in root.animations.iter().enumerate() {
+        for (c, channel) in animation.channels.iter().enumerate() {
+            if channel.target.node.value() >= root.nodes.len() {
+                return Err(GltfError::Invalid {
+                    path: path.to_path_buf(),
+                    cause: format!("animation {a} channel {c}: target node {} does not exist ({} nodes)", channel.target.node.value(), root.nodes.len()),
                 });
             }
         }
@@ -314,6 +399,31 @@ fn read_prefix(scene: &Path, file: &Path, len: usize) -> Result<Vec<u8>, PrefixE
         return Err(PrefixError::Short(bytes.len() as u64));
     }
     Ok(bytes)
+}
+
+/// A node waiting in the pass-1 walk of the hierarchy.
+struct Visit<'a> {
+    node: gltf::Node<'a>,
+    /// World matrix of its parent at rest.
+    parent: Mat4,
+    /// Product of its ancestors' rotations.
+    parent_rotation: Quat,
+    /// The subject (index into the pending list) an animated ancestor put it in.
+    owner: Option<usize>,
+    depth: usize,
+}
+
+/// A top-most animated node found by the pass-1 walk.
+struct PendingSubject<'a> {
+    node: gltf::Node<'a>,
+    /// The subject's name: the node's, or `node_N`.
+    name: String,
+    channels: animation::NodeChannels,
+    /// Rest world matrix of its parent and product of its ancestors' rotations.
+    parent: Mat4,
+    parent_rotation: Quat,
+    /// A mesh lies in its subtree.
+    has_mesh: bool,
 }
 
 /// Importer warnings in first-seen order, without repeats.

@@ -6,6 +6,18 @@
 //! and that are not invisible: Meshes, the implicit shapes and PointInstancer copies.
 //! Values are read at the default time code. Cameras become start poses.
 //!
+//! Animated prims become moving subjects ([`gait_runtime::Subject`], docs/architecture.md
+//! § Moving subjects): a drawn prim whose `xformOp:translate`, `rotate*`, `orient` or
+//! `transform` ops hold time samples takes the geometry of its subtree out of
+//! [`Scene::meshes`] into one subject named by the prim (its path when the name is
+//! taken), its parts in the prim's frame (+Y-up meters, its scale and everything below
+//! it baked in) at its first sample. The track is the prim's world origin and rotation
+//! in +Y-up meters at the union of its ops' sample times, each time code divided by the
+//! stage's `timeCodesPerSecond` (default 24) into seconds. Time-sampled scale ops are
+//! held at the first sample, and animated prims below a subject move with it (their own
+//! samples ignored), both with a warning. The stage's tracks hold at most
+//! [`gait_runtime::subject::MAX_TRACK_SAMPLES`] samples in all.
+//!
 //! Out: [`camera_layer`] writes a tour as a standalone camera layer to sublayer over a
 //! stage.
 
@@ -32,8 +44,9 @@ mod xform;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use gait_runtime::{Material, Mesh, Pose5, Scene, SceneMetadata};
-use glam::{DMat4, DVec3};
+use gait_runtime::subject::{RigidTrack, SubjectError, MAX_TRACK_SAMPLES};
+use gait_runtime::{Material, Mesh, Pose5, Scene, SceneMetadata, Subject, SubjectMotion};
+use glam::{DMat4, DVec3, Quat, Vec3};
 use openusd::sdf;
 use openusd::usd::{Prim, PrimStatus, Stage};
 
@@ -114,6 +127,29 @@ pub enum UsdError {
         instancer: String,
         /// The prototype's prim path.
         prototype: String,
+    },
+    /// A prim's time-sampled transform cannot become a subject's track: too many
+    /// samples, a non-finite time code, a non-positive `timeCodesPerSecond`, or a
+    /// transform with no rotation (zero scale).
+    #[error("{}: animated prim {prim}: {cause}", path.display())]
+    Animation {
+        /// The root layer.
+        path: PathBuf,
+        /// The prim's path.
+        prim: String,
+        /// What is wrong.
+        cause: String,
+    },
+    /// The sampled track of an animated prim was refused (a non-finite sample).
+    #[error("{}: animated prim {prim}: {source}", path.display())]
+    Subject {
+        /// The root layer.
+        path: PathBuf,
+        /// The prim's path.
+        prim: String,
+        /// Why the track was refused.
+        #[source]
+        source: SubjectError,
     },
     /// The load would exceed one of its [`LoadLimits`](crate::LoadLimits).
     #[error(transparent)]
@@ -207,6 +243,9 @@ fn load_unguarded(path: &Path, options: &LoadOptions) -> Result<Scene, UsdError>
         stack: Vec::new(),
         expansions: 0,
         error: None,
+        time_codes_per_second: stage.time_codes_per_second(),
+        subject: None,
+        track_samples: 0,
     };
     let root = stage.prim(sdf::Path::abs_root());
     let children = root.children().unwrap_or_default();
@@ -251,6 +290,35 @@ struct Walker<'a> {
     expansions: u64,
     /// The first error; the walk stops there.
     error: Option<UsdError>,
+    /// The stage's `timeCodesPerSecond`: seconds are time codes divided by it.
+    time_codes_per_second: f64,
+    /// The subject whose subtree is being walked (the top-most animated prim's).
+    subject: Option<SubjectBuild>,
+    /// Samples of the stage's subject tracks so far.
+    track_samples: usize,
+}
+
+/// A subject being built while its prim's subtree is walked.
+struct SubjectBuild {
+    /// The subject's name.
+    name: String,
+    /// The animated prim's path.
+    prim: String,
+    /// +Y-up meters to part-local coordinates: the inverse of the prim's rigid frame at
+    /// its first sample.
+    to_local: DMat4,
+    /// The frame's motion.
+    track: RigidTrack,
+    /// Parts so far, in part-local coordinates.
+    parts: Vec<Mesh>,
+}
+
+/// The rigid part of `m` (+Y-up meters): its translation and the rotation of its
+/// scaled axes; `None` when an axis has no length or the result is not finite.
+fn rigid_part(m: DMat4) -> Option<(Vec3, Quat)> {
+    let (scale, rotation, translation) = m.to_scale_rotation_translation();
+    let ok = scale.is_finite() && scale.abs().min_element() > 1e-12 && rotation.is_finite() && translation.is_finite();
+    ok.then(|| (translation.as_vec3(), rotation.normalize().as_quat()))
 }
 
 impl Walker<'_> {
@@ -297,9 +365,107 @@ impl Walker<'_> {
         if let Some(b) = material::direct_binding(prim, &mut warnings) {
             inherited.binding = Some(b);
         }
-        let local = xform::local_xform(prim, &mut warnings);
+        let started = match self.start_subject(prim, parent, &mut warnings) {
+            Ok(rest) => rest,
+            Err(e) => {
+                self.error = Some(e);
+                return;
+            }
+        };
+        let local = match started {
+            Some(rest) => rest,
+            None => xform::local_xform(prim, &mut warnings),
+        };
         self.scene.metadata.warnings.append(&mut warnings);
         let world = if local.resets_stack { local.matrix } else { parent * local.matrix };
+        self.visit_contents(prim, world, inherited);
+        if started.is_some() {
+            self.finish_subject();
+        }
+    }
+
+    /// When `prim` is animated and no ancestor is, starts its subject and returns its
+    /// local transform at its first sample (its rest pose); `None` otherwise. An
+    /// animated prim inside a subject is named in `warnings`.
+    fn start_subject(&mut self, prim: &Prim, parent: DMat4, warnings: &mut Vec<String>) -> Result<Option<xform::LocalXform>, UsdError> {
+        let path = prim.path().as_str().to_string();
+        let bad = |cause: String| UsdError::Animation { path: self.file.to_path_buf(), prim: path.clone(), cause };
+        if let Some(outer) = &self.subject {
+            let mut ignored = Vec::new();
+            if xform::sampled_times(prim, MAX_TRACK_SAMPLES, &mut ignored).ok().flatten().is_some() {
+                warnings.push(format!("{path}: animated inside subject {:?} ({}); its own time samples are ignored, it moves with that subject", outer.name, outer.prim));
+            }
+            return Ok(None);
+        }
+        let Some(codes) = xform::sampled_times(prim, MAX_TRACK_SAMPLES, warnings).map_err(bad)? else {
+            return Ok(None);
+        };
+        self.track_samples += codes.len();
+        if self.track_samples > MAX_TRACK_SAMPLES {
+            return Err(bad(format!("the stage's animated prims need {} samples up to this one, more than the limit of {MAX_TRACK_SAMPLES} in all", self.track_samples)));
+        }
+        let rate = self.time_codes_per_second;
+        if !(rate.is_finite() && rate > 0.0) {
+            return Err(bad(format!("timeCodesPerSecond {rate} is not a positive rate")));
+        }
+        let ops = xform::SampledXform::new(prim);
+        let first = codes[0];
+        let mut rest = None;
+        let (mut times, mut translations, mut rotations) = (Vec::with_capacity(codes.len()), Vec::with_capacity(codes.len()), Vec::with_capacity(codes.len()));
+        for &code in &codes {
+            let mut op_warnings = Vec::new();
+            let local = ops.at(&path, code, first, &mut op_warnings);
+            // One sample's warnings stand for all (the same op fails at every time).
+            if rest.is_none() {
+                warnings.append(&mut op_warnings);
+                rest = Some(local);
+            }
+            let world = self.conversion * if local.resets_stack { local.matrix } else { parent * local.matrix };
+            let (p, q) = rigid_part(world).ok_or_else(|| bad(format!("its transform at time code {code} has no rotation (a zero or non-finite scale)")))?;
+            times.push((code / rate) as f32);
+            translations.push(p);
+            rotations.push(q);
+        }
+        let name = prim.path().name().map(str::to_string).unwrap_or_else(|| path.clone());
+        let taken = |n: &str| self.scene.subjects.iter().any(|s| s.name == n);
+        let name = if taken(&name) {
+            // Its path, or (a prototype instanced several times) its path and a number.
+            let unique = (1..).map(|k| if k == 1 { path.clone() } else { format!("{path}_{k}") }).find(|n| !taken(n)).unwrap_or_else(|| path.clone());
+            warnings.push(format!("{path}: a subject is already named {name:?}; this one is {unique:?}"));
+            unique
+        } else {
+            name
+        };
+        // Distinct time codes can round to one f32 second; RigidTrack refuses them.
+        let track = RigidTrack::new(&name, times, translations, rotations).map_err(|source| UsdError::Subject { path: self.file.to_path_buf(), prim: path.clone(), source })?;
+        let Some(rest) = rest else { return Ok(None) };
+        let rest_world = self.conversion * if rest.resets_stack { rest.matrix } else { parent * rest.matrix };
+        let (p, q) = rigid_part(rest_world).ok_or_else(|| bad("its first sample has no rotation".into()))?;
+        let to_local = DMat4::from_rotation_translation(q.as_dquat(), p.as_dvec3()).inverse();
+        self.subject = Some(SubjectBuild { name, prim: path, to_local, track, parts: Vec::new() });
+        Ok(Some(rest))
+    }
+
+    /// Ends the subject started at the prim whose subtree was just walked: it joins the
+    /// scene with the next instance id, or is dropped (with a warning) when its subtree
+    /// drew nothing.
+    fn finish_subject(&mut self) {
+        let Some(b) = self.subject.take() else { return };
+        if self.error.is_some() {
+            return;
+        }
+        if b.parts.is_empty() {
+            self.warn(format!("{}: animated but draws no geometry; not a subject", b.prim));
+            return;
+        }
+        let instance_id = self.next_id;
+        self.next_id += 1;
+        let parts = b.parts.into_iter().map(|m| Mesh { instance_id, ..m }).collect();
+        self.scene.subjects.push(Subject { name: b.name, instance_id, parts, motion: SubjectMotion::Rigid(b.track) });
+    }
+
+    /// Draws `prim` (world matrix `world`, stage units) and walks its children.
+    fn visit_contents(&mut self, prim: &Prim, world: DMat4, inherited: Inherited) {
         let type_name = prim.type_name().ok().flatten().map(|t| t.as_str().to_string()).unwrap_or_default();
         match type_name.as_str() {
             "Mesh" => self.add_mesh(prim, world, &inherited),
@@ -372,10 +538,18 @@ impl Walker<'_> {
             indices: tris.indices,
             material,
         };
-        self.next_id += 1;
         if m.normals.len() != m.positions.len() {
             m.compute_normals();
         }
+        // Inside a subject: re-expressed in its rigid frame (normals rotate with it).
+        if let Some(subject) = &mut self.subject {
+            let to_local = subject.to_local;
+            m.positions.iter_mut().for_each(|p| *p = to_local.transform_point3(p.as_dvec3()).as_vec3());
+            m.normals.iter_mut().for_each(|n| *n = to_local.transform_vector3(n.as_dvec3()).as_vec3().normalize_or_zero());
+            subject.parts.push(m);
+            return;
+        }
+        self.next_id += 1;
         self.scene.meshes.push(m);
     }
 
@@ -477,5 +651,115 @@ impl Walker<'_> {
             let proto_prim = self.stage.prim(proto.clone());
             self.visit(&proto_prim, world * instance, Inherited { purpose: None, binding: inherited.binding.clone() });
         }
+    }
+}
+
+#[cfg(test)]
+mod subject_tests {
+    use glam::Vec3;
+
+    /// A Z-up centimeter stage at 12 time codes per second: a static floor and a "Cart"
+    /// that drives 4 m along +X while it turns 90° about the up axis over time codes
+    /// 0..24 (2 s), with a 0.5 m body and a 0.1 m tip on an arm 1 m along its +X. Its
+    /// scale samples are held; the arm's own samples are ignored.
+    const STAGE: &str = r#"#usda 1.0
+(
+    upAxis = "Z"
+    metersPerUnit = 0.01
+    timeCodesPerSecond = 12
+)
+def Xform "World"
+{
+    def Mesh "Floor"
+    {
+        point3f[] points = [(-500,-500,0), (500,-500,0), (500,500,0), (-500,500,0)]
+        int[] faceVertexCounts = [4]
+        int[] faceVertexIndices = [0, 1, 2, 3]
+    }
+    def Xform "Cart"
+    {
+        double3 xformOp:translate.timeSamples = { 0: (0, 0, 0), 24: (400, 0, 0) }
+        float xformOp:rotateZ.timeSamples = { 0: 0, 24: 90 }
+        float3 xformOp:scale.timeSamples = { 0: (1, 1, 1), 24: (3, 3, 3) }
+        uniform token[] xformOpOrder = ["xformOp:translate", "xformOp:rotateZ", "xformOp:scale"]
+        def Cube "Body"
+        {
+            double size = 50
+        }
+        def Xform "Arm"
+        {
+            double3 xformOp:translate = (100, 0, 0)
+            double3 xformOp:translate.timeSamples = { 0: (100, 0, 0), 24: (100, 0, 900) }
+            uniform token[] xformOpOrder = ["xformOp:translate"]
+            def Cube "Tip"
+            {
+                double size = 10
+            }
+        }
+    }
+}
+"#;
+
+    fn write(name: &str, text: &str) -> std::path::PathBuf {
+        let dir = std::env::temp_dir().join(format!("gait-usd-subject-{name}-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join(format!("{name}.usda"));
+        std::fs::write(&path, text).unwrap();
+        path
+    }
+
+    fn close(a: Vec3, b: Vec3) -> bool {
+        (a - b).length() < 1e-3
+    }
+
+    #[test]
+    fn time_sampled_xforms_become_subjects_in_seconds_and_meters() {
+        let path = write("cart", STAGE);
+        let scene = super::load(&path).unwrap();
+        let statics: Vec<&str> = scene.meshes.iter().map(|m| m.name.as_str()).collect();
+        assert_eq!(statics, ["/World/Floor"]);
+        assert_eq!(scene.subjects.len(), 1);
+        let cart = &scene.subjects[0];
+        assert_eq!(cart.name, "Cart");
+        assert_eq!(cart.parts.len(), 2);
+        // 24 time codes at 12 per second.
+        assert!((cart.duration_s() - 2.0).abs() < 1e-6, "{}", cart.duration_s());
+        let w = scene.metadata.warnings.join("\n");
+        assert!(w.contains("/World/Cart: time-sampled xformOp:scale"), "{w}");
+        assert!(w.contains("/World/Cart/Arm: animated inside subject \"Cart\""), "{w}");
+
+        let center = |m: &gait_runtime::Mesh| m.bounds().center();
+        let size = |m: &gait_runtime::Mesh| m.bounds().max - m.bounds().min;
+        let rest = cart.posed_meshes(0.0);
+        assert!(close(center(&rest[0]), Vec3::ZERO) && close(size(&rest[0]), Vec3::splat(0.5)), "{:?}", rest[0].bounds());
+        assert!(close(center(&rest[1]), Vec3::new(1.0, 0.0, 0.0)) && close(size(&rest[1]), Vec3::splat(0.1)), "{:?}", rest[1].bounds());
+        // Half way (1 s): 2 m along +X, turned 45° about +Y (Z up in the file), the tip
+        // 1 m out along the turned +X axis: (cos 45°, 0, −sin 45°).
+        let half = cart.posed_meshes(1.0);
+        let s = std::f32::consts::FRAC_1_SQRT_2;
+        assert!(close(center(&half[0]), Vec3::new(2.0, 0.0, 0.0)), "{:?}", center(&half[0]));
+        assert!(close(center(&half[1]), Vec3::new(2.0 + s, 0.0, -s)), "{:?}", center(&half[1]));
+        let end = cart.posed_meshes(2.0);
+        assert!(close(center(&end[1]), Vec3::new(4.0, 0.0, -1.0)), "{:?}", center(&end[1]));
+        // The held scale: the body keeps its 0.5 m.
+        assert!(close(size(&end[0]), Vec3::splat(0.5)), "{:?}", end[0].bounds());
+        assert!(cart.instance_id > scene.meshes[0].instance_id && cart.parts.iter().all(|m| m.instance_id == cart.instance_id));
+        let _ = std::fs::remove_dir_all(path.parent().unwrap());
+    }
+
+    #[test]
+    fn default_rate_is_24_and_a_zero_scale_is_an_error_naming_the_prim() {
+        let stage = |scale: &str| {
+            format!(
+                "#usda 1.0\n(\n    metersPerUnit = 1\n)\ndef Xform \"Box\"\n{{\n    double3 xformOp:translate.timeSamples = {{ 0: (0, 0, 0), 48: (1, 0, 0) }}\n    float3 xformOp:scale = {scale}\n    uniform token[] xformOpOrder = [\"xformOp:translate\", \"xformOp:scale\"]\n    def Cube \"C\"\n    {{\n    }}\n}}\n"
+            )
+        };
+        let path = write("rate", &stage("(1, 1, 1)"));
+        let scene = super::load(&path).unwrap();
+        assert!((scene.subjects[0].duration_s() - 2.0).abs() < 1e-6);
+        let path = write("flat", &stage("(0, 0, 0)"));
+        let err = super::load(&path).unwrap_err();
+        let msg = err.to_string();
+        assert!(matches!(err, super::UsdError::Animation { .. }) && msg.contains("flat.usda") && msg.contains("/Box"), "{msg}");
     }
 }

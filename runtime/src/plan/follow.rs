@@ -7,12 +7,13 @@
 //!    smoothed with a Gaussian of [`FollowRequest::subject_smoothing_s`] (so the camera
 //!    does not copy the bob of a gait) and its heading with one of three times that.
 //! 2. **Placement.** Each mode gives a desired camera position per frame relative to the
-//!    smoothed subject (azimuth, distance, height above its floor). A frame whose desired
-//!    position is refused — outside the camera domain, in or too near geometry, nearer
-//!    than [`FollowRequest::min_subject_distance_m`] to the subject, with the subject
-//!    occluded, or farther from the last position than the speed limit allows — takes the
-//!    nearest acceptable variant (azimuth ±15°…180°, distance × 0.65…1.25, height ±0.3 m),
-//!    in order of how far each is from the desired one.
+//!    smoothed subject (azimuth, distance, height above its floor; follow and lead take
+//!    the point on the subject's own trail). Every 0.25 s a stage offers candidates around
+//!    it, on the subject's trail and near the previous stage's best, each priced by its
+//!    distance from the desired position, by what it lacks of the distance at which the
+//!    subject fits the frame, and by the subject hidden from it; dynamic programming finds
+//!    the cheapest sequence whose moves keep the speed limit and free space
+//!    ([`stage_path`]), so the camera sees ahead.
 //! 3. **Smoothing.** The placements are smoothed with a Gaussian of
 //!    [`FollowRequest::path_smoothing_s`]; a frame the smoothing moved somewhere refused
 //!    is pulled back to its placement with a blend over its neighbours, so every frame
@@ -261,7 +262,7 @@ pub enum FollowError {
         reason: String,
     },
     /// No acceptable camera position exists at some frame.
-    #[error("{mode} shot of {subject:?}: no camera position at {time_s:.2} s sees the subject from free space within reach of the last one (try another mode, a larger distance, or a smaller min_subject_distance_m)")]
+    #[error("{mode} shot of {subject:?}: at {time_s:.2} s no camera position in free space is within reach of the path so far (try another mode, a larger distance, or a smaller min_subject_distance_m)")]
     NoPlacement {
         /// The mode's name.
         mode: &'static str,
@@ -415,29 +416,6 @@ struct Placer<'a> {
 }
 
 impl Placer<'_> {
-    /// Acceptable as frame `i`'s camera after `prev` at `level`: valid, reachable, far
-    /// enough from the subject; from [`Level::Seen`] on seeing it; at [`Level::Framed`]
-    /// also far enough for the subject to fit the frame.
-    fn accepts(&self, track: &Track, i: usize, p: Vec3, prev: Option<Vec3>, level: Level) -> bool {
-        if self.world.check_point(p).is_err() {
-            return false;
-        }
-        if let Some(q) = prev {
-            if q.distance(p) > self.request.max_speed_mps / self.request.fps * 1.001 || self.world.segment_hits(q, p) {
-                return false;
-            }
-        }
-        let state = &track.states[i];
-        let kp = &state.keypoints;
-        if kp.iter().any(|k| k.distance(p) < self.request.min_subject_distance_m) {
-            return false;
-        }
-        if level == Level::Framed && !self.fits(state, p) {
-            return false;
-        }
-        level == Level::Any || visible_fraction(self.world, p, kp) >= self.request.framing.min_visible
-    }
-
     /// The horizontal distance from the subject's center beyond which it spans at most
     /// [`FollowRequest::max_subject_height`] of the frame's height (and width), meters.
     fn fit_distance(&self, state: &SubjectState) -> f32 {
@@ -453,95 +431,162 @@ impl Placer<'_> {
         Vec3::new(c.x - p.x, 0.0, c.z - p.z).length() >= self.fit_distance(state)
     }
 
-    /// The desired position `(azimuth, distance, height)` of frame `i` or its nearest
-    /// acceptable variant: the desired point turned, nearer, farther, higher or lower; the
-    /// step from the last position toward each of those (the speed limit's worth); points
-    /// on the subject's own trail, past and coming, at the shot's height (free space the
-    /// subject walks, so through its doorways); and holding still. Variants that see the
-    /// subject first, then any acceptable one (a short occlusion, which the metrics count).
-    fn place(&self, subject: &Subject, track: &Track, i: usize, desired: (f32, f32, f32), prev: Option<Vec3>) -> Option<Vec3> {
+}
+
+/// Seconds between the stages of [`stage_path`].
+const STAGE_S: f32 = 0.25;
+/// Stage cost of a hidden subject (fewer than [`FramingRules::min_visible`] keypoints
+/// seen), in meters of deviation from the desired position.
+const HIDDEN_COST: f32 = 20.0;
+/// Stage cost of the share of keypoints hidden, at any visibility.
+const PARTLY_HIDDEN_COST: f32 = 4.0;
+/// Stage cost per meter a position lacks of the distance at which the subject fits.
+const FIT_COST: f32 = 20.0;
+
+/// The placements of every frame as a shortest path over stages every [`STAGE_S`]: at
+/// each stage, candidate positions around the desired one (turned, nearer, farther,
+/// higher), on the subject's trail, and the previous stage's best (holding still); a
+/// candidate costs its distance from the desired position, [`FIT_COST`] per meter it lacks
+/// of the fitting distance now and half that 0.75 s later, [`HIDDEN_COST`] when the subject is hidden and
+/// [`PARTLY_HIDDEN_COST`] times the share of keypoints hidden; a move between stages must stay within the speed limit and
+/// in free space, and costs half its difference from the desired position's own move.
+/// Dynamic programming (Viterbi) finds the cheapest sequence, which sees ahead: a camera
+/// walks around a wall before the subject disappears behind it. Frames between stages
+/// lie on the straight move, each of them valid. The error is the frame of the first
+/// stage with no valid candidate or none reachable.
+fn stage_path(placer: &Placer<'_>, subject: &Subject, track: &Track, desired: &[Vec3]) -> Result<Vec<Vec3>, usize> {
+    let r = placer.request;
+    let world = placer.world;
+    let n = desired.len();
+    let every = ((STAGE_S * r.fps).round() as usize).max(1);
+    let mut stages: Vec<usize> = (0..n).step_by(every).collect();
+    if stages.last() != Some(&(n - 1)) {
+        stages.push(n - 1);
+    }
+    let soon = (0.75 * r.fps) as usize;
+    let near_ok = |i: usize, p: Vec3, near: f32| track.states[i].keypoints.iter().all(|k| k.distance(p) >= near);
+    // Candidates and their costs, stage by stage.
+    let mut cands: Vec<Vec<(Vec3, f32)>> = Vec::with_capacity(stages.len());
+    for (s, &i) in stages.iter().enumerate() {
         let g = track.ground(i);
-        let at = |(a, d, h): (f32, f32, f32)| g + dir(a) * d + Vec3::Y * h;
-        let first = at(desired);
-        if self.accepts(track, i, first, prev, Level::Framed) {
-            return Some(first);
-        }
-        let (a0, d0, h0) = desired;
-        let mut points: Vec<Vec3> = Vec::with_capacity(420);
-        for da in [0.0f32, 15.0, -15.0, 30.0, -30.0, 45.0, -45.0, 60.0, -60.0, 90.0, -90.0, 120.0, -120.0, 150.0, -150.0, 180.0] {
-            for ds in [1.0f32, 0.8, 1.2, 0.6] {
-                for dh in [0.0f32, 0.3, -0.3] {
-                    points.push(at((a0 + da.to_radians(), d0 * ds, h0 + dh)));
-                }
+        let o = desired[i] - g;
+        let (a0, d0, h0) = (azimuth(o), Vec3::new(o.x, 0.0, o.z).length().max(0.3), o.y);
+        // Heights inside the camera domain: a dronie or a rise asks for more than a
+        // room has.
+        let top = world.domain().bounds().max.y - world.clearance;
+        let clamp_y = |p: Vec3| Vec3::new(p.x, p.y.min(top), p.z);
+        let mut points = vec![desired[i], clamp_y(desired[i])];
+        for da in [0.0f32, 20.0, -20.0, 40.0, -40.0, 60.0, -60.0, 90.0, -90.0, 120.0, -120.0, 150.0, -150.0, 180.0] {
+            let a = a0 + da.to_radians();
+            for (ds, dh) in [(1.0f32, 0.0f32), (0.75, 0.0), (1.3, 0.0), (1.6, 0.0), (1.0, 0.4), (1.0, -0.5)] {
+                points.push(clamp_y(g + dir(a) * d0 * ds + Vec3::Y * (h0 + dh)));
             }
-        }
-        let step = self.request.max_speed_mps / self.request.fps;
-        if let Some(q) = prev {
-            let chase: Vec<Vec3> = points.iter().map(|&p| q + (p - q).clamp_length_max(step)).collect();
-            points.extend(chase);
-            points.push(q);
         }
         let t = track.states[i].time_s;
-        let trail: Vec<Vec3> = (1..=32)
-            .map(|k| {
-                let s = subject.state_at(t - k as f32 * 0.25);
-                let c = s.center();
-                Vec3::new(c.x, s.bounds.min.y + h0, c.z)
-            })
-            .collect();
-        for k in 1..=32 {
-            let s = subject.state_at(t + k as f32 * 0.25);
-            let c = s.center();
-            points.push(Vec3::new(c.x, s.bounds.min.y + h0, c.z));
+        // The subject's trail every STAGE_S, so that consecutive stages hold the same
+        // trail points a stage apart: a chain through every doorway it used.
+        for k in 2..=16 {
+            let st = subject.state_at(t - k as f32 * STAGE_S);
+            let c = st.center();
+            for height in [h0, r.height_m] {
+                points.push(clamp_y(Vec3::new(c.x, st.bounds.min.y + height, c.z)));
+            }
         }
-        points.extend_from_slice(&trail);
-        // Breadcrumbs: the step toward the most recent point of the subject's trail in
-        // straight sight of the camera, so a camera left behind a wall goes the way the
-        // subject went, through its doorway.
-        let breadcrumb = prev.and_then(|q| {
-            let r = self.request.min_subject_distance_m.max(0.5 * d0);
-            let crumb = trail.iter().copied().filter(|&p| p.distance(g + Vec3::Y * h0) >= r).find(|&p| self.world.check_point(p).is_ok() && !self.world.segment_hits(q, p))?;
-            Some(q + (crumb - q).clamp_length_max(step))
-        });
-        points.extend(breadcrumb);
-        // Cost: the distance from the desired position, plus four times what a position
-        // lacks of the distance at which the subject fits the frame (so that, when nothing
-        // within reach frames it whole, the camera backs away).
-        // The same for where the subject will be in 0.75 s, at half weight, so that the
-        // camera steps out of the subject's way before it is crowded.
-        let fit = self.fit_distance(&track.states[i]);
-        let c = track.states[i].center();
-        let soon = track.states[(i + (0.75 * self.request.fps) as usize).min(track.states.len() - 1)].center();
+        if s > 0 {
+            // Holding still, and a stage's reach toward the desired position, from the
+            // previous stage's cheapest candidates.
+            let mut prev: Vec<(Vec3, f32)> = cands[s - 1].clone();
+            prev.sort_by(|a, b| a.1.total_cmp(&b.1));
+            let reach = r.max_speed_mps * (i - stages[s - 1]) as f32 / r.fps;
+            for c in prev.iter().take(16) {
+                points.push(c.0);
+                points.push(clamp_y(c.0 + (desired[i] - c.0).clamp_length_max(reach)));
+            }
+        }
+        let state = &track.states[i];
+        let later = &track.states[(i + soon).min(n - 1)];
+        let fit = placer.fit_distance(state);
         let lack = |p: Vec3, c: Vec3| (fit - Vec3::new(p.x - c.x, 0.0, p.z - c.z).length()).max(0.0);
-        let cost = |p: Vec3| p.distance(first) + 4.0 * lack(p, c) + 2.0 * lack(p, soon);
-        let mut variants: Vec<(f32, Vec3)> = points.into_iter().map(|p| (cost(p), p)).collect();
-        variants.sort_by(|a, b| a.0.total_cmp(&b.0));
-        for level in Level::ALL {
-            if level == Level::Any {
-                // Unseen from anywhere within reach: follow the breadcrumbs.
-                if let Some(p) = breadcrumb.filter(|&p| self.accepts(track, i, p, prev, level)) {
-                    return Some(p);
-                }
-            }
-            if let Some(p) = variants.iter().map(|v| v.1).find(|&p| self.accepts(track, i, p, prev, level)) {
-                return Some(p);
+        // Nearer than this the subject would overflow 95 % of the frame: such positions
+        // are used only where a stage has nothing else.
+        let overflow = fit * r.max_subject_height / 0.95;
+        let flat = |p: Vec3, c: Vec3| Vec3::new(p.x - c.x, 0.0, p.z - c.z).length();
+        let mut stage: Vec<(Vec3, f32)> = Vec::new();
+        for (near, roomy) in [(r.min_subject_distance_m, true), (r.min_subject_distance_m.min(LAST_RESORT_SUBJECT_DISTANCE_M), false)] {
+            stage = points
+                .iter()
+                .copied()
+                .filter(|&p| world.check_point(p).is_ok() && near_ok(i, p, near) && (!roomy || flat(p, state.center()) >= overflow))
+                .map(|p| {
+                    let vis = visible_fraction(world, p, &state.keypoints);
+                    let hidden = if vis < r.framing.min_visible { HIDDEN_COST } else { 0.0 } + PARTLY_HIDDEN_COST * (1.0 - vis);
+                    (p, p.distance(desired[i]) + FIT_COST * lack(p, state.center()) + 0.5 * FIT_COST * lack(p, later.center()) + hidden)
+                })
+                .collect();
+            if !stage.is_empty() {
+                break;
             }
         }
-        None
+        if stage.is_empty() {
+            return Err(i);
+        }
+        cands.push(stage);
     }
-}
-
-/// How much a placement must give, strictest first: the subject seen and fitting the
-/// frame, seen, or merely a valid reachable position (a short occlusion).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Level {
-    Framed,
-    Seen,
-    Any,
-}
-
-impl Level {
-    const ALL: [Level; 3] = [Level::Framed, Level::Seen, Level::Any];
+    // Viterbi. A move is tried only when it would improve its end's cost: then it must
+    // stay within the speed limit, cross no surface, and keep each frame between the
+    // stages (on the straight move) valid.
+    let near_last = LAST_RESORT_SUBJECT_DISTANCE_M.min(r.min_subject_distance_m);
+    let mut acc: Vec<Vec<f32>> = vec![cands[0].iter().map(|c| c.1).collect()];
+    let mut back: Vec<Vec<usize>> = vec![vec![usize::MAX; cands[0].len()]];
+    for s in 1..stages.len() {
+        let (i0, i1) = (stages[s - 1], stages[s]);
+        let dt = (i1 - i0) as f32 / r.fps;
+        let reach = r.max_speed_mps * dt * 1.001;
+        let want = desired[i1] - desired[i0];
+        let mut row = vec![f32::INFINITY; cands[s].len()];
+        let mut from = vec![usize::MAX; cands[s].len()];
+        for (j, &(b, cost_b)) in cands[s].iter().enumerate() {
+            let mut order: Vec<(f32, usize)> = cands[s - 1]
+                .iter()
+                .enumerate()
+                .filter(|(k, _)| acc[s - 1][*k].is_finite())
+                .map(|(k, &(a, _))| (acc[s - 1][k] + cost_b + 0.5 * ((b - a) - want).length(), k))
+                .collect();
+            order.sort_by(|x, y| x.0.total_cmp(&y.0));
+            // The cheapest feasible move into this candidate.
+            if let Some(&(total, k)) = order.iter().find(|&&(_, k)| {
+                let a = cands[s - 1][k].0;
+                a.distance(b) <= reach && !world.segment_hits(a, b) && (i0 + 1..i1).all(|i| {
+                    let p = a.lerp(b, (i - i0) as f32 / (i1 - i0) as f32);
+                    world.check_point(p).is_ok() && near_ok(i, p, near_last)
+                })
+            }) {
+                row[j] = total;
+                from[j] = k;
+            }
+        }
+        if row.iter().all(|c| !c.is_finite()) {
+            return Err(i1);
+        }
+        acc.push(row);
+        back.push(from);
+    }
+    let last = stages.len() - 1;
+    let (mut j, _) = acc[last].iter().enumerate().min_by(|a, b| a.1.total_cmp(b.1)).ok_or(0usize)?;
+    let mut chosen = vec![0usize; stages.len()];
+    for s in (0..stages.len()).rev() {
+        chosen[s] = j;
+        j = back[s][j];
+    }
+    let mut out = vec![cands[0][chosen[0]].0; n];
+    for s in 1..stages.len() {
+        let (a, b) = (cands[s - 1][chosen[s - 1]].0, cands[s][chosen[s]].0);
+        let (i0, i1) = (stages[s - 1], stages[s]);
+        for (i, slot) in out.iter_mut().enumerate().take(i1 + 1).skip(i0) {
+            *slot = a.lerp(b, (i - i0) as f32 / (i1 - i0) as f32);
+        }
+    }
+    Ok(out)
 }
 
 /// The point `d` meters (on the floor plane) from the subject's center at `t` along its
@@ -587,41 +632,37 @@ pub fn plan_follow(world: &CollisionWorld, subject: &Subject, request: &FollowRe
         }
         mode => {
             let a_start = azimuth(track.headings[0]);
-            let mut out: Vec<Vec3> = Vec::with_capacity(planned);
-            let mut prev = None;
-            for i in 0..planned {
-                let heading = azimuth(track.headings[i]);
-                let u = i as f32 / (planned - 1).max(1) as f32;
-                let ground = track.floors[i];
-                let desired = match mode {
-                    ShotMode::Follow => (heading + std::f32::consts::PI, d, h),
-                    ShotMode::Side => (heading + side * std::f32::consts::FRAC_PI_2, d, h),
-                    ShotMode::Lead => (heading, d, h),
-                    ShotMode::Orbit => (a_start + std::f32::consts::PI - side * request.orbit_rate * (times[i] - request.start_s), d, h),
-                    ShotMode::Dronie => {
-                        let e = smoothstep(u);
-                        let near = fit_distance.min(d);
-                        (heading + side * 0.5, near + (d - near) * e, h + 1.5 * e)
+            let desired: Vec<Vec3> = (0..planned)
+                .map(|i| {
+                    let heading = azimuth(track.headings[i]);
+                    let u = i as f32 / (planned - 1).max(1) as f32;
+                    let ground = track.floors[i];
+                    let (a, dist, height) = match mode {
+                        ShotMode::Follow => (heading + std::f32::consts::PI, d, h),
+                        ShotMode::Side => (heading + side * std::f32::consts::FRAC_PI_2, d, h),
+                        ShotMode::Lead => (heading, d, h),
+                        ShotMode::Orbit => (a_start + std::f32::consts::PI - side * request.orbit_rate * (times[i] - request.start_s), d, h),
+                        ShotMode::Dronie => {
+                            let e = smoothstep(u);
+                            let near = fit_distance.min(d);
+                            (heading + side * 0.5, near + (d - near) * e, h + 1.5 * e)
+                        }
+                        ShotMode::Rise => {
+                            let top = (domain_top - ground - 0.05).max(h);
+                            (heading + side * std::f32::consts::FRAC_PI_4, d, h + (top - h) * smoothstep(u))
+                        }
+                        ShotMode::Reveal | ShotMode::LockOff => unreachable!("placed above"),
+                    };
+                    let ring = track.ground(i) + dir(a) * dist + Vec3::Y * height;
+                    match mode {
+                        // Follow and lead keep to the subject's own trail where it is long
+                        // enough: the camera goes where the subject went (or is going).
+                        ShotMode::Follow | ShotMode::Lead => trail_point(subject, times[i], d, h, mode == ShotMode::Lead).unwrap_or(ring),
+                        _ => ring,
                     }
-                    ShotMode::Rise => {
-                        let top = (domain_top - ground - 0.05).max(h);
-                        (heading + side * std::f32::consts::FRAC_PI_4, d, h + (top - h) * smoothstep(u))
-                    }
-                    ShotMode::Reveal | ShotMode::LockOff => unreachable!("placed above"),
-                };
-                let p = match mode {
-                    // Follow and lead keep to the subject's own trail where it is long
-                    // enough: the camera goes where the subject went (or is going).
-                    ShotMode::Follow | ShotMode::Lead => trail_point(subject, times[i], d, h, mode == ShotMode::Lead)
-                        .filter(|&p| placer.accepts(&track, i, p, prev, Level::Framed))
-                        .or_else(|| placer.place(subject, &track, i, desired, prev)),
-                    _ => placer.place(subject, &track, i, desired, prev),
-                }
-                .ok_or_else(|| no_place(i))?;
-                out.push(p);
-                prev = Some(p);
-            }
-            out
+                })
+                .collect();
+            stage_path(&placer, subject, &track, &desired).map_err(no_place)?
         }
     };
 
@@ -694,7 +735,7 @@ fn smooth_positions(world: &CollisionWorld, raw: &[Vec3], track: &Track, request
     let step = request.max_speed_mps / request.fps * 1.001;
     let ok = |out: &[Vec3], i: usize, p: Vec3| -> bool {
         world.check_point(p).is_ok()
-            && !track.states[i].keypoints.iter().any(|k| k.distance(p) < request.min_subject_distance_m)
+            && !track.states[i].keypoints.iter().any(|k| k.distance(p) < request.min_subject_distance_m.min(LAST_RESORT_SUBJECT_DISTANCE_M))
             && (i == 0 || (out[i - 1].distance(p) <= step.max(raw[i - 1].distance(raw[i])) && !world.segment_hits(out[i - 1], p)))
             && (i + 1 >= out.len() || (out[i + 1].distance(p) <= step.max(raw[i].distance(raw[i + 1])) && !world.segment_hits(p, out[i + 1])))
     };
@@ -704,7 +745,7 @@ fn smooth_positions(world: &CollisionWorld, raw: &[Vec3], track: &Track, request
         let bad: Vec<usize> = (0..n)
             .filter(|&i| {
                 world.check_point(out[i]).is_err()
-                    || track.states[i].keypoints.iter().any(|k| k.distance(out[i]) < request.min_subject_distance_m)
+                    || track.states[i].keypoints.iter().any(|k| k.distance(out[i]) < request.min_subject_distance_m.min(LAST_RESORT_SUBJECT_DISTANCE_M))
                     || (i > 0 && (out[i - 1].distance(out[i]) > step.max(raw[i - 1].distance(raw[i])) || world.segment_hits(out[i - 1], out[i])))
             })
             .collect();
@@ -740,6 +781,10 @@ fn smooth_positions(world: &CollisionWorld, raw: &[Vec3], track: &Track, request
     }
     out
 }
+
+/// The nearest a cornered camera comes to a keypoint when nothing farther is reachable
+/// ([`FollowRequest::min_subject_distance_m`] otherwise), meters.
+pub const LAST_RESORT_SUBJECT_DISTANCE_M: f32 = 0.4;
 
 /// Relaxation rounds of the camera path's elastic band.
 const ELASTIC_ROUNDS: usize = 40;
@@ -827,19 +872,21 @@ fn reveal_path(placer: &Placer<'_>, track: &Track, subject: &Subject, n: usize) 
     let mut best: Option<(f32, Vec<Vec3>)> = None;
     let mut ends = 0;
     let heading = azimuth(track.headings[last]);
-    for ds in [1.0f32, 0.8, 1.25] {
+    for (ds, dh) in [(1.0f32, 0.0f32), (0.8, 0.0), (1.25, 0.0), (1.0, 0.4), (0.8, 0.4)] {
         for k in 0..16 {
             let a = heading + std::f32::consts::PI + k as f32 * std::f32::consts::TAU / 16.0;
-            let e = end_ground + dir(a) * d * ds + Vec3::Y * h;
+            let e = end_ground + dir(a) * d * ds + Vec3::Y * (h + dh);
             if world.check_point(e).is_err() || too_close(e, last) || !(0..4).all(|j| seen(e, last - j * (n / 3) / 3)) {
                 continue;
             }
             ends += 1;
             let out = dir(a);
             let across = Vec3::new(-out.z, 0.0, out.x);
-            for (da, db) in [(0.6f32, 0.0f32), (1.0, 0.0), (1.5, 0.0), (2.0, 0.0), (2.5, 0.0), (3.0, 0.0), (1.0, 1.0), (2.0, 1.0), (0.0, 1.5), (0.0, 2.5)] {
+            // Starts beside the end (a truck), behind it (a push in), and below it (a
+            // crane up from behind furniture).
+            for (da, db, dy) in [(0.6f32, 0.0f32, 0.0f32), (1.0, 0.0, 0.0), (1.5, 0.0, 0.0), (2.0, 0.0, 0.0), (2.5, 0.0, 0.0), (3.0, 0.0, 0.0), (1.0, 1.0, 0.0), (2.0, 1.0, 0.0), (0.0, 1.5, 0.0), (0.0, 2.5, 0.0), (0.0, 0.0, -0.8), (0.0, 0.0, -1.1), (0.7, 0.0, -0.9), (0.0, 0.7, -1.0)] {
                 for sgn in [1.0f32, -1.0] {
-                    let s = e + across * (sgn * da) + out * db;
+                    let s = e + across * (sgn * da) + out * db + Vec3::Y * dy;
                     if world.check_point(s).is_err() || world.segment_hits(s, e) || seen(s, 0) {
                         continue;
                     }
