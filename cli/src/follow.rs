@@ -20,8 +20,12 @@ fn parse_gait(s: &str) -> Result<Gait, String> {
     Gait::from_name(s).ok_or_else(|| format!("unknown figure motion {s:?} (walk, jog, turn or stretch)"))
 }
 
+/// Floor points of `--figure-path`.
+#[derive(Clone, Debug)]
+struct FloorPath(Vec<[f32; 3]>);
+
 /// `x,z;x,z;…` floor points in meters (y = 0) or `x,y,z;…`.
-fn parse_points(s: &str) -> Result<Vec<[f32; 3]>, String> {
+fn parse_points(s: &str) -> Result<FloorPath, String> {
     s.split(';')
         .filter(|p| !p.trim().is_empty())
         .map(|p| {
@@ -32,7 +36,8 @@ fn parse_points(s: &str) -> Result<Vec<[f32; 3]>, String> {
                 _ => Err(format!("{p:?}: expected x,z or x,y,z (meters)")),
             }
         })
-        .collect()
+        .collect::<Result<Vec<_>, _>>()
+        .map(FloorPath)
 }
 
 /// Arguments of `gait follow`.
@@ -53,7 +58,7 @@ pub struct FollowArgs {
     /// The figure's floor path `x,z;x,z;…` (meters). Default: a walk across the scene's
     /// floor seeded by --path-seed.
     #[arg(long, requires = "figure", allow_hyphen_values = true, value_parser = parse_points)]
-    figure_path: Option<Vec<[f32; 3]>>,
+    figure_path: Option<FloorPath>,
     /// Seed of the figure's walk.
     #[arg(long, default_value_t = 0)]
     path_seed: u64,
@@ -114,7 +119,7 @@ pub fn run(args: FollowArgs) -> anyhow::Result<()> {
         subjects.extend(read_path_file(file)?.into_iter().map(SubjectSpec::Path));
     }
     if let Some(gait) = args.figure {
-        subjects.push(SubjectSpec::Figure(FigureSpec { gait, path: args.figure_path.clone(), seed: args.path_seed, speed_mps: args.speed, ..FigureSpec::default() }));
+        subjects.push(SubjectSpec::Figure(FigureSpec { gait, path: args.figure_path.clone().map(|p| p.0), seed: args.path_seed, speed_mps: args.speed, ..FigureSpec::default() }));
     }
     let options = SceneOptions { subjects, ..args.load.scene_options(None)? };
     let host = HostScene::load(&args.scene, &options)?;

@@ -64,6 +64,7 @@ fn report(host: &HostScene, load_seconds: f64) -> anyhow::Result<serde_json::Val
         "bounds": aabb_json(&scene.bounds()),
         "domain": domain_json(&host.stage().domain()),
         "start_poses": scene.start_poses.iter().map(|p| p.to_array()).collect::<Vec<_>>(),
+        "subjects": scene.subjects.iter().map(|s| json!({ "name": s.name, "parts": s.parts.len(), "instance_id": s.instance_id, "duration_s": s.duration_s() })).collect::<Vec<_>>(),
         "fingerprint": scene.fingerprint(),
         "load_seconds": load_seconds,
         "warnings": scene.metadata.warnings,
@@ -99,6 +100,10 @@ pub fn run(args: InfoArgs) -> anyhow::Result<()> {
         println!("orbit       around {} m at {:.3} .. {:.3} m", fmt3(&o["center"]), o["distance"][0].as_f64().unwrap_or(0.0), o["distance"][1].as_f64().unwrap_or(0.0));
     }
     println!("start poses {}", scene.start_poses.len());
+    println!("subjects    {}", scene.subjects.len());
+    for subject in &scene.subjects {
+        println!("  {:?}: {} parts, id {}, {:.2} s of motion", subject.name, subject.parts.len(), subject.instance_id, subject.duration_s());
+    }
     println!("unit scale  {}", scene.metadata.unit_scale);
     println!("fingerprint {}", r["fingerprint"].as_str().unwrap_or(""));
     let k = &r["kind"];

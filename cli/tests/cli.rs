@@ -379,3 +379,33 @@ fn objects_get_presets_and_a_turntable_from_the_cli() {
     let bad = gait(&["tour", "--scene", "builtin:room", "--move", "orbit"]);
     assert!(!bad.status.success() && String::from_utf8_lossy(&bad.stderr).contains("object scene"));
 }
+
+#[test]
+fn follow_films_the_figure_and_refuses_bad_arguments_by_name() {
+    let out = gait(&["follow", "--scene", "builtin:room", "--figure", "walk", "--path-seed", "2", "--mode", "orbit", "--duration", "3", "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("gait follow --json prints JSON");
+    assert_eq!(doc["mode"], "orbit");
+    assert_eq!(doc["subject"], "figure");
+    assert_eq!(doc["frames"].as_array().unwrap().len(), 73, "3 s at 24 fps, both ends");
+    assert_eq!(doc["metrics"]["cut_frames"], 0);
+    // A figure path of our own, and the summary.
+    let out = gait(&["follow", "--scene", "builtin:office", "--figure", "jog", "--figure-path", "1,1;6,1;6,4", "--mode", "side"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success() && text.contains("side shot of \"figure\"") && text.contains("framing error"), "{text}{}", String::from_utf8_lossy(&out.stderr));
+    for (args, needle) in [
+        (vec!["follow", "--scene", "builtin:room", "--figure", "walk", "--mode", "spin"], "unknown mode \"spin\""),
+        (vec!["follow", "--scene", "builtin:room", "--figure", "fly"], "unknown figure motion \"fly\""),
+        (vec!["follow", "--scene", "builtin:room"], "no moving subjects"),
+        (vec!["follow", "--scene", "builtin:room", "--figure", "walk", "--fps", "0"], "fps:"),
+        (vec!["follow", "--scene", "builtin:room", "--figure", "walk", "--figure-path", "1,x"], "--figure-path"),
+        (vec!["follow", "--scene", "builtin:room", "--subject-path", "/nonexistent/path.json"], "/nonexistent/path.json"),
+    ] {
+        let out = gait(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success() && err.contains(needle), "{args:?}: {err}");
+        assert!(!err.contains("panicked") && !err.contains("internal error"), "{args:?}: {err}");
+    }
+    let info = info_json("builtin:room");
+    assert_eq!(info["subjects"].as_array().unwrap().len(), 0);
+}

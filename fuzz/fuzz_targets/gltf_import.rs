@@ -1,13 +1,16 @@
 //! Feeds arbitrary bytes to the glTF importer, as they are (JSON, or GLB when they start
 //! with the `glTF` magic) and wrapped as the JSON chunk of a well-formed GLB container.
-//! Any panic is a bug: malformed input must give a `GltfError`.
+//! Animated nodes become moving subjects, sampled over their motion. Any panic is a
+//! bug: malformed input must give a `GltfError`.
 #![no_main]
 
 use gait_importers::gltf;
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
-    let _ = gltf::load_from_slice(data, None, "fuzz.gltf");
+    if let Ok(scene) = gltf::load_from_slice(data, None, "fuzz.gltf") {
+        gait_fuzz::sample_subjects(&scene);
+    }
     if !data.starts_with(b"glTF") && data.len() < u32::MAX as usize - 64 {
         let _ = gltf::load_from_slice(&as_glb_json_chunk(data), None, "fuzz.glb");
     }

@@ -55,3 +55,45 @@ pub fn split_files(data: &[u8]) -> Vec<&[u8]> {
     parts.push(rest);
     parts
 }
+
+/// A 6 × 2.6 × 4 m room (an inward box) with a 0.5 m cube labelled `box` in it, for
+/// targets that move scene meshes.
+pub fn small_room() -> gait_runtime::Scene {
+    use gait_runtime::{Material, Mesh, Scene, SceneMetadata};
+    use glam::Vec3;
+    let cube = |min: Vec3, max: Vec3, inward: bool, id: u32, label: &str| {
+        let c = |i: usize| Vec3::new(if i & 1 == 0 { min.x } else { max.x }, if i & 2 == 0 { min.y } else { max.y }, if i & 4 == 0 { min.z } else { max.z });
+        let quads = [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]];
+        let mut indices = Vec::new();
+        for q in quads {
+            for mut t in [[q[0], q[1], q[2]], [q[0], q[2], q[3]]] {
+                if inward {
+                    t.swap(1, 2);
+                }
+                indices.extend(t.iter().map(|&i| i as u32));
+            }
+        }
+        let mut m = Mesh { name: label.into(), label: label.into(), instance_id: id, positions: (0..8).map(c).collect(), normals: vec![], uvs: vec![], indices, material: Material::default() };
+        m.compute_normals();
+        m
+    };
+    let mut scene = Scene::new(SceneMetadata { name: "fuzz".into(), source: "fuzz".into(), unit_scale: 1.0, warnings: vec![] });
+    scene.meshes.push(cube(Vec3::ZERO, Vec3::new(6.0, 2.6, 4.0), true, 1, "room"));
+    scene.meshes.push(cube(Vec3::new(1.0, 0.0, 1.0), Vec3::new(1.5, 0.5, 1.5), false, 2, "box"));
+    scene
+}
+
+/// Samples every subject of `scene` at 16 times over its motion and a little beyond (the
+/// tracks, the figure's pose, the posed meshes), so the targets reach the motion code.
+pub fn sample_subjects(scene: &gait_runtime::Scene) {
+    for subject in &scene.subjects {
+        let d = subject.duration_s();
+        let d = if d.is_finite() { d.clamp(0.0, 1e6) } else { 0.0 };
+        for k in 0..16 {
+            let t = -0.5 + (d + 1.0) * k as f32 / 15.0;
+            let state = subject.state_at(t);
+            let _ = state.center();
+            let _ = subject.posed_meshes(t);
+        }
+    }
+}

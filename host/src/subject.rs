@@ -106,13 +106,18 @@ pub fn read_path_file(path: &std::path::Path) -> Result<Vec<PathSubjectSpec>, Ho
     if bytes.len() as u64 > MAX_PATH_FILE_BYTES {
         return Err(bad(format!("larger than {MAX_PATH_FILE_BYTES} bytes, the most a path file may have")));
     }
+    parse_path_specs(&bytes).map_err(bad)
+}
+
+/// The path subjects of a `--subject-path` JSON text: one [`PathSubjectSpec`] or a list.
+pub fn parse_path_specs(bytes: &[u8]) -> Result<Vec<PathSubjectSpec>, String> {
     #[derive(Deserialize)]
     #[serde(untagged)]
     enum OneOrMany {
         One(PathSubjectSpec),
         Many(Vec<PathSubjectSpec>),
     }
-    match serde_json::from_slice::<OneOrMany>(&bytes).map_err(|e| bad(e.to_string()))? {
+    match serde_json::from_slice::<OneOrMany>(bytes).map_err(|e| format!("not a path subject or a list of them: {e}"))? {
         OneOrMany::One(s) => Ok(vec![s]),
         OneOrMany::Many(v) => Ok(v),
     }
@@ -123,8 +128,11 @@ fn finite3(p: &[f32; 3]) -> bool {
 }
 
 /// Adds `specs` to `scene` (named `source` in messages): figures on their paths or seeded
-/// walks over its floor, selected meshes moved onto their paths.
-pub(crate) fn add_subjects(scene: &mut Scene, source: &str, specs: &[SubjectSpec]) -> Result<(), HostError> {
+/// walks over its floor, selected meshes moved onto their paths. [`HostScene`] does this
+/// with [`SceneOptions::subjects`](crate::SceneOptions::subjects).
+///
+/// [`HostScene`]: crate::HostScene
+pub fn add_subjects(scene: &mut Scene, source: &str, specs: &[SubjectSpec]) -> Result<(), HostError> {
     if specs.len() > MAX_SUBJECTS {
         return Err(HostError::out_of_range("subjects", specs.len(), format!("at most {MAX_SUBJECTS}")));
     }
