@@ -3,7 +3,9 @@
 //! any `struct_size` the bytes claim up to that is readable). Runtime configs and scene
 //! descriptions go through the real entry points; tour and shot requests, and rig
 //! descriptions on a tour request, are read and checked as `gait_suggest_tour` /
-//! `gait_suggest_shots` read them, without planning (nor loading the rig's files).
+//! `gait_suggest_shots` read them, without planning (nor loading the rig's files);
+//! follow requests, figure and path-subject descriptions as `gait_follow` /
+//! `gait_scene_add_figure` / `gait_scene_add_path_subject` read them.
 //! Pointer fields are kept NULL or valid, as the header requires of a caller (a rig's
 //! arrays hold `GAIT_MAX_RIG_*` strings, so any count the bytes claim up to that is
 //! readable). A panic crossing the boundary (`GAIT_STATUS_INTERNAL`) or a read past
@@ -14,7 +16,7 @@ use std::mem::size_of;
 
 use std::ffi::{c_char, CString};
 
-use gait::{GaitRigDesc, GaitRuntime, GaitRuntimeConfig, GaitSceneBuilder, GaitSceneDesc, GaitShotsRequest, GaitStatus, GaitTourRequest, GAIT_MAX_RIG_ATTACHMENTS, GAIT_MAX_RIG_PACKAGES};
+use gait::{GaitFigureDesc, GaitFollowRequest, GaitPathSubjectDesc, GaitRigDesc, GaitRuntime, GaitRuntimeConfig, GaitSceneBuilder, GaitSceneDesc, GaitShotsRequest, GaitStatus, GaitTourRequest, GAIT_MAX_PATH_POINTS, GAIT_MAX_RIG_ATTACHMENTS, GAIT_MAX_RIG_PACKAGES};
 use libfuzzer_sys::fuzz_target;
 
 /// `bytes` in 8-aligned storage of at least `size_of::<T>()` bytes, and the caller's
@@ -69,7 +71,11 @@ fuzz_target!(|data: &[u8]| {
     let strings = RigStrings::new();
     // The rig a fuzzed request's non-NULL `rig` points to: one URDF, nothing else.
     let valid_rig = GaitRigDesc { struct_size: size_of::<GaitRigDesc>() as u32, urdf: strings.strings[0].as_ptr(), attach_count: 0, attach: std::ptr::null(), base_position: [0.0; 3], base_yaw: 0.0, camera_link: std::ptr::null(), package_count: 0, package_names: std::ptr::null(), package_folders: std::ptr::null() };
-    let status = match kind % 5 {
+    // Any point count up to GAIT_MAX_PATH_POINTS is readable (as the header requires).
+    static POINTS: std::sync::OnceLock<Vec<f32>> = std::sync::OnceLock::new();
+    let points = POINTS.get_or_init(|| vec![0.5f32; 3 * GAIT_MAX_PATH_POINTS as usize]);
+    let fix_str = |p: *const c_char| if p.is_null() { p } else { strings.strings[0].as_ptr() };
+    let status = match kind % 8 {
         0 => {
             let storage = as_struct::<GaitRuntimeConfig>(bytes);
             let mut runtime: *mut GaitRuntime = std::ptr::null_mut();
@@ -117,7 +123,7 @@ fuzz_target!(|data: &[u8]| {
             // SAFETY: `storage` holds `struct_size` readable bytes.
             unsafe { gait::fuzzing::check_shots_request(storage.as_ptr().cast()) }
         }
-        _ => {
+        4 => {
             // A rig description on an otherwise default tour request.
             let mut storage = as_struct::<GaitRigDesc>(bytes);
             let desc = storage.as_mut_ptr().cast::<GaitRigDesc>();
@@ -130,6 +136,47 @@ fuzz_target!(|data: &[u8]| {
             // SAFETY: the request is complete; its rig holds `struct_size` readable bytes
             // whose pointers are NULL or valid for any count up to the maxima.
             unsafe { gait::fuzzing::check_tour_request(&request) }
+        }
+        5 => {
+            let mut storage = as_struct::<GaitFollowRequest>(bytes);
+            let r = storage.as_mut_ptr().cast::<GaitFollowRequest>();
+            // SAFETY: `storage` is 8-aligned and at least `sizeof(GaitFollowRequest)` long.
+            unsafe {
+                (*r).mode_name = if (*r).mode_name.is_null() { std::ptr::null() } else { c"orbit".as_ptr() };
+                (*r).subject = fix_str((*r).subject);
+            }
+            // SAFETY: `storage` holds `struct_size` readable bytes, its strings valid.
+            unsafe { gait::fuzzing::check_follow_request(storage.as_ptr().cast()) }
+        }
+        6 => {
+            let mut storage = as_struct::<GaitFigureDesc>(bytes);
+            let d = storage.as_mut_ptr().cast::<GaitFigureDesc>();
+            // SAFETY: as above; `points` holds GAIT_MAX_PATH_POINTS points.
+            unsafe {
+                (*d).name = fix_str((*d).name);
+                if !(*d).path_points.is_null() {
+                    (*d).path_points = points.as_ptr();
+                }
+            }
+            // SAFETY: `storage` holds `struct_size` readable bytes, its pointers valid.
+            unsafe { gait::fuzzing::check_figure_desc(storage.as_ptr().cast()) }
+        }
+        _ => {
+            let mut storage = as_struct::<GaitPathSubjectDesc>(bytes);
+            let d = storage.as_mut_ptr().cast::<GaitPathSubjectDesc>();
+            // SAFETY: as above; `points` holds GAIT_MAX_PATH_POINTS points (and as many times).
+            unsafe {
+                (*d).select = fix_str((*d).select);
+                (*d).name = fix_str((*d).name);
+                if !(*d).points.is_null() {
+                    (*d).points = points.as_ptr();
+                }
+                if !(*d).times_s.is_null() {
+                    (*d).times_s = points.as_ptr();
+                }
+            }
+            // SAFETY: `storage` holds `struct_size` readable bytes, its pointers valid.
+            unsafe { gait::fuzzing::check_path_subject_desc(storage.as_ptr().cast()) }
         }
     };
     assert_ne!(status, GaitStatus::Internal, "an internal error (a caught panic) on a caller's struct");

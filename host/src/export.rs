@@ -290,8 +290,8 @@ pub fn write_shots(dir: &Path, host: &HostScene, size: u32, report: &serde_json:
 /// What [`write_follow`] writes besides the JSON, USD and glTF files and the contact sheet.
 #[derive(Clone, Debug)]
 pub struct FollowExportOptions {
-    /// Width in pixels of the dense frames (the height follows the shot's aspect); 0 skips
-    /// the frames and the MP4. Default 384.
+    /// Width in pixels of the dense frames (the height follows the shot's aspect), at most
+    /// [`HostScene::MAX_VIEW_SIDE`]; 0 skips the frames and the MP4. Default 384.
     pub frame_width: u32,
     /// Write into a non-empty folder that holds no earlier export of ours. Default false.
     pub force: bool,
@@ -350,6 +350,9 @@ pub fn follow_document(host: &HostScene, shot: &FollowShot) -> Result<serde_json
 /// `options.frame_width` is 0 `frames/frame_NNN.png` and `follow.mp4` (with `ffmpeg` on
 /// PATH). `progress(done, total)` counts the dense frames rendered.
 pub fn write_follow(dir: &Path, host: &HostScene, shot: &FollowShot, options: &FollowExportOptions, progress: &mut dyn FnMut(usize, usize)) -> Result<TourExport, HostError> {
+    if options.frame_width > HostScene::MAX_VIEW_SIDE {
+        return Err(HostError::out_of_range("frame_width", options.frame_width, format!("0..={} pixels", HostScene::MAX_VIEW_SIDE)));
+    }
     let folder = export::prepare_export_dir(dir, "follow", options.force).map_err(folder_error(dir, "follow"))?;
     let mut out = TourExport::default();
     let subject = host.subject(Some(&shot.subject))?;

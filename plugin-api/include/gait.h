@@ -34,8 +34,11 @@
 // kinds (`scene_kind` in `GaitRuntimeConfig`, `GaitSceneDesc` and `GaitSceneInfo`). 6:
 // camera rigs: `GaitRigDesc`, `rig` in `GaitTourRequest` and `GaitShotsRequest`, and a
 // rig tour's joints (`gait_tour_rig_info`, `gait_tour_rig_joint_info`,
-// `gait_tour_rig_joint_name`, `gait_tour_rig_joints`).
-#define GAIT_ABI_VERSION 6
+// `gait_tour_rig_joint_name`, `gait_tour_rig_joints`). 7: moving subjects: builders
+// of files (`gait_scene_begin_load`), the built-in figure and path subjects
+// (`gait_scene_add_figure`, `gait_scene_add_path_subject`), shots of a moving subject
+// (`gait_follow` and its readback, `gait_follow_export`), `GAIT_STATUS_EXPORT`.
+#define GAIT_ABI_VERSION 7
 
 // The oldest ABI whose callers this library serves: their smaller structs are read
 // with the newer fields at their defaults.
@@ -105,6 +108,14 @@
 // (`GaitRigDesc.base_position`).
 #define GAIT_MAX_RIG_BASE_DISTANCE 100000.0
 
+// Most moving subjects a host adds to one scene (`gait_scene_add_figure`,
+// `gait_scene_add_path_subject`).
+#define GAIT_MAX_SUBJECTS 64
+
+// Most points of one subject's path (`GaitFigureDesc.path_point_count`,
+// `GaitPathSubjectDesc.point_count`).
+#define GAIT_MAX_PATH_POINTS 100000
+
 // What a `gait_*` call returns. `GAIT_STATUS_OK` is 0; every other value comes with a
 // message from `gait_last_error`.
 typedef enum GaitStatus {
@@ -129,13 +140,17 @@ typedef enum GaitStatus {
   GAIT_STATUS_POLICY = 7,
   // Rendering failed.
   GAIT_STATUS_RENDER = 8,
-  // Planning a tour or shots failed.
+  // Planning a tour, shots or a moving-subject shot failed.
   GAIT_STATUS_PLAN = 9,
   // A bug inside the library (a caught panic); please report the message.
   GAIT_STATUS_INTERNAL = 10,
   // A handle the call was using (its runtime, scene, policy or builder) was freed by
   // another thread while the call ran; the call created nothing. (ABI 4)
   GAIT_STATUS_DESTROYED = 11,
+  // An export file or folder could not be written (`gait_follow_export`: the folder
+  // is not ours, a file cannot be created or replaced); the message names the path.
+  // (ABI 7)
+  GAIT_STATUS_EXPORT = 12,
 } GaitStatus;
 
 // The up axis of the coordinates an engine passes in.
@@ -240,6 +255,106 @@ typedef uint32_t GaitJointUnit;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 
+// What the built-in figure does (`GaitFigureDesc::gait`). (ABI 7)
+enum GaitFigureGait
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  // Walks its path, 1.3 m/s by default.
+  GAIT_FIGURE_GAIT_WALK = 0,
+  // Jogs its path, 2.6 m/s by default.
+  GAIT_FIGURE_GAIT_JOG = 1,
+  // Turns on the spot at the path's start, a full turn every 4 s.
+  GAIT_FIGURE_GAIT_TURN = 2,
+  // Stands at the path's start and stretches, every 6 s.
+  GAIT_FIGURE_GAIT_STRETCH = 3,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum GaitFigureGait GaitFigureGait;
+#else
+typedef uint32_t GaitFigureGait;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+// A shot mode (`GaitFollowRequest::mode`). (ABI 7)
+enum GaitShotMode
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  // Behind the subject, keeping its distance (the default).
+  GAIT_SHOT_MODE_FOLLOW = 0,
+  // Beside the subject, tracking along.
+  GAIT_SHOT_MODE_SIDE = 1,
+  // In front of the subject, backing away as it comes.
+  GAIT_SHOT_MODE_LEAD = 2,
+  // Circling the subject.
+  GAIT_SHOT_MODE_ORBIT = 3,
+  // Starts close in front and pulls back and up.
+  GAIT_SHOT_MODE_DRONIE = 4,
+  // Rises from low beside the subject to high.
+  GAIT_SHOT_MODE_RISE = 5,
+  // Starts with the subject hidden behind an occluder and moves until it is seen.
+  GAIT_SHOT_MODE_REVEAL = 6,
+  // Stands still and pans to keep the subject framed.
+  GAIT_SHOT_MODE_LOCK_OFF = 7,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum GaitShotMode GaitShotMode;
+#else
+typedef uint32_t GaitShotMode;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+// Which side of the subject a side, orbit, rise or dronie shot takes, seen facing the way
+// the subject faces (`GaitFollowRequest::side`). (ABI 7)
+enum GaitShotSide
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  // The subject's left (the default); an orbit on the left turns clockwise seen from
+  // above.
+  GAIT_SHOT_SIDE_LEFT = 0,
+  // The subject's right.
+  GAIT_SHOT_SIDE_RIGHT = 1,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum GaitShotSide GaitShotSide;
+#else
+typedef uint32_t GaitShotSide;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+// Where in the frame the subject sits (`GaitFollowRequest::anchor`). (ABI 7)
+enum GaitFramingAnchor
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  // The center, shifted by the lead room against the motion (the default).
+  GAIT_FRAMING_ANCHOR_CENTER = 0,
+  // The vertical third line behind the motion, so the space ahead is open.
+  GAIT_FRAMING_ANCHOR_THIRDS = 1,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum GaitFramingAnchor GaitFramingAnchor;
+#else
+typedef uint32_t GaitFramingAnchor;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+// Opaque handle of a planned moving-subject shot: a camera pose, a subject clock time
+// and the judge's framing per frame, and the shot's measures. It keeps what its export
+// needs of the scene (the renderer, the subject) until it is freed, so it stays valid
+// after `gait_scene_free`. Free with `gait_follow_free` (or with its runtime). (ABI 7)
+typedef struct GaitFollow GaitFollow;
+
 // Opaque handle of a trained policy (policy.onnx + policy.json).
 typedef struct GaitPolicy GaitPolicy;
 
@@ -261,6 +376,119 @@ typedef struct GaitShots GaitShots;
 // Opaque handle of a planned tour: 16 keyframes and the dense path between them.
 typedef struct GaitTour GaitTour;
 
+// What `gait_follow` plans. Zero (and NULL) means "the default" for every field; a value
+// outside a field's range is `GAIT_STATUS_INVALID_ARGUMENT` naming it. (ABI 7)
+typedef struct GaitFollowRequest {
+  // `sizeof(GaitFollowRequest)`.
+  uint32_t struct_size;
+  // A `GaitShotMode` (0: follow). Ignored when `mode_name` is set, except that the two
+  // must agree when both are given.
+  uint32_t mode;
+  // The mode by name, NUL-terminated UTF-8 ("follow", "side", "lead", "orbit",
+  // "dronie", "rise", "reveal", "lock-off", as the CLI's `--mode`), or NULL: `mode`.
+  const char *mode_name;
+  // The subject's name, NUL-terminated UTF-8 (a figure's or path subject's name, or an
+  // animated node of the file), or NULL: the scene's only subject.
+  const char *subject;
+  // Camera distance from the subject in meters, (0, 100]; 0: the mode's (3; dronie's
+  // end 4.5, rise 2.5, lock-off 4).
+  float distance_m;
+  // Camera height above the subject's floor in meters, within ±100; 0: the mode's
+  // (1.6; side 1.4, rise's start 0.5). (Exactly 0 m is not expressible: use 0.001.)
+  float height_m;
+  // A `GaitShotSide` (0: left).
+  uint32_t side;
+  // Subject clock time of the first frame in seconds, ≥ 0 (0: the start of its
+  // motion).
+  float start_s;
+  // Length in seconds, > 0 and at most 36,000 frames at `fps`; 0: the subject's motion
+  // from `start_s`, 2 to 10 s.
+  float duration_s;
+  // Frames per second, (0, 240]; 0: 24.
+  float fps;
+  // Vertical field of view in radians, (0, π); 0: 60°.
+  float vertical_fov;
+  // Frame width / height, 0.1..=10; 0: 16 / 9.
+  float aspect;
+  // A `GaitFramingAnchor` (0: center).
+  uint32_t anchor;
+  // Orbit speed in radians per second, within ±10; 0: 25°/s.
+  float orbit_rate;
+} GaitFollowRequest;
+
+// Summary of a moving-subject shot (`gait_follow_info`): its request with every default
+// filled in. (ABI 7)
+typedef struct GaitFollowInfo {
+  // Set by the caller to `sizeof(GaitFollowInfo)`; on return, the bytes the library
+  // filled.
+  uint32_t struct_size;
+  // Frames: the duration at the frame rate, both ends included.
+  uint32_t frame_count;
+  // The `GaitShotMode`.
+  uint32_t mode;
+  // The `GaitShotSide`.
+  uint32_t side;
+  // The `GaitFramingAnchor`.
+  uint32_t anchor;
+  // Nonzero for a reveal shot that shows the subject: `revealed_frame` is set.
+  uint32_t revealed;
+  // A reveal's first frame with the subject seen (0 unless `revealed`).
+  uint32_t revealed_frame;
+  // Bytes of the subject's name (UTF-8, without the NUL): `gait_follow_subject_name`
+  // needs `subject_name_len + 1`.
+  uint32_t subject_name_len;
+  // Frames per second.
+  float fps;
+  // Subject clock time of the first frame, seconds.
+  float start_s;
+  // Length, seconds.
+  float duration_s;
+  // Vertical field of view, radians.
+  float vertical_fov;
+  // Frame width / height.
+  float aspect;
+  // Camera distance from the subject, meters.
+  float distance_m;
+  // Camera height above the subject's floor, meters.
+  float height_m;
+  // Orbit speed, radians per second.
+  float orbit_rate;
+} GaitFollowInfo;
+
+// The measures of a moving-subject shot (`gait_follow_metrics`). Screen distances are
+// fractions of the frame's width. (ABI 7)
+typedef struct GaitFollowMetrics {
+  // Set by the caller to `sizeof(GaitFollowMetrics)`; on return, the bytes the library
+  // filled.
+  uint32_t struct_size;
+  // Frames with the subject cut by the frame's edge (a keypoint outside the margin or
+  // behind the camera).
+  uint32_t cut_frames;
+  // Frames with the subject occluded (a reveal's frames before it is first seen are
+  // not counted).
+  uint32_t occluded_frames;
+  // Mean framing error: the subject's center from its target.
+  float framing_error_mean;
+  // 95th percentile of the framing error.
+  float framing_error_p95;
+  // Longest run of occluded frames, seconds.
+  float longest_occlusion_s;
+  // Mean magnitude of the camera's jerk, m/s³.
+  float jerk_mean;
+  // 95th percentile of the jerk magnitude, m/s³.
+  float jerk_p95;
+  // Closest approach of the camera to the static scene, meters.
+  float min_clearance_m;
+  // Closest approach of the camera to a subject keypoint, meters.
+  float min_subject_distance_m;
+  // Fastest camera motion, m/s.
+  float max_speed_mps;
+  // Mean framing score in [0, 1].
+  float framing_score_mean;
+  // Wall-clock planning time, seconds.
+  double planning_s;
+} GaitFollowMetrics;
+
 // A camera pose: position in meters (+Y up), yaw in radians (0 looks along −Z, positive
 // turns left, i.e. toward −X), pitch in radians (positive looks up). Every value finite;
 // |pitch| ≤ `GAIT_MAX_PITCH` (89°): a pose beyond is refused, not clamped.
@@ -271,6 +499,66 @@ typedef struct GaitPose {
   float yaw;
   float pitch;
 } GaitPose;
+
+// One frame of a moving-subject shot (`gait_follow_frame`). Screen points are fractions
+// of the frame, x right and y down from the top left corner. (ABI 7)
+typedef struct GaitFollowFrame {
+  // Set by the caller to `sizeof(GaitFollowFrame)`; on return, the bytes the library
+  // filled.
+  uint32_t struct_size;
+  // Camera pose (meters, radians).
+  struct GaitPose pose;
+  // Subject clock time of the frame, seconds.
+  float time_s;
+  // Screen distance of the subject's center from `target`, fraction of the width (1
+  // when the center is behind the camera).
+  float error;
+  // Fraction of the subject's keypoints visible from the camera, in [0, 1].
+  float visible;
+  // Framing score in [0, 1].
+  float score;
+  // Nonzero when a keypoint is outside the frame's margin or behind the camera.
+  uint32_t cut;
+  // Nonzero when too few keypoints are visible.
+  uint32_t occluded;
+  // Nonzero when the subject's center is in front of the camera: `center` is set.
+  uint32_t has_center;
+  // Screen point of the subject's center (0, 0 unless `has_center`).
+  float center[2];
+  // The screen point the shot aims the subject's center at.
+  float target[2];
+} GaitFollowFrame;
+
+// What `gait_follow_export` writes besides the JSON, USD and glTF files and the contact
+// sheet. Zero means "the default" for every field. (ABI 7)
+typedef struct GaitFollowExportOptions {
+  // `sizeof(GaitFollowExportOptions)`.
+  uint32_t struct_size;
+  // Width in pixels of the dense frames, 1..=`GAIT_MAX_VIEW_SIDE` (the height follows
+  // the shot's aspect); 0: 384.
+  uint32_t frame_width;
+  // Nonzero: no frames and no MP4 (`frame_width` must then be 0).
+  uint32_t no_frames;
+  // Nonzero: write into a non-empty folder that holds no earlier export of ours.
+  uint32_t force;
+} GaitFollowExportOptions;
+
+// What `gait_follow_export` wrote. (ABI 7)
+typedef struct GaitFollowExportInfo {
+  // Set by the caller to `sizeof(GaitFollowExportInfo)`; on return, the bytes the
+  // library filled.
+  uint32_t struct_size;
+  // Files and folders written (the `frames` folder counts as one; the list the
+  // folder's `gait-export.json` holds).
+  uint32_t written_count;
+  // PNG frames written under `frames/` (0 with `no_frames`).
+  uint32_t frame_count;
+  // Nonzero when `follow.mp4` was written.
+  uint32_t has_mp4;
+  // Nonzero when the frames were written but `ffmpeg` is not on PATH, so there is no
+  // `follow.mp4`.
+  uint32_t no_ffmpeg;
+} GaitFollowExportInfo;
 
 // The rig of a tour (`gait_tour_rig_info`). Without a rig every field past `struct_size`
 // is 0. (ABI 6)
@@ -443,6 +731,59 @@ typedef struct GaitSceneInfo {
   uint32_t scene_kind;
 } GaitSceneInfo;
 
+// The built-in figure (a person 1.75 m tall by default, with 13 keypoints the framing
+// is judged on) added to a scene by `gait_scene_add_figure`. Zero means "the default"
+// for every field. Everything is read during the call only (copied). (ABI 7)
+typedef struct GaitFigureDesc {
+  // `sizeof(GaitFigureDesc)`.
+  uint32_t struct_size;
+  // A `GaitFigureGait`: walk (0), jog, turn or stretch.
+  uint32_t gait;
+  // The subject's name (what `GaitFollowRequest::subject` names), NUL-terminated
+  // UTF-8, or NULL: "figure". Names are unique in a scene.
+  const char *name;
+  // `3 * path_point_count` floats: the floor points the figure walks through, x, y, z
+  // in meters in the scene (+Y up; y the floor's height), or NULL when
+  // `path_point_count` is 0.
+  const float *path_points;
+  // Points of `path_points`, 0..=`GAIT_MAX_PATH_POINTS`; 0: a walk across the scene's
+  // floor seeded by `seed`. Walk and jog need 2 or more; turn and stretch stand at the
+  // first.
+  uint32_t path_point_count;
+  // Speed along the path in m/s, (0, 12]; 0: the gait's (walk 1.3, jog 2.6).
+  float speed_mps;
+  // Seed of the walk across the floor when `path_point_count` is 0: the same seed
+  // gives the same walk.
+  uint64_t seed;
+  // Height in meters, 0.3..=3; 0: 1.75.
+  float height_m;
+} GaitFigureDesc;
+
+// Meshes of the scene moved along a path as one subject, added by
+// `gait_scene_add_path_subject`: the meshes `select` picks (a mesh name, label or
+// `id:N`, as `gait_scene_set_role` selects) leave the static scene; the subject's frame
+// starts at the bottom center of their box, faces −Z, and passes through `points`
+// facing its direction of travel. Everything is read during the call only (copied).
+// (ABI 7)
+typedef struct GaitPathSubjectDesc {
+  // `sizeof(GaitPathSubjectDesc)`.
+  uint32_t struct_size;
+  // Points of `points` (and of `times_s`), 1..=`GAIT_MAX_PATH_POINTS`.
+  uint32_t point_count;
+  // Which meshes move, NUL-terminated UTF-8. Required; it must pick some meshes and
+  // not all of them.
+  const char *select;
+  // The subject's name, NUL-terminated UTF-8, or NULL: `select`.
+  const char *name;
+  // `3 * point_count` floats: the points the subject's frame passes, x, y, z in meters
+  // in the scene (+Y up).
+  const float *points;
+  // `point_count` increasing times in seconds, one per point, or NULL: at `speed_mps`.
+  const float *times_s;
+  // Speed along the path in m/s when `times_s` is NULL, > 0; 0: 1 m/s.
+  float speed_mps;
+} GaitPathSubjectDesc;
+
 // A camera rig for `GaitTourRequest::rig` and `GaitShotsRequest::rig`: the URDF file
 // `urdf` with the `attach` files mounted in order, each on the deepest link so far (a
 // camera on an arm's flange), standing at `base_position` turned by `base_yaw`. Paths
@@ -614,6 +955,92 @@ extern "C" {
 // Never NULL.
 const char *gait_last_error(void);
 
+// Plans a shot of a moving subject of `scene` (a figure or path subject added to its
+// builder, or a node its file animates): the camera's pose at every frame, placed by the
+// mode relative to the subject, smoothed, kept in free space and aimed so the subject
+// sits on its framing target, and the judge's framing of each frame. On success `*out`
+// owns the shot (free it with `gait_follow_free`); on failure `*out` is NULL. An unknown
+// subject, mode or out-of-range field is `GAIT_STATUS_INVALID_ARGUMENT` naming it; a
+// shot that cannot be placed (no free position sees the subject) `GAIT_STATUS_PLAN`.
+// The same request on the same scene gives the same shot. If the scene or its runtime is
+// freed while this call plans, it returns `GAIT_STATUS_DESTROYED` and creates nothing.
+// (ABI 7)
+//
+// # Safety
+// `request` points to `request->struct_size` readable bytes whose strings are NULL or
+// NUL-terminated; `out` points to writable storage.
+enum GaitStatus gait_follow(struct GaitScene *scene_handle, const struct GaitFollowRequest *request, struct GaitFollow **out);
+
+// Fills `*info` with the shot's summary: the caller sets `struct_size`, the library
+// writes `min(struct_size, sizeof(GaitFollowInfo))` bytes and sets `struct_size` to
+// that. (ABI 7)
+//
+// # Safety
+// `info` points to `info->struct_size` writable bytes.
+enum GaitStatus gait_follow_info(struct GaitFollow *follow_handle, struct GaitFollowInfo *info);
+
+// Fills `*metrics` with the shot's measures: the caller sets `struct_size`, the library
+// writes `min(struct_size, sizeof(GaitFollowMetrics))` bytes and sets `struct_size` to
+// that. (ABI 7)
+//
+// # Safety
+// `metrics` points to `metrics->struct_size` writable bytes.
+enum GaitStatus gait_follow_metrics(struct GaitFollow *follow_handle, struct GaitFollowMetrics *metrics);
+
+// Fills `*frame` with frame `index` (0-based, below `GaitFollowInfo::frame_count`): its
+// camera pose, time and framing. The caller sets `struct_size`, the library writes
+// `min(struct_size, sizeof(GaitFollowFrame))` bytes and sets `struct_size` to that.
+// (ABI 7)
+//
+// # Safety
+// `frame` points to `frame->struct_size` writable bytes.
+enum GaitStatus gait_follow_frame(struct GaitFollow *follow_handle, uint32_t index, struct GaitFollowFrame *frame);
+
+// Writes the camera pose of every frame into `poses`, in frame order: `poses_len` is the
+// array's length, at least `GaitFollowInfo::frame_count`, else
+// `GAIT_STATUS_BUFFER_TOO_SMALL` (nothing written). (ABI 7)
+//
+// # Safety
+// `poses` points to `poses_len` writable `GaitPose`s.
+enum GaitStatus gait_follow_poses(struct GaitFollow *follow_handle, struct GaitPose *poses, size_t poses_len);
+
+// Writes the subject clock time of every frame in seconds into `times`, in frame order:
+// `times_len` is the array's length, at least `GaitFollowInfo::frame_count`, else
+// `GAIT_STATUS_BUFFER_TOO_SMALL` (nothing written). (ABI 7)
+//
+// # Safety
+// `times` points to `times_len` writable floats.
+enum GaitStatus gait_follow_times(struct GaitFollow *follow_handle, float *times, size_t times_len);
+
+// Writes the name of the shot's subject into `name` as NUL-terminated UTF-8. `name_len`
+// is the buffer's size in bytes, at least the name's bytes plus the NUL
+// (`GaitFollowInfo::subject_name_len` + 1), else `GAIT_STATUS_BUFFER_TOO_SMALL` (nothing
+// written). (ABI 7)
+//
+// # Safety
+// `name` points to `name_len` writable bytes.
+enum GaitStatus gait_follow_subject_name(struct GaitFollow *follow_handle, char *name, size_t name_len);
+
+// Writes the shot's exports into the folder `dir` (NUL-terminated UTF-8; created if
+// missing; it must be new, empty or hold an earlier export of ours unless
+// `options->force`), as `gait follow --out` does: `follow.json` (the request, the
+// measures and per frame its time, camera pose, framing and the subject's keypoints),
+// `follow.usda` (the camera and the subject's animation, to sublayer over the scene),
+// `follow.glb` (the camera animation), `contact_sheet.png` and, unless
+// `options->no_frames`, `frames/frame_NNN.png` and `follow.mp4` (with `ffmpeg` on PATH).
+// `options` may be NULL (the defaults); `info`, when not NULL, receives what was written
+// (the caller sets `struct_size`). A folder or file that cannot be written is
+// `GAIT_STATUS_EXPORT` naming it. (ABI 7)
+//
+// # Safety
+// `dir` is a NUL-terminated string; `options` is NULL or points to
+// `options->struct_size` readable bytes; `info` is NULL or points to
+// `info->struct_size` writable bytes.
+enum GaitStatus gait_follow_export(struct GaitFollow *follow_handle, const char *dir, const struct GaitFollowExportOptions *options, struct GaitFollowExportInfo *info);
+
+// Frees a moving-subject shot (waits for the calls in flight on it). (ABI 7)
+enum GaitStatus gait_follow_free(struct GaitFollow *follow_handle);
+
 // Renders the view from `pose` as `width × height` RGBA8 (sRGB, alpha 255, rows top to
 // bottom) into `rgba`, which must hold at least `width * height * 4` bytes
 // (`rgba_len`). `width` and `height` are 1..=`GAIT_MAX_VIEW_SIDE`; `vertical_fov` is in
@@ -702,6 +1129,19 @@ enum GaitStatus gait_scene_load(struct GaitRuntime *runtime_handle, const char *
 // `desc` points to a `GaitSceneDesc`; `out` points to writable storage.
 enum GaitStatus gait_scene_begin(struct GaitRuntime *runtime_handle, const struct GaitSceneDesc *desc, struct GaitSceneBuilder **out);
 
+// Starts a scene from a glTF or USD file or a built-in scene (`path` as in
+// `gait_scene_load`) that the caller completes before it is prepared: moving subjects
+// (`gait_scene_add_figure`, `gait_scene_add_path_subject`) and roles
+// (`gait_scene_set_role`, applied after the file's own). `gait_scene_end` then loads and
+// prepares it as `gait_scene_load` would (a file that cannot be read is
+// `GAIT_STATUS_SCENE` there), or `gait_scene_builder_free` abandons it. Meshes cannot
+// be added to it (`gait_scene_add_mesh` is `GAIT_STATUS_INVALID_ARGUMENT`). On success
+// `*out` owns the new builder. (ABI 7)
+//
+// # Safety
+// `path` is a NUL-terminated string; `out` points to writable storage.
+enum GaitStatus gait_scene_begin_load(struct GaitRuntime *runtime_handle, const char *path, struct GaitSceneBuilder **out);
+
 // Adds one mesh to a scene under construction (see `GaitMeshDesc`). A bad mesh is
 // refused and the builder stays usable.
 //
@@ -712,14 +1152,20 @@ enum GaitStatus gait_scene_add_mesh(struct GaitSceneBuilder *scene_builder, cons
 // Sets the role of every mesh, added before or after this call, whose label equals
 // `selector`, whose name is `mesh N` (the N-th mesh added, from 0), or `id:N` (instance
 // id N = mesh index + 1); case-insensitive, later calls win. Without a call, roles are
-// inferred from labels and geometry. `role` is a `GaitRole` value.
+// inferred from labels and geometry. `role` is a `GaitRole` value. On a builder from
+// `gait_scene_begin_load` (ABI 7) it applies to the file's meshes whose name, label or
+// `id:N` is `selector`, after the file's own roles (its `.roles.json`).
 //
 // # Safety
 // `selector` is a NUL-terminated string.
 enum GaitStatus gait_scene_set_role(struct GaitSceneBuilder *scene_builder, const char *selector, uint32_t role);
 
-// Finishes a scene: uploads it and builds its collision structure. The builder handle is
-// consumed whatever the outcome; on success `*out` owns the new scene.
+// Finishes a scene: loads it (a builder from `gait_scene_begin_load`), adds its moving
+// subjects, uploads it and builds its collision structure. The builder handle is
+// consumed whatever the outcome; on success `*out` owns the new scene. A subject the
+// scene cannot take (a path selector that picks no mesh, a figure path too short, a
+// seeded walk on a scene without floor, two subjects of one name) is
+// `GAIT_STATUS_INVALID_ARGUMENT` or `GAIT_STATUS_SCENE` naming it.
 //
 // # Safety
 // `out` points to writable storage.
@@ -728,8 +1174,9 @@ enum GaitStatus gait_scene_end(struct GaitSceneBuilder *scene_builder, struct Ga
 // Abandons a scene under construction (waits for calls in flight on it).
 enum GaitStatus gait_scene_builder_free(struct GaitSceneBuilder *scene_builder);
 
-// Frees a scene. Tours and shot lists made from it before stay valid (they belong to
-// the runtime). Calls in flight on the scene on other threads: this call waits until
+// Frees a scene. Tours, shot lists and moving-subject shots made from it before stay
+// valid (they belong to the runtime; a moving-subject shot keeps what its export needs
+// of the scene until it is freed). Calls in flight on the scene on other threads: this call waits until
 // they return; they return `GAIT_STATUS_DESTROYED` and create nothing.
 enum GaitStatus gait_scene_free(struct GaitScene *scene);
 
@@ -739,6 +1186,30 @@ enum GaitStatus gait_scene_free(struct GaitScene *scene);
 // # Safety
 // `info` points to `info->struct_size` writable bytes.
 enum GaitStatus gait_scene_info(struct GaitScene *scene_handle, struct GaitSceneInfo *info);
+
+// Adds the built-in figure to a scene under construction (a builder from
+// `gait_scene_begin` or `gait_scene_begin_load`), on its path or on a seeded walk across
+// the scene's floor; `gait_scene_end` places it, after the subjects added before it.
+// The desc's pointers, enum and count are checked here (a bad one is refused and the
+// builder stays usable); the path, speed and height when the scene is prepared. At most
+// `GAIT_MAX_SUBJECTS` subjects per scene. (ABI 7)
+//
+// # Safety
+// `figure` points to a `GaitFigureDesc` whose arrays hold the documented number of
+// elements.
+enum GaitStatus gait_scene_add_figure(struct GaitSceneBuilder *scene_builder, const struct GaitFigureDesc *figure);
+
+// Adds meshes of the scene moved along a path as one subject to a scene under
+// construction (a builder from `gait_scene_begin` or `gait_scene_begin_load`);
+// `gait_scene_end` moves them, after the subjects added before. The desc's pointers and
+// counts are checked here (a bad one is refused and the builder stays usable); the
+// selector, points and times when the scene is prepared. At most `GAIT_MAX_SUBJECTS`
+// subjects per scene. (ABI 7)
+//
+// # Safety
+// `subject` points to a `GaitPathSubjectDesc` whose arrays hold the documented number of
+// elements.
+enum GaitStatus gait_scene_add_path_subject(struct GaitSceneBuilder *scene_builder, const struct GaitPathSubjectDesc *subject);
 
 // Loads a policy: `path` is a folder holding policy.onnx and policy.json, or the .onnx
 // file itself (its manifest beside it with the .json extension). With

@@ -31,13 +31,17 @@ pub enum GaitStatus {
     Policy = 7,
     /// Rendering failed.
     Render = 8,
-    /// Planning a tour or shots failed.
+    /// Planning a tour, shots or a moving-subject shot failed.
     Plan = 9,
     /// A bug inside the library (a caught panic); please report the message.
     Internal = 10,
     /// A handle the call was using (its runtime, scene, policy or builder) was freed by
     /// another thread while the call ran; the call created nothing. (ABI 4)
     Destroyed = 11,
+    /// An export file or folder could not be written (`gait_follow_export`: the folder
+    /// is not ours, a file cannot be created or replaced); the message names the path.
+    /// (ABI 7)
+    Export = 12,
 }
 
 /// A failed call: its status and a message for `gait_last_error`.
@@ -62,9 +66,8 @@ impl From<gait_host::HostError> for FfiError {
             H::Argument { .. } => GaitStatus::InvalidArgument,
             H::Scene { .. } => GaitStatus::Scene,
             H::Policy { .. } => GaitStatus::Policy,
-            H::Plan { .. } => GaitStatus::Plan,
-            // The C ABI writes no exports; a host that someday does reports an I/O failure.
-            H::Export { .. } => GaitStatus::Internal,
+            H::Plan { .. } | H::Follow { .. } => GaitStatus::Plan,
+            H::Export { .. } => GaitStatus::Export,
         };
         Self::new(status, e.to_string())
     }

@@ -25,6 +25,7 @@ pub enum Object {
     Policy(Arc<gait_runtime::policy::Policy>),
     Tour(Arc<gait_runtime::plan::Tour>),
     Shots(Arc<Vec<gait_runtime::plan::Shot>>),
+    Follow(Arc<crate::follow::FollowState>),
 }
 
 impl Object {
@@ -36,6 +37,7 @@ impl Object {
             Object::Policy(_) => "policy",
             Object::Tour(_) => "tour",
             Object::Shots(_) => "shot list",
+            Object::Follow(_) => "follow shot",
         }
     }
 }

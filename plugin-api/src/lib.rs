@@ -24,6 +24,7 @@
 
 mod abi;
 mod error;
+mod follow;
 #[doc(hidden)]
 pub mod fuzzing;
 mod handle;
@@ -31,9 +32,14 @@ mod render;
 mod rig;
 mod runtime;
 mod scene;
+mod subject;
 mod tour;
 
 pub use error::{gait_last_error, GaitStatus};
+pub use follow::{
+    gait_follow, gait_follow_export, gait_follow_frame, gait_follow_free, gait_follow_info, gait_follow_metrics, gait_follow_poses, gait_follow_subject_name, gait_follow_times, GaitFollow, GaitFollowExportInfo, GaitFollowExportOptions, GaitFollowFrame, GaitFollowInfo, GaitFollowMetrics,
+    GaitFollowRequest, GaitFramingAnchor, GaitShotMode, GaitShotSide,
+};
 pub use render::{gait_render_view, GaitPose};
 pub use rig::{gait_tour_rig_info, gait_tour_rig_joint_info, gait_tour_rig_joint_name, gait_tour_rig_joints, GaitJointUnit, GaitRigDesc, GaitRigJointInfo, GaitTourRigInfo};
 pub use runtime::{gait_abi_version, gait_runtime_create, gait_runtime_destroy, gait_version, GaitRuntime, GaitRuntimeConfig, GaitSceneKind};
@@ -41,7 +47,8 @@ pub use tour::{
     gait_exclusion_add, gait_exclusion_clear, gait_exclusion_count, gait_exclusion_remove, gait_policy_free, gait_policy_load, gait_shot, gait_shots_count, gait_shots_free, gait_suggest_shots, gait_suggest_tour, gait_tour_free, gait_tour_info, gait_tour_keyframe,
     gait_tour_keyframe_count, gait_tour_sample, GaitKeyframe, GaitPlannerMode, GaitPolicy, GaitShot, GaitShots, GaitShotsRequest, GaitTour, GaitTourInfo, GaitTourRequest,
 };
-pub use scene::{gait_scene_add_mesh, gait_scene_begin, gait_scene_builder_free, gait_scene_end, gait_scene_free, gait_scene_info, gait_scene_load, gait_scene_set_role, GaitMeshDesc, GaitRole, GaitScene, GaitSceneBuilder, GaitSceneDesc, GaitSceneInfo, GaitUpAxis};
+pub use scene::{gait_scene_add_mesh, gait_scene_begin, gait_scene_begin_load, gait_scene_builder_free, gait_scene_end, gait_scene_free, gait_scene_info, gait_scene_load, gait_scene_set_role, GaitMeshDesc, GaitRole, GaitScene, GaitSceneBuilder, GaitSceneDesc, GaitSceneInfo, GaitUpAxis};
+pub use subject::{gait_scene_add_figure, gait_scene_add_path_subject, GaitFigureDesc, GaitFigureGait, GaitPathSubjectDesc};
 
 /// Version of the C ABI. Bumped when an existing function or struct changes meaning or
 /// a struct grows. 4: `GaitRuntimeConfig` grew the load limits; NULL handles are
@@ -51,8 +58,11 @@ pub use scene::{gait_scene_add_mesh, gait_scene_begin, gait_scene_builder_free, 
 /// kinds (`scene_kind` in `GaitRuntimeConfig`, `GaitSceneDesc` and `GaitSceneInfo`). 6:
 /// camera rigs: `GaitRigDesc`, `rig` in `GaitTourRequest` and `GaitShotsRequest`, and a
 /// rig tour's joints (`gait_tour_rig_info`, `gait_tour_rig_joint_info`,
-/// `gait_tour_rig_joint_name`, `gait_tour_rig_joints`).
-pub const GAIT_ABI_VERSION: u32 = 6;
+/// `gait_tour_rig_joint_name`, `gait_tour_rig_joints`). 7: moving subjects: builders
+/// of files (`gait_scene_begin_load`), the built-in figure and path subjects
+/// (`gait_scene_add_figure`, `gait_scene_add_path_subject`), shots of a moving subject
+/// (`gait_follow` and its readback, `gait_follow_export`), `GAIT_STATUS_EXPORT`.
+pub const GAIT_ABI_VERSION: u32 = 7;
 
 /// The oldest ABI whose callers this library serves: their smaller structs are read
 /// with the newer fields at their defaults.
@@ -104,6 +114,12 @@ pub const GAIT_MAX_RIG_PACKAGES: u32 = 64;
 /// Largest distance of a rig's base from the scene's origin, meters
 /// (`GaitRigDesc.base_position`).
 pub const GAIT_MAX_RIG_BASE_DISTANCE: f32 = 100_000.0;
+/// Most moving subjects a host adds to one scene (`gait_scene_add_figure`,
+/// `gait_scene_add_path_subject`).
+pub const GAIT_MAX_SUBJECTS: u32 = 64;
+/// Most points of one subject's path (`GaitFigureDesc.path_point_count`,
+/// `GaitPathSubjectDesc.point_count`).
+pub const GAIT_MAX_PATH_POINTS: u32 = 100_000;
 
 const _: () = {
     use gait_host::{HostScene, ShotSpec, TourSpec, AESTHETIC_SIZE_RANGE};
@@ -119,6 +135,7 @@ const _: () = {
     assert!(GAIT_MIN_VERTICAL_FOV == *HostScene::VERTICAL_FOV_RANGE.start() && GAIT_MAX_VERTICAL_FOV == *HostScene::VERTICAL_FOV_RANGE.end());
     assert!(GAIT_MAX_RIG_BASE_DISTANCE == gait_host::RigSpec::MAX_BASE_DISTANCE_M);
     assert!(GAIT_MAX_RIG_ATTACHMENTS as usize == gait_host::RigSpec::MAX_ATTACHMENTS && GAIT_MAX_RIG_PACKAGES as usize == gait_host::RigSpec::MAX_PACKAGES);
+    assert!(GAIT_MAX_SUBJECTS as usize == gait_host::subject::MAX_SUBJECTS && GAIT_MAX_PATH_POINTS as usize == gait_host::subject::MAX_PATH_POINTS);
 };
 
 /// Live handles of every kind (for leak checks in tests).

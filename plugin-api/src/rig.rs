@@ -60,7 +60,7 @@ unsafe impl Versioned for GaitRigDesc {
 ///
 /// # Safety
 /// `ptr` is NULL or a NUL-terminated string.
-unsafe fn text(ptr: *const c_char, name: &str, what: &str) -> FfiResult<String> {
+pub(crate) unsafe fn text(ptr: *const c_char, name: &str, what: &str) -> FfiResult<String> {
     // SAFETY: forwarded contract.
     let s = unsafe { string_arg(ptr, name) }?;
     if s.is_empty() {
@@ -70,7 +70,7 @@ unsafe fn text(ptr: *const c_char, name: &str, what: &str) -> FfiResult<String> 
 }
 
 /// `count` if it is at most `max`, else the out-of-range error naming `name`.
-fn count_arg(count: u32, max: u32, name: &str) -> FfiResult<usize> {
+pub(crate) fn count_arg(count: u32, max: u32, name: &str) -> FfiResult<usize> {
     if count > max {
         return Err(FfiError::new(GaitStatus::InvalidArgument, format!("{name} {count} is out of range (allowed: 0..={max})")));
     }

@@ -3,7 +3,8 @@
 use std::ffi::c_char;
 use std::sync::{Arc, Mutex};
 
-use gait_host::{HostScene, SceneOptions};
+use gait_host::{HostScene, SceneOptions, SubjectSpec};
+use gait_runtime::roles::RoleOverride;
 use gait_runtime::scene::{Material, Mesh, Scene, SceneMetadata, Texture};
 use gait_runtime::{Aabb, SceneKind, SourceFrame, UpAxis};
 use glam::{Mat3, Mat4, Vec2, Vec3};
@@ -161,12 +162,21 @@ unsafe impl Versioned for GaitSceneInfo {
 pub struct SceneBuilder {
     runtime: Arc<RuntimeState>,
     runtime_key: u64,
+    /// The file or `builtin:` scene `gait_scene_begin_load` named, loaded by
+    /// `gait_scene_end`; `None` for meshes pushed with `gait_scene_add_mesh`.
+    file: Option<String>,
     scene: Scene,
     /// Caller coordinates → meters, +Y up.
     to_world: Mat4,
     /// The camera box of the desc, world frame.
     camera_domain: Option<Aabb>,
     scene_kind: Option<SceneKind>,
+    /// `gait_scene_set_role` calls on a builder of a file, applied after the file's own
+    /// roles, in order.
+    roles: Vec<RoleOverride>,
+    /// Moving subjects to add (`gait_scene_add_figure`, `gait_scene_add_path_subject`),
+    /// in order.
+    pub(crate) subjects: Vec<SubjectSpec>,
 }
 
 /// Loads a glTF (.gltf, .glb) or USD (.usd, .usda, .usdc, .usdz) file, or a built-in
@@ -225,7 +235,7 @@ pub unsafe extern "C" fn gait_scene_begin(runtime_handle: *mut GaitRuntime, desc
         let name = if desc.name.is_null() { "host scene".to_string() } else { unsafe { string_arg(desc.name, "desc.name") }? };
         let scene = Scene::new(SceneMetadata { name, source: "host".into(), unit_scale: meters_per_unit, warnings: Vec::new() });
         let scene_kind = crate::runtime::scene_kind_arg(desc.scene_kind, "desc->scene_kind")?;
-        let builder = SceneBuilder { runtime: rt, runtime_key: rt_key, scene, to_world, camera_domain, scene_kind };
+        let builder = SceneBuilder { runtime: rt, runtime_key: rt_key, file: None, scene, to_world, camera_domain, scene_kind, roles: Vec::new(), subjects: Vec::new() };
         let key = call.insert(rt_key, Object::SceneBuilder(Arc::new(Mutex::new(builder))))?;
         // SAFETY: checked non-null above.
         unsafe { *out = handle::ptr(key) };
@@ -233,7 +243,39 @@ pub unsafe extern "C" fn gait_scene_begin(runtime_handle: *mut GaitRuntime, desc
     })
 }
 
-fn builder(call: &mut Call, ptr: *const GaitSceneBuilder) -> FfiResult<Arc<Mutex<SceneBuilder>>> {
+/// Starts a scene from a glTF or USD file or a built-in scene (`path` as in
+/// `gait_scene_load`) that the caller completes before it is prepared: moving subjects
+/// (`gait_scene_add_figure`, `gait_scene_add_path_subject`) and roles
+/// (`gait_scene_set_role`, applied after the file's own). `gait_scene_end` then loads and
+/// prepares it as `gait_scene_load` would (a file that cannot be read is
+/// `GAIT_STATUS_SCENE` there), or `gait_scene_builder_free` abandons it. Meshes cannot
+/// be added to it (`gait_scene_add_mesh` is `GAIT_STATUS_INVALID_ARGUMENT`). On success
+/// `*out` owns the new builder. (ABI 7)
+///
+/// # Safety
+/// `path` is a NUL-terminated string; `out` points to writable storage.
+#[no_mangle]
+pub unsafe extern "C" fn gait_scene_begin_load(runtime_handle: *mut GaitRuntime, path: *const c_char, out: *mut *mut GaitSceneBuilder) -> GaitStatus {
+    guard("gait_scene_begin_load", || {
+        // SAFETY: writable or NULL by contract.
+        let out = unsafe { out_ptr(out) }?;
+        let mut call = Call::new();
+        let (rt, rt_key) = runtime(&mut call, runtime_handle)?;
+        // SAFETY: NUL-terminated by contract.
+        let spec = unsafe { string_arg(path, "path") }?;
+        if spec.is_empty() {
+            return Err(FfiError::new(GaitStatus::InvalidArgument, "`path` is empty (a scene file or builtin:NAME)"));
+        }
+        let scene = Scene::new(SceneMetadata::default());
+        let builder = SceneBuilder { runtime: rt, runtime_key: rt_key, file: Some(spec), scene, to_world: Mat4::IDENTITY, camera_domain: None, scene_kind: None, roles: Vec::new(), subjects: Vec::new() };
+        let key = call.insert(rt_key, Object::SceneBuilder(Arc::new(Mutex::new(builder))))?;
+        // SAFETY: checked non-null above.
+        unsafe { *out = handle::ptr(key) };
+        Ok(())
+    })
+}
+
+pub(crate) fn builder(call: &mut Call, ptr: *const GaitSceneBuilder) -> FfiResult<Arc<Mutex<SceneBuilder>>> {
     call.get(handle::key(ptr), "scene builder", |o| match o {
         Object::SceneBuilder(b) => Some(b.clone()),
         _ => None,
@@ -321,6 +363,9 @@ pub unsafe extern "C" fn gait_scene_add_mesh(scene_builder: *mut GaitSceneBuilde
         // SAFETY: valid by contract when non-null.
         let m = unsafe { read_struct(mesh, "mesh") }?;
         let mut b = b.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(file) = &b.file {
+            return Err(FfiError::new(GaitStatus::InvalidArgument, format!("the builder loads {file:?} (gait_scene_begin_load); meshes go to a builder from gait_scene_begin")));
+        }
         // SAFETY: the arrays of `m` are valid by contract.
         let mesh = unsafe { read_mesh(&mut b, &m) }?;
         b.scene.meshes.push(mesh);
@@ -331,7 +376,9 @@ pub unsafe extern "C" fn gait_scene_add_mesh(scene_builder: *mut GaitSceneBuilde
 /// Sets the role of every mesh, added before or after this call, whose label equals
 /// `selector`, whose name is `mesh N` (the N-th mesh added, from 0), or `id:N` (instance
 /// id N = mesh index + 1); case-insensitive, later calls win. Without a call, roles are
-/// inferred from labels and geometry. `role` is a `GaitRole` value.
+/// inferred from labels and geometry. `role` is a `GaitRole` value. On a builder from
+/// `gait_scene_begin_load` (ABI 7) it applies to the file's meshes whose name, label or
+/// `id:N` is `selector`, after the file's own roles (its `.roles.json`).
 ///
 /// # Safety
 /// `selector` is a NUL-terminated string.
@@ -350,13 +397,23 @@ pub unsafe extern "C" fn gait_scene_set_role(scene_builder: *mut GaitSceneBuilde
             x if x == GaitRole::Subject as u32 => gait_runtime::Role::Subject,
             other => return Err(FfiError::new(GaitStatus::InvalidArgument, format!("role {other} is not a GaitRole (1 structure, 2 subject)"))),
         };
-        b.lock().unwrap_or_else(|e| e.into_inner()).scene.set_role(&selector, role);
+        let mut b = b.lock().unwrap_or_else(|e| e.into_inner());
+        match b.file {
+            Some(_) => b.roles.push(RoleOverride { selector, role }),
+            None => {
+                b.scene.set_role(&selector, role);
+            }
+        }
         Ok(())
     })
 }
 
-/// Finishes a scene: uploads it and builds its collision structure. The builder handle is
-/// consumed whatever the outcome; on success `*out` owns the new scene.
+/// Finishes a scene: loads it (a builder from `gait_scene_begin_load`), adds its moving
+/// subjects, uploads it and builds its collision structure. The builder handle is
+/// consumed whatever the outcome; on success `*out` owns the new scene. A subject the
+/// scene cannot take (a path selector that picks no mesh, a figure path too short, a
+/// seeded walk on a scene without floor, two subjects of one name) is
+/// `GAIT_STATUS_INVALID_ARGUMENT` or `GAIT_STATUS_SCENE` naming it.
 ///
 /// # Safety
 /// `out` points to writable storage.
@@ -370,12 +427,22 @@ pub unsafe extern "C" fn gait_scene_end(scene_builder: *mut GaitSceneBuilder, ou
         // Consumed now; the call stays in flight on the runtime while the scene is prepared.
         call.take(handle::key(scene_builder), "scene builder")?;
         let mut b = b.lock().unwrap_or_else(|e| e.into_inner());
-        if b.scene.meshes.is_empty() {
-            return Err(FfiError::new(GaitStatus::Scene, "the scene has no meshes (call gait_scene_add_mesh first)"));
-        }
-        let scene = std::mem::replace(&mut b.scene, Scene::new(SceneMetadata::default()));
-        let options = SceneOptions { camera_domain: b.camera_domain, scene_kind: b.scene_kind.or(b.runtime.scene_options.scene_kind), ..b.runtime.scene_options.clone() };
-        let state = HostScene::new(scene, &options)?;
+        let subjects = std::mem::take(&mut b.subjects);
+        let state = match b.file.clone() {
+            Some(spec) => {
+                let mut options = SceneOptions { subjects, ..b.runtime.scene_options.clone() };
+                options.roles.append(&mut b.roles);
+                HostScene::load(&spec, &options)?
+            }
+            None => {
+                if b.scene.meshes.is_empty() {
+                    return Err(FfiError::new(GaitStatus::Scene, "the scene has no meshes (call gait_scene_add_mesh first)"));
+                }
+                let scene = std::mem::replace(&mut b.scene, Scene::new(SceneMetadata::default()));
+                let options = SceneOptions { camera_domain: b.camera_domain, scene_kind: b.scene_kind.or(b.runtime.scene_options.scene_kind), subjects, ..b.runtime.scene_options.clone() };
+                HostScene::new(scene, &options)?
+            }
+        };
         let key = call.insert(b.runtime_key, Object::Scene(Arc::new(state)))?;
         // SAFETY: checked non-null above.
         unsafe { *out = handle::ptr(key) };
@@ -389,8 +456,9 @@ pub extern "C" fn gait_scene_builder_free(scene_builder: *mut GaitSceneBuilder) 
     guard("gait_scene_builder_free", || handle::free(handle::key(scene_builder), "scene builder", |o| matches!(o, Object::SceneBuilder(_))).map(drop))
 }
 
-/// Frees a scene. Tours and shot lists made from it before stay valid (they belong to
-/// the runtime). Calls in flight on the scene on other threads: this call waits until
+/// Frees a scene. Tours, shot lists and moving-subject shots made from it before stay
+/// valid (they belong to the runtime; a moving-subject shot keeps what its export needs
+/// of the scene until it is freed). Calls in flight on the scene on other threads: this call waits until
 /// they return; they return `GAIT_STATUS_DESTROYED` and create nothing.
 #[no_mangle]
 pub extern "C" fn gait_scene_free(scene: *mut GaitScene) -> GaitStatus {

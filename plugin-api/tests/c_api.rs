@@ -1,13 +1,15 @@
 //! The C ABI called as C would call it (through the `extern "C"` functions), with the
 //! real renderer: happy paths and every error path. The hardening promises (old and
 //! misaligned structs, NULL handles, ranges, frees during calls) are in
-//! `c_api/hardening.rs`; camera rigs in `c_api/rig.rs`.
+//! `c_api/hardening.rs`; camera rigs in `c_api/rig.rs`; moving subjects in `c_api/follow.rs`.
 
 use std::ffi::{CStr, CString};
 use std::ptr::{null, null_mut};
 
 use gait::*;
 
+#[path = "c_api/follow.rs"]
+mod follow;
 #[path = "c_api/hardening.rs"]
 mod hardening;
 #[path = "c_api/rig.rs"]

@@ -3,7 +3,9 @@
 //! library, run on builtin:apartment and the living room, and run under valgrind's
 //! memcheck with a policy tour on builtin:room. And the C rig test
 //! (tests/c_api/rig_tour.c): a tour and a shot on the UR3e arm with the D415 (the files
-//! under `../shared/rigs`), its joints read back, and bad rigs refused.
+//! under `../shared/rigs`), its joints read back, and bad rigs refused. And the C moving
+//! subject test (tests/c_api/follow.c): the walking figure in builtin:apartment filmed
+//! by an orbit, read back, exported, and bad requests refused.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -150,5 +152,39 @@ fn the_c_rig_test_runs_clean_under_valgrind() {
     let (work, exe) = build_c("c-rig-valgrind", "plugin-api/tests/c_api/rig_tour.c");
     let stdout = memcheck(&work, &exe, &RIG_ARGS.map(std::ffi::OsString::from), &root);
     assert!(stdout.contains("rig checks passed"), "{stdout}");
+    std::fs::remove_dir_all(&work).ok();
+}
+
+#[test]
+fn the_c_follow_test_orbits_the_walking_figure_in_builtin_apartment() {
+    let (work, exe) = build_c("c-follow", "plugin-api/tests/c_api/follow.c");
+    let out = work.join("export");
+    let run = Command::new(&exe).arg(&out).env("XDG_RUNTIME_DIR", std::env::temp_dir()).output().unwrap();
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    assert!(run.status.success(), "follow failed:\n{stdout}\n{}", String::from_utf8_lossy(&run.stderr));
+    assert!(stdout.contains("follow checks passed"), "{stdout}");
+    assert!(stdout.contains("orbit of figure: ") && stdout.contains(", cut 0,"), "{stdout}");
+    assert!(stdout.contains("bad mode: gait_follow: request->mode_name: unknown mode \"zoom\" (follow, side, lead, orbit, dronie, rise, reveal, lock-off)"), "{stdout}");
+    assert!(stdout.contains("unknown subject: gait_follow: subject: \"nobody\" is not a subject of the scene"), "{stdout}");
+    for file in ["follow.json", "follow.usda", "follow.glb", "contact_sheet.png", "frames/frame_000.png"] {
+        assert!(out.join(file).is_file(), "{file} missing from the C export");
+    }
+    let doc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("follow.json")).unwrap()).unwrap();
+    assert_eq!((doc["mode"].as_str(), doc["scene"].as_str()), (Some("orbit"), Some("builtin:apartment")));
+    assert_eq!(doc["metrics"]["cut_frames"].as_u64(), Some(0));
+    std::fs::remove_dir_all(&work).ok();
+}
+
+/// The moving-subject test under memcheck: the figure desc, the shot's readback into C
+/// buffers, the export and the refusals, with no invalid access and no definite leak.
+#[test]
+fn the_c_follow_test_runs_clean_under_valgrind() {
+    if !have_valgrind() {
+        return;
+    }
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let (work, exe) = build_c("c-follow-valgrind", "plugin-api/tests/c_api/follow.c");
+    let stdout = memcheck(&work, &exe, &[work.join("export").into_os_string(), "--no-frames".into()], &root);
+    assert!(stdout.contains("follow checks passed"), "{stdout}");
     std::fs::remove_dir_all(&work).ok();
 }

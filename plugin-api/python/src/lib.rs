@@ -1,11 +1,13 @@
-//! The native half of the Python package `gait` (module `gait._gait`): scenes, rendering
-//! to numpy arrays, policies, tours, shots, exclusion control and the batched
+//! The native half of the Python package `gait` (module `gait._gait`): scenes (with
+//! moving subjects), rendering to numpy arrays, policies, tours, shots, shots of a moving
+//! subject, exclusion control and the batched
 //! environment core that `gait.TourEnv` / `gait.VecTourEnv` wrap with the Gymnasium API.
 //!
 //! Long calls (rendering, planning, stepping) release the GIL. Every error becomes
 //! `gait.GaitError` with the runtime's message, which names the file or argument.
 
 mod env;
+mod follow;
 mod scene;
 
 use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};

@@ -119,8 +119,10 @@ impl Scene {
     /// Loads a .gltf/.glb/.usd/.usda/.usdc/.usdz path or `builtin:NAME[?seed=N]` under
     /// load limits (None: the host default, [`LoadLimits::default`]) and, unless
     /// `allow_outside_assets`, reading assets only under the scene file's folder.
+    /// Moving subjects (`figure`, `subject_paths`, [`crate::follow::subject_specs`]) join
+    /// the scene before it is prepared.
     #[staticmethod]
-    #[pyo3(signature = (spec, *, aesthetic_size = None, camera_domain = None, roles = None, scene_kind = None, max_file_bytes = None, max_triangles = None, max_instances = None, max_texture_bytes = None, max_nesting_depth = None, allow_outside_assets = false))]
+    #[pyo3(signature = (spec, *, aesthetic_size = None, camera_domain = None, roles = None, scene_kind = None, max_file_bytes = None, max_triangles = None, max_instances = None, max_texture_bytes = None, max_nesting_depth = None, allow_outside_assets = false, figure = None, subject_paths = None))]
     #[allow(clippy::too_many_arguments)]
     fn load(
         py: Python<'_>,
@@ -135,19 +137,34 @@ impl Scene {
         max_texture_bytes: Option<&Bound<'_, PyAny>>,
         max_nesting_depth: Option<&Bound<'_, PyAny>>,
         allow_outside_assets: bool,
+        figure: Option<&Bound<'_, PyAny>>,
+        subject_paths: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let mut options = scene_options(aesthetic_size, camera_domain, roles, scene_kind)?;
         options.load = load_options(&LimitArgs { max_file_bytes, max_triangles, max_instances, max_texture_bytes, max_nesting_depth }, allow_outside_assets)?;
+        options.subjects = crate::follow::subject_specs(py, figure, subject_paths)?;
         crate::prepare_renderer(py)?;
-        let host = py.detach(|| HostScene::load(spec, &options)).map_err(gait_err)?;
+        let host = py.detach(|| HostScene::load(spec, &options)).map_err(crate::follow::python_err)?;
         Ok(Self { host })
     }
 
     /// One mesh from numpy arrays (positions (N, 3), indices (M, 3) or (3M,)).
     #[staticmethod]
-    #[pyo3(signature = (positions, indices, *, base_color = (0.8, 0.8, 0.8, 1.0), label = String::new(), up_axis = "Y", meters_per_unit = 1.0, aesthetic_size = None, camera_domain = None, scene_kind = None))]
+    #[pyo3(signature = (positions, indices, *, base_color = (0.8, 0.8, 0.8, 1.0), label = String::new(), up_axis = "Y", meters_per_unit = 1.0, aesthetic_size = None, camera_domain = None, scene_kind = None, figure = None))]
     #[allow(clippy::too_many_arguments)]
-    fn from_arrays(py: Python<'_>, positions: &Bound<'_, PyAny>, indices: &Bound<'_, PyAny>, base_color: (f32, f32, f32, f32), label: String, up_axis: &str, meters_per_unit: f32, aesthetic_size: Option<u32>, camera_domain: Option<Corners>, scene_kind: Option<&str>) -> PyResult<Self> {
+    fn from_arrays(
+        py: Python<'_>,
+        positions: &Bound<'_, PyAny>,
+        indices: &Bound<'_, PyAny>,
+        base_color: (f32, f32, f32, f32),
+        label: String,
+        up_axis: &str,
+        meters_per_unit: f32,
+        aesthetic_size: Option<u32>,
+        camera_domain: Option<Corners>,
+        scene_kind: Option<&str>,
+        figure: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
         let pos = f32_array(py, positions, "positions")?;
         if pos.ndim() != 2 || pos.shape()[1] != 3 {
             return Err(gait_msg(format!("positions: expected shape (N, 3), got {:?}", pos.shape())));
@@ -182,9 +199,10 @@ impl Scene {
         mesh.compute_normals();
         let mut scene = RuntimeScene::new(SceneMetadata { name: "python".into(), source: "python".into(), unit_scale: meters_per_unit, warnings: Vec::new() });
         scene.meshes.push(mesh);
-        let options = scene_options(aesthetic_size, camera_domain, None, scene_kind)?;
+        let mut options = scene_options(aesthetic_size, camera_domain, None, scene_kind)?;
+        options.subjects = crate::follow::subject_specs(py, figure, None)?;
         crate::prepare_renderer(py)?;
-        let host = py.detach(|| HostScene::new(scene, &options)).map_err(gait_err)?;
+        let host = py.detach(|| HostScene::new(scene, &options)).map_err(crate::follow::python_err)?;
         Ok(Self { host })
     }
 
@@ -339,6 +357,39 @@ impl Scene {
     fn exclusions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let list = self.session().list().to_vec();
         to_py(py, &list)
+    }
+
+    /// The moving subjects: [{"name", "instance_id", "duration_s", "keypoint_names"}].
+    #[getter]
+    fn subjects<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        crate::follow::subjects(py, &self.host)
+    }
+
+    /// A shot of a moving subject (see the stubs for the arguments): the host layer's
+    /// `follow.json` document as a dict; with `out`, the exports written there too.
+    #[pyo3(signature = (mode = "follow".to_string(), subject = None, *, distance = None, height = None, side = "left".to_string(), start = 0.0, duration = None, fps = None, fov = None, aspect = None, orbit_rate = None, thirds = false, out = None, frame_width = None, force = false))]
+    #[allow(clippy::too_many_arguments)]
+    fn suggest_follow<'py>(
+        &self,
+        py: Python<'py>,
+        mode: String,
+        subject: Option<String>,
+        distance: Option<f32>,
+        height: Option<f32>,
+        side: String,
+        start: f32,
+        duration: Option<f32>,
+        fps: Option<f32>,
+        fov: Option<f32>,
+        aspect: Option<f32>,
+        orbit_rate: Option<f32>,
+        thirds: bool,
+        out: Option<PathBuf>,
+        frame_width: Option<u32>,
+        force: bool,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let args = crate::follow::FollowArgs { mode, subject, distance, height, side, start, duration, fps, fov, aspect, orbit_rate, thirds, out, frame_width, force };
+        crate::follow::suggest_follow(py, &self.host, &args)
     }
 
     fn __repr__(&self) -> String {

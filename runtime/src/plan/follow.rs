@@ -855,10 +855,16 @@ fn lock_off_position(placer: &Placer<'_>, track: &Track) -> Option<Vec3> {
     best.filter(|(s, _)| *s > 0.3).map(|b| b.1)
 }
 
+/// Farthest a reveal's start may be from its end, meters.
+const REVEAL_REACH_M: f32 = 4.0;
+
 /// Reveal: an end position seeing the subject over the shot's last third, and a start
-/// beside it (sideways or back, 0.6–3 m) from which the subject is hidden at the first
-/// frame, joined by a straight move in free space eased over the first 60 % of the shot.
-/// Among the pairs found, the one whose subject is first seen nearest 35 % of the shot.
+/// beside, behind, below or around it (up to 3 m), one of the nearest places of a 0.4 m
+/// grid that hide the subject's start (within [`REVEAL_REACH_M`]), or the end itself, from which the
+/// subject is hidden at the first frame, joined by a straight move in free space eased
+/// over the first 60 % of the shot. After the subject is first seen it stays seen (no
+/// occlusion longer than [`FramingRules::max_occlusion_s`]) and within the frame. Among
+/// the pairs found, the one whose subject is first seen nearest 35 % of the shot.
 fn reveal_path(placer: &Placer<'_>, track: &Track, subject: &Subject, n: usize) -> Result<Vec<Vec3>, FollowError> {
     let world = placer.world;
     let rules = &placer.request.framing;
@@ -872,6 +878,26 @@ fn reveal_path(placer: &Placer<'_>, track: &Track, subject: &Subject, n: usize) 
     let mut best: Option<(f32, Vec<Vec3>)> = None;
     let mut ends = 0;
     let heading = azimuth(track.headings[last]);
+    let max_hidden = (rules.max_occlusion_s * placer.request.fps).floor() as usize;
+    // Places on a 0.4 m grid over the camera domain (at three heights) from which the
+    // subject's first frame is hidden.
+    let b = world.domain().bounds();
+    let mut hiding = Vec::new();
+    let (nx, nz) = (((b.max.x - b.min.x) / 0.4).floor() as usize, ((b.max.z - b.min.z) / 0.4).floor() as usize);
+    if nx.saturating_mul(nz) <= 40_000 {
+        for ix in 0..=nx {
+            for iz in 0..=nz {
+                for y in [0.6f32, 1.1, 1.6] {
+                    let q = Vec3::new(b.min.x + ix as f32 * 0.4, track.floors[0] + y, b.min.z + iz as f32 * 0.4);
+                    if world.check_point(q).is_ok() && !seen(q, 0) {
+                        hiding.push(q);
+                    }
+                }
+            }
+        }
+    }
+    // Pairs whose whole path is examined, at most.
+    let mut budget = 600usize;
     for (ds, dh) in [(1.0f32, 0.0f32), (0.8, 0.0), (1.25, 0.0), (1.0, 0.4), (0.8, 0.4)] {
         for k in 0..16 {
             let a = heading + std::f32::consts::PI + k as f32 * std::f32::consts::TAU / 16.0;
@@ -882,27 +908,57 @@ fn reveal_path(placer: &Placer<'_>, track: &Track, subject: &Subject, n: usize) 
             ends += 1;
             let out = dir(a);
             let across = Vec3::new(-out.z, 0.0, out.x);
-            // Starts beside the end (a truck), behind it (a push in), and below it (a
-            // crane up from behind furniture).
+            // Starts beside the end (a truck), behind it (a push in), below it (a crane
+            // up from behind furniture), around it, or the end itself (the subject walks
+            // out from behind an occluder).
+            let mut starts: Vec<Vec3> = vec![e];
             for (da, db, dy) in [(0.6f32, 0.0f32, 0.0f32), (1.0, 0.0, 0.0), (1.5, 0.0, 0.0), (2.0, 0.0, 0.0), (2.5, 0.0, 0.0), (3.0, 0.0, 0.0), (1.0, 1.0, 0.0), (2.0, 1.0, 0.0), (0.0, 1.5, 0.0), (0.0, 2.5, 0.0), (0.0, 0.0, -0.8), (0.0, 0.0, -1.1), (0.7, 0.0, -0.9), (0.0, 0.7, -1.0)] {
                 for sgn in [1.0f32, -1.0] {
-                    let s = e + across * (sgn * da) + out * db + Vec3::Y * dy;
-                    if world.check_point(s).is_err() || world.segment_hits(s, e) || seen(s, 0) {
-                        continue;
+                    starts.push(e + across * (sgn * da) + out * db + Vec3::Y * dy);
+                }
+            }
+            for radius in [1.0f32, 2.0, 3.0] {
+                for k in 0..12 {
+                    starts.push(e + dir(k as f32 * std::f32::consts::TAU / 12.0) * radius);
+                }
+            }
+            // And the nearest few of the places anywhere that hide the subject's start.
+            let mut near: Vec<(f32, Vec3)> = hiding.iter().map(|&q| (q.distance(e), q)).filter(|(dist, _)| *dist <= REVEAL_REACH_M).collect();
+            near.sort_by(|a, b| a.0.total_cmp(&b.0));
+            starts.extend(near.iter().take(4).map(|x| x.1));
+            for s in starts {
+                if budget == 0 {
+                    break;
+                }
+                if world.check_point(s).is_err() || world.segment_hits(s, e) || seen(s, 0) {
+                    continue;
+                }
+                budget -= 1;
+                let p = path(s, e);
+                if p.windows(2).any(|w| world.check_step(w[0], w[1]).is_err()) || p.iter().enumerate().any(|(i, &q)| too_close(q, i)) {
+                    continue;
+                }
+                let Some(first_seen) = (0..n).find(|&i| seen(p[i], i)) else { continue };
+                // After the reveal the subject stays seen (short occlusions aside) and
+                // does not overflow the frame.
+                let mut run = 0usize;
+                let mut ok = true;
+                for i in first_seen..n {
+                    run = if seen(p[i], i) { 0 } else { run + 1 };
+                    let state = &track.states[i];
+                    let c = state.center();
+                    let flat = Vec3::new(p[i].x - c.x, 0.0, p[i].z - c.z).length();
+                    if run > max_hidden || flat < placer.fit_distance(state) * placer.request.max_subject_height / 0.95 {
+                        ok = false;
+                        break;
                     }
-                    let p = path(s, e);
-                    if p.windows(2).any(|w| world.check_step(w[0], w[1]).is_err()) || p.iter().enumerate().any(|(i, &q)| too_close(q, i)) {
-                        continue;
-                    }
-                    let Some(first_seen) = (0..n).find(|&i| seen(p[i], i)) else { continue };
-                    // After the reveal the subject must stay seen, and fit the frame.
-                    if (first_seen..n).any(|i| !seen(p[i], i) || !placer.fits(&track.states[i], p[i])) {
-                        continue;
-                    }
-                    let cost = (first_seen as f32 / n as f32 - 0.35).abs() + 0.02 * s.distance(e);
-                    if best.as_ref().is_none_or(|(c, _)| cost < *c) {
-                        best = Some((cost, p));
-                    }
+                }
+                if !ok {
+                    continue;
+                }
+                let cost = (first_seen as f32 / n as f32 - 0.35).abs() + 0.02 * s.distance(e);
+                if best.as_ref().is_none_or(|(c, _)| cost < *c) {
+                    best = Some((cost, p));
                 }
             }
         }
@@ -912,7 +968,7 @@ fn reveal_path(placer: &Placer<'_>, track: &Track, subject: &Subject, n: usize) 
         reason: if ends == 0 {
             format!("no position {d} m from the subject's end point sees it")
         } else {
-            format!("none of {ends} end positions has a start beside it from which the subject is hidden at the first frame; try a subject passing a wall or a doorway, or another start time")
+            format!("none of {ends} end positions has a start within {REVEAL_REACH_M} m, with a clear straight way to it, from which the subject is hidden at the first frame; try a subject passing a wall or a doorway, or another start time")
         },
     })
 }

@@ -1,8 +1,9 @@
 """GAIT automatic cinematography from Python.
 
 Scenes (glTF, USD, built-in interiors, or numpy arrays), rendering to numpy arrays,
-trained policies, aesthetic camera tours, the k best shots, exclusion control, and the
-GAIT environment as Gymnasium `TourEnv` / `VecTourEnv`.
+trained policies, aesthetic camera tours, the k best shots, shots of a moving subject
+(the built-in figure or scene meshes on a path), exclusion control, and the GAIT
+environment as Gymnasium `TourEnv` / `VecTourEnv`.
 
 Conventions: right-handed world, +Y up, meters; a pose is (x, y, z, yaw, pitch) in
 meters and radians; yaw 0 looks along -Z, yaw > 0 turns left, pitch > 0 looks up.
@@ -12,6 +13,9 @@ meters and radians; yaw 0 looks along -Z, yaw > 0 turns left, pitch > 0 looks up
     tour = gait.suggest_tour(scene, seed=1)            # CMA-ES without a policy
     shots = gait.suggest_shots(scene, k=5)
     views = scene.render([shot["pose_tuple"] for shot in shots], size=240)
+
+    walk = gait.Scene.load("builtin:apartment", figure="walk")
+    orbit = walk.suggest_follow("orbit", out="orbit-export")   # or gait.suggest_follow(walk, ...)
 """
 
 from ._gait import (
@@ -49,6 +53,7 @@ __all__ = [
     "camera_matrices",
     "focal_length",
     "pose_tuple",
+    "suggest_follow",
     "suggest_shots",
     "suggest_tour",
 ]
@@ -77,6 +82,13 @@ def suggest_shots(scene, k=None, **options):
     for s in shots:
         s["pose_tuple"] = pose_tuple(s["pose"])
     return shots
+
+
+def suggest_follow(scene, mode="follow", subject=None, **options):
+    """A shot of a moving subject of `scene`; the same as `scene.suggest_follow(mode,
+    subject, **options)` (see `gait._gait.Scene.suggest_follow`), spelled as
+    `suggest_tour` and `suggest_shots` are. Each frame carries "pose_tuple"."""
+    return scene.suggest_follow(mode, subject, **options)
 
 
 from .envs import TourEnv, VecTourEnv  # noqa: E402  (needs the names above)

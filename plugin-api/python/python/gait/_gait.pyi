@@ -32,6 +32,13 @@ Corners = Tuple[Tuple[float, float, float], Tuple[float, float, float]]
 StrPath = Union[str, "os.PathLike[str]"]
 #: Where a rig stands: (x, y, z, yaw), meters (+Y up) and radians about +Y.
 RigBase = Tuple[float, float, float, float]
+#: The built-in figure: a gait name ("walk", "jog", "turn", "stretch") or a dict with any
+#: of "gait", "path" ([[x, y, z], ...] floor points, meters), "seed", "speed_mps",
+#: "height_m", "name".
+Figure = Union[str, Mapping[str, Any]]
+#: Meshes moved along a path: a dict {"select", "points", "name", "times_s",
+#: "speed_mps"}, a sequence of them, or the path of a JSON file holding one or a list.
+SubjectPaths = Union[Mapping[str, Any], Sequence[Mapping[str, Any]], StrPath]
 
 class GaitError(RuntimeError):
     """Any failure of the runtime; the message names the file or argument and the cause."""
@@ -55,6 +62,8 @@ class Scene:
         max_texture_bytes: Optional[int] = None,
         max_nesting_depth: Optional[int] = None,
         allow_outside_assets: bool = False,
+        figure: Optional[Figure] = None,
+        subject_paths: Optional[SubjectPaths] = None,
     ) -> "Scene":
         """A .gltf/.glb/.usd/.usda/.usdc/.usdz path or `builtin:NAME[?seed=N]`.
         `aesthetic_size`: side in pixels of the judge's views, 16..4096 (None: 240).
@@ -76,7 +85,22 @@ class Scene:
         layers, references, textures) must lie under its own folder unless
         `allow_outside_assets=True`. A load past a limit or naming an asset outside
         raises GaitError naming the file, the limit or asset and the cause; nothing
-        reaches the renderer. Built-in scenes ignore these options."""
+        reaches the renderer. Built-in scenes ignore these options.
+
+        Moving subjects (docs/architecture.md § Moving subjects), added before the scene is
+        prepared, as the CLI's `gait follow` flags add them: `figure` the built-in figure,
+        a person 1.75 m tall: a gait name ("walk", "jog", "turn", "stretch"; `--figure`)
+        on a walk across the scene's floor seeded by 0, or a dict with any of "gait"
+        (default "walk"), "path" (floor points [[x, y, z], ...] in meters, y the floor's
+        height; `--figure-path`; default: the seeded walk), "seed" (`--path-seed`, default
+        0), "speed_mps" (`--speed`; default walk 1.3, jog 2.6), "height_m" (default 1.75)
+        and "name" (default "figure"). `subject_paths` moves meshes of the scene along a
+        path (`--subject-path`): a dict {"select": a mesh name, label or "id:N", "points":
+        [[x, y, z], ...] meters, "name" (default the selector), "times_s" (one per point,
+        increasing) or "speed_mps" (default 1)}, a sequence of them, or the path of a JSON
+        file holding one or a list. Path subjects come first, then the figure. An unknown
+        key, a bad value or a selector that picks no mesh raises GaitError naming the
+        argument."""
     @staticmethod
     def from_arrays(
         positions: npt.ArrayLike,
@@ -89,10 +113,11 @@ class Scene:
         aesthetic_size: Optional[int] = None,
         camera_domain: Optional[Corners] = None,
         scene_kind: Optional[str] = None,
+        figure: Optional[Figure] = None,
     ) -> "Scene":
         """One mesh from numpy arrays: positions (N, 3) float, indices (M, 3) or (3M,)
         integers; converted from `up_axis` ("Y" or "Z") and `meters_per_unit`.
-        `scene_kind` as in `Scene.load`."""
+        `scene_kind` and `figure` as in `Scene.load`."""
     @property
     def name(self) -> str: ...
     @property
@@ -147,6 +172,62 @@ class Scene:
     def clear_exclusions(self) -> None: ...
     def exclusions(self) -> list[dict[str, Any]]:
         """[{"id", "pose" (world), "normalized", "radius"}]."""
+    @property
+    def subjects(self) -> list[dict[str, Any]]:
+        """The moving subjects: [{"name", "instance_id", "duration_s" (of its motion),
+        "keypoint_names"}] (the figure, the path subjects, the nodes a file animates)."""
+    def suggest_follow(
+        self,
+        mode: str = "follow",
+        subject: Optional[str] = None,
+        *,
+        distance: Optional[float] = None,
+        height: Optional[float] = None,
+        side: str = "left",
+        start: float = 0.0,
+        duration: Optional[float] = None,
+        fps: Optional[float] = None,
+        fov: Optional[float] = None,
+        aspect: Optional[float] = None,
+        orbit_rate: Optional[float] = None,
+        thirds: bool = False,
+        out: Optional[StrPath] = None,
+        frame_width: Optional[int] = None,
+        force: bool = False,
+    ) -> dict[str, Any]:
+        """A shot of a moving subject, as `gait follow` plans it (docs/architecture.md
+        § Moving subjects): `mode` "follow", "side", "lead", "orbit", "dronie", "rise",
+        "reveal" or "lock-off"; `subject` its name (None: the scene's only subject);
+        `distance` from the subject and `height` above its floor in meters (None: the
+        mode's, 3 and 1.6; dronie's end 4.5, rise 2.5, lock-off 4; side 1.4, rise's start
+        0.5); `side` "left" or "right" (side, orbit, rise and dronie shots); `start` the
+        subject clock time of the first frame and `duration` the length, seconds (None:
+        the subject's motion, 2 to 10 s); `fps` (None: 24); `fov` the vertical field of
+        view in RADIANS (None: 60 degrees; the CLI's --fov is in degrees); `aspect` width
+        / height (None: 16/9); `orbit_rate` radians per second (None: 25 degrees/s);
+        `thirds` puts the subject on the third line behind its motion instead of the
+        center. Releases the GIL while it plans; the same scene and arguments give the
+        same shot.
+
+        Returns the `follow.json` document (`gait follow --json`): "format"
+        ("gait-follow"), "version", "scene", "fingerprint", "units", "subject",
+        "keypoint_names", "mode", "request" (every field with its default filled in),
+        "metrics" ("framing_error_mean", "framing_error_p95", "cut_frames",
+        "occluded_frames", "longest_occlusion_s", "jerk_mean", "jerk_p95",
+        "min_clearance_m", "min_subject_distance_m", "max_speed_mps",
+        "framing_score_mean", "planning_s"), "revealed_at" (a reveal's first frame with
+        the subject seen, else None), "repairs", and "frames": per frame "time_s", "pose"
+        {"position", "yaw", "pitch"}, "pose_tuple", "framing" ("center" (None behind the
+        camera), "target", "error", "cut", "visible", "occluded", "score"; screen points
+        in fractions of the frame, x right, y down), "subject_center" and "keypoints".
+
+        `out` writes the exports there as `gait follow --out` does (follow.json,
+        follow.usda, follow.glb, contact_sheet.png, frames/ and follow.mp4 with ffmpeg on
+        PATH; `frame_width` the frames' width in pixels, default 384, 0: no frames and no
+        MP4; `force` writes into a non-empty folder that holds no earlier export) and
+        "export" says what was written: {"dir", "written" (paths), "frames" (the folder or
+        None), "mp4" (None without), "no_ffmpeg"}; "export" is None without `out`. A bad
+        argument, an unknown subject or mode raises GaitError naming it."""
 
 class Policy:
     """A trained policy: policy.onnx + policy.json (docs/architecture.md § Policies)."""
