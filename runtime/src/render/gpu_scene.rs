@@ -28,6 +28,14 @@ struct MeshInfo {
     pad: [u32; 3],
 }
 
+impl MeshInfo {
+    /// The record of `mesh`'s material, drawn with `instance_id`.
+    fn new(mesh: &crate::scene::Mesh, instance_id: u32) -> Self {
+        let mat = &mesh.material;
+        Self { base_color: mat.base_color, emissive: mat.emissive, layer: mat.base_color_texture.map_or(-1, |t| t.0 as i32), instance_id, pad: [0; 3] }
+    }
+}
+
 /// A chunk of up to `CHUNK_TRIANGLES` nearby triangles of one mesh, and their box.
 #[derive(Clone, Debug)]
 pub(crate) struct Chunk {
@@ -152,14 +160,7 @@ impl PreparedScene {
         let mut order: Vec<(usize, u64, usize)> = scene.meshes.iter().enumerate().map(|(i, m)| (list_of(m), morton(&bounds, m.bounds().center()), i)).collect();
         order.sort_unstable();
         for (list, mesh) in order.iter().filter_map(|&(l, _, i)| Some((l, scene.meshes.get(i)?))) {
-            let mat = &mesh.material;
-            table.push(MeshInfo {
-                base_color: mat.base_color,
-                emissive: mat.emissive,
-                layer: mat.base_color_texture.map_or(-1, |t| t.0 as i32),
-                instance_id: mesh.instance_id,
-                pad: [0; 3],
-            });
+            table.push(MeshInfo::new(mesh, mesh.instance_id));
             let table_index = table.len() as u32 - 1;
             let base = vertices.len() as u32;
             for (i, p) in mesh.positions.iter().enumerate() {
@@ -208,14 +209,7 @@ impl PreparedScene {
         let mut subjects = SubjectGeometry { scene_subjects: scene.subjects.clone(), ..Default::default() };
         for (si, subject) in scene.subjects.iter().enumerate() {
             for (pi, mesh) in subject.parts.iter().enumerate() {
-                let mat = &mesh.material;
-                table.push(MeshInfo {
-                    base_color: mat.base_color,
-                    emissive: mat.emissive,
-                    layer: mat.base_color_texture.map_or(-1, |t| t.0 as i32),
-                    instance_id: subject.instance_id,
-                    pad: [0; 3],
-                });
+                table.push(MeshInfo::new(mesh, subject.instance_id));
                 let table_index = table.len() as u32 - 1;
                 let base = subjects.vertices.len();
                 for (i, p) in mesh.positions.iter().enumerate() {

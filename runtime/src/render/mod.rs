@@ -405,7 +405,9 @@ impl Renderer {
     }
 
     /// Renders `poses` with the scene's moving subjects ([`Scene::subjects`]) of view `i`
-    /// at `times[i]` seconds on their clock; `times` must be as long as `poses`.
+    /// at `times[i]` seconds on their clock; `times` is as long as `poses`, or empty (all
+    /// at 0). Each view's subjects are posed on the CPU and drawn in the same pass as the
+    /// static scene (docs/architecture.md § Moving subjects).
     pub fn render_at(&self, poses: &[Pose5], times: &[f32], settings: &RenderSettings) -> Result<Views, RenderError> {
         let mut views = Views::default();
         self.render_into_at(poses, times, settings, &mut views)?;
