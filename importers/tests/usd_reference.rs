@@ -6,7 +6,9 @@
 //! and fill it. The material pxr binds to each mesh must give the same linear base color
 //! (1e-6) or the same texture (decoded, inside a .usdz too), and every camera must give a
 //! start pose at pxr's world position (1e-5 m) looking along pxr's view direction (1e-5).
-//! Files pxr cannot open must give an error naming the file.
+//! Meshes under time-sampled xform ops are moving subjects' parts: they must match pxr's
+//! triangles at pxr's sample times. Files pxr cannot open must give an error naming the
+//! file.
 //!
 //! Needs `GAIT_PYTHON` = a Python with usd-core (`pip install usd-core numpy`). Without it
 //! the test is skipped, except under CI where it fails.
@@ -125,6 +127,26 @@ fn triangles_match_pxr() {
                 problems.push(format!("{key}: {e}"));
             }
         }
+        // Meshes under time-sampled xform ops move: each is a part of a subject, posed at
+        // pxr's sample times (time code / timeCodesPerSecond seconds) and compared there.
+        let per_second = entry["time_codes_per_second"].as_f64().unwrap_or(24.0) as f32;
+        for (key, anim) in entry["animated"].as_object().into_iter().flatten() {
+            let Some((subject, part)) = scene.subjects.iter().find_map(|s| s.parts.iter().position(|m| &m.name == key).map(|i| (s, i))) else {
+                problems.push(format!("{key}: pxr animates it, but it is no subject's part"));
+                continue;
+            };
+            counts.animated += 1;
+            for (code, pts) in anim["times"].as_array().unwrap().iter().zip(anim["triangles"].as_array().unwrap()) {
+                let t = code.as_f64().unwrap() as f32 / per_second;
+                let mesh = &subject.posed_meshes(t)[part];
+                let got: Vec<Tri> = mesh.indices.chunks_exact(3).map(|tri| [tri[0], tri[1], tri[2]].map(|i| mesh.positions[i as usize])).collect();
+                let pts: Vec<Vec3> = pts.as_array().unwrap().iter().map(vec3).collect();
+                let expected: Vec<Tri> = pts.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+                if let Err(e) = compare(&expected, &got) {
+                    problems.push(format!("{key} at time code {code}: {e}"));
+                }
+            }
+        }
         let exact_bounds = authored.iter().any(|a| a == file);
         for (key, b) in shapes {
             let (min, max) = (vec3(&b["min"]), vec3(&b["max"]));
@@ -178,8 +200,8 @@ fn triangles_match_pxr() {
         eprintln!("  FAIL {f}");
     }
     eprintln!(
-        "  {} .usdc and {} .usdz files; {} mesh materials ({} textured, {} texture images checked pixel for pixel), {} cameras",
-        counts.usdc_files, counts.usdz_files, counts.materials, counts.textured, counts.pixel_checked, counts.cameras
+        "  {} .usdc and {} .usdz files; {} mesh materials ({} textured, {} texture images checked pixel for pixel), {} cameras, {} moving meshes at their sample times",
+        counts.usdc_files, counts.usdz_files, counts.materials, counts.textured, counts.pixel_checked, counts.cameras, counts.animated
     );
     let _ = std::fs::remove_dir_all(&out);
     assert!(failures.is_empty(), "{} of {} files differ from pxr", failures.len(), passed.len() + errored.len() + failures.len());
@@ -187,6 +209,7 @@ fn triangles_match_pxr() {
     // Eight authored stages exported as .usdc, the two .usdz packages, and the .usda whose
     // sublayer, references and payload are .usdc.
     assert!(counts.usdc_files >= 8 && counts.usdz_files >= 2, "binary coverage: {counts:?}");
+    assert!(counts.animated >= 4, "moving meshes compared: {counts:?}");
     assert!(passed.iter().any(|p| p.ends_with("/composition_crate.usda")), "composition over .usdc layers not compared");
     // materials.{usda,usdc,usdz} and materials_crate.usdz: a textured mesh each.
     assert!(counts.pixel_checked >= 4, "{counts:?}");
@@ -202,6 +225,7 @@ struct Counts {
     textured: usize,
     pixel_checked: usize,
     cameras: usize,
+    animated: usize,
 }
 
 const COLOR_TOLERANCE: f32 = 1e-6;

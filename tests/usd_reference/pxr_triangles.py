@@ -460,9 +460,9 @@ def to_y_up_meters(stage):
     return convert
 
 
-def mesh_triangles(prim, world, convert):
+def mesh_triangles(prim, world, convert, t=None):
     mesh = UsdGeom.Mesh(prim)
-    t = Usd.TimeCode.Default()
+    t = Usd.TimeCode.Default() if t is None else t
     points = mesh.GetPointsAttr().Get(t) or []
     counts = mesh.GetFaceVertexCountsAttr().Get(t) or []
     indices = mesh.GetFaceVertexIndicesAttr().Get(t) or []
@@ -538,8 +538,35 @@ def camera_pose(prim, world, stage):
     return {"path": str(prim.GetPath()), "position": position, "forward": [forward[0], forward[1], forward[2]]}
 
 
+def animated_times(prim):
+    """The time codes of the time-sampled xform ops on `prim` and its ancestors (sorted,
+    empty for a prim whose transform is not time-sampled)."""
+    times = set()
+    p = prim
+    while p and not p.IsPseudoRoot():
+        x = UsdGeom.Xformable(p)
+        if x:
+            for op in x.GetOrderedXformOps():
+                times.update(op.GetTimeSamples())
+        p = p.GetParent()
+    return sorted(times)
+
+
+def animated_mesh(prim, convert, times, points_default):
+    """A moving mesh's triangles at its first, middle and last sample time (numeric time
+    codes: the samples, not the default), with its points as read at the default time
+    (their own time samples are not followed)."""
+    picks = sorted(set([times[0], times[len(times) // 2], times[-1]]))
+    out = {"times": picks, "triangles": []}
+    for code in picks:
+        t = Usd.TimeCode(code)
+        world = UsdGeom.XformCache(t).GetLocalToWorldTransform(prim)
+        out["triangles"].append(mesh_triangles(prim, world, convert, points_default) or [])
+    return out
+
+
 def dump(path):
-    entry = {"file": path, "error": None, "meshes": {}, "shapes": {}, "materials": {}, "cameras": []}
+    entry = {"file": path, "error": None, "meshes": {}, "shapes": {}, "materials": {}, "cameras": [], "animated": {}, "time_codes_per_second": None}
     try:
         stage = Usd.Stage.Open(path)
     except Exception as e:  # pxr raises Tf.ErrorException for files it cannot read
@@ -560,6 +587,12 @@ def dump(path):
         type_name = str(prim.GetTypeName())
         if type_name == "Mesh":
             tris = mesh_triangles(prim, cache.GetLocalToWorldTransform(prim), convert)
+            times = animated_times(prim)
+            if times and tris is not None:
+                # A moving subject here: compared at its sample times, not the default.
+                entry["animated"][str(prim.GetPath())] = animated_mesh(prim, convert, times, t)
+                entry["time_codes_per_second"] = stage.GetTimeCodesPerSecond()
+                continue
             if tris is not None:
                 entry["meshes"].setdefault(str(prim.GetPath()), []).extend(tris)
                 entry["materials"][str(prim.GetPath())] = bound_material(prim)

@@ -337,8 +337,10 @@ impl FollowShot {
     }
 }
 
-/// Gaussian smoothing of `values` with σ = `sigma` samples (truncated at 3σ, renormalized
-/// at the ends).
+/// Gaussian smoothing of `values` with σ = `sigma` samples, truncated at 3σ and, near the
+/// ends, at the distance to the nearer end, so the window stays symmetric and a motion
+/// that starts at full speed is not pulled ahead of itself (the first and last values
+/// stay as they are).
 fn gaussian<T: Copy + std::ops::Mul<f32, Output = T> + std::ops::Add<Output = T>>(values: &[T], sigma: f32, zero: T) -> Vec<T> {
     if sigma < 0.5 || values.len() < 2 {
         return values.to_vec();
@@ -348,11 +350,11 @@ fn gaussian<T: Copy + std::ops::Mul<f32, Output = T> + std::ops::Add<Output = T>
     let n = values.len() as isize;
     (0..n)
         .map(|i| {
+            let reach = r.min(i).min(n - 1 - i);
             let (mut acc, mut wsum) = (zero, 0.0);
             for (k, w) in (-r..=r).zip(&weights) {
-                let j = i + k;
-                if (0..n).contains(&j) {
-                    acc = acc + values[j as usize] * *w;
+                if k.abs() <= reach {
+                    acc = acc + values[(i + k) as usize] * *w;
                     wsum += w;
                 }
             }
@@ -971,4 +973,49 @@ fn reveal_path(placer: &Placer<'_>, track: &Track, subject: &Subject, n: usize) 
             format!("none of {ends} end positions has a start within {REVEAL_REACH_M} m, with a clear straight way to it, from which the subject is hidden at the first frame; try a subject passing a wall or a doorway, or another start time")
         },
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn smoothing_keeps_a_steady_motion_where_it_is_even_at_the_ends() {
+        // A subject at 2.6 m/s from a standstill start: a one-sided window at the ends
+        // would pull the first frames ahead of it.
+        let ramp: Vec<Vec3> = (0..50).map(|i| Vec3::new(2.6 * i as f32 / 24.0, 0.0, 0.0)).collect();
+        let smooth = gaussian(&ramp, 6.0, Vec3::ZERO);
+        for (a, b) in ramp.iter().zip(&smooth) {
+            assert!((*a - *b).length() < 1e-4, "{a} vs {b}");
+        }
+        // Noise is smoothed.
+        let zigzag: Vec<f32> = (0..50).map(|i| if i % 2 == 0 { 1.0 } else { -1.0 }).collect();
+        let smooth = gaussian(&zigzag, 3.0, 0.0);
+        assert!(smooth[10..40].iter().all(|v| v.abs() < 0.05), "{smooth:?}");
+    }
+
+    #[test]
+    fn modes_parse_and_requests_refuse_bad_fields_by_name() {
+        for m in ShotMode::ALL {
+            assert_eq!(ShotMode::from_name(m.name()), Some(m));
+        }
+        assert_eq!(ShotMode::from_name("spin"), None);
+        let figure = Subject::figure("f", 1, crate::subject::FigureMotion::new(crate::subject::Gait::Walk, vec![Vec3::ZERO, Vec3::new(5.0, 0.0, 0.0)], None, 1.75).unwrap());
+        let ok = FollowRequest::new(ShotMode::Orbit, &figure);
+        assert_eq!(ok.validate(), Ok(()));
+        assert!((ok.duration_s - 5.0 / 1.3).abs() < 1e-4, "the walk's length");
+        assert_eq!(ok.frame_count(), (ok.duration_s * 24.0).round() as usize + 1);
+        for (field, bad) in [
+            ("fps", FollowRequest { fps: 0.0, ..ok.clone() }),
+            ("distance_m", FollowRequest { distance_m: f32::NAN, ..ok.clone() }),
+            ("duration_s", FollowRequest { duration_s: 1e9, ..ok.clone() }),
+            ("vertical_fov", FollowRequest { vertical_fov: 4.0, ..ok.clone() }),
+            ("framing.lead_room", FollowRequest { framing: FramingRules { lead_room: 0.9, ..ok.framing }, ..ok.clone() }),
+        ] {
+            match bad.validate() {
+                Err(FollowError::BadRequest { field: f, .. }) => assert_eq!(f, field),
+                other => panic!("{field}: {other:?}"),
+            }
+        }
+    }
 }
