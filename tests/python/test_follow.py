@@ -192,7 +192,7 @@ def test_out_writes_the_exports_of_gait_follow(walk, shots, tmp_path):
         (dict(orbit_rate=50.0), r"^orbit_rate: "),
         (dict(frame_width=64), r"^frame_width: given without out"),
         (dict(force=True), r"^force: given without out"),
-        (dict(out="/tmp/never", frame_width=10**5), r"^frame_width: "),
+        (dict(out="never_written", frame_width=10**5), r"^frame_width: "),
     ],
 )
 def test_follow_errors_name_the_argument(walk, kwargs, match):

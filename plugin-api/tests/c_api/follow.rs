@@ -433,7 +433,7 @@ fn null_and_foreign_handles_are_refused_by_every_follow_call() {
                 ("gait_follow_poses", gait_follow_poses(handle as *mut GaitFollow, poses.as_mut_ptr(), 4)),
                 ("gait_follow_times", gait_follow_times(handle as *mut GaitFollow, times.as_mut_ptr(), 4)),
                 ("gait_follow_subject_name", gait_follow_subject_name(handle as *mut GaitFollow, name.as_mut_ptr(), 8)),
-                ("gait_follow_export", gait_follow_export(handle as *mut GaitFollow, c"/tmp/x".as_ptr(), null(), null_mut())),
+                ("gait_follow_export", gait_follow_export(handle as *mut GaitFollow, c"never_written".as_ptr(), null(), null_mut())),
                 ("gait_follow_free", gait_follow_free(handle as *mut GaitFollow)),
                 ("gait_scene_add_figure", gait_scene_add_figure(handle as *mut GaitSceneBuilder, &figure)),
                 ("gait_scene_add_path_subject", gait_scene_add_path_subject(handle as *mut GaitSceneBuilder, &path)),

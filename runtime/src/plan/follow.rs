@@ -330,13 +330,6 @@ pub struct FollowShot {
     pub metrics: FollowMetrics,
 }
 
-impl FollowShot {
-    /// Frames per second.
-    pub fn fps(&self) -> f32 {
-        self.request.fps
-    }
-}
-
 /// Gaussian smoothing of `values` with σ = `sigma` samples, truncated at 3σ and, near the
 /// ends, at the distance to the nearer end, so the window stays symmetric and a motion
 /// that starts at full speed is not pulled ahead of itself (the first and last values
@@ -612,8 +605,7 @@ pub fn plan_follow(world: &CollisionWorld, subject: &Subject, request: &FollowRe
     let started = Instant::now();
     let fps = request.fps;
     let n = request.frame_count();
-    let planned = n;
-    let times: Vec<f32> = (0..planned).map(|i| request.start_s + i as f32 / fps).collect();
+    let times: Vec<f32> = (0..n).map(|i| request.start_s + i as f32 / fps).collect();
     let track = Track::new(subject, &times, fps, request.subject_smoothing_s);
     let placer = Placer { world, request };
     let no_place = |i: usize| FollowError::NoPlacement { mode: request.mode.name(), subject: subject.name.clone(), time_s: times[i] };
@@ -627,17 +619,17 @@ pub fn plan_follow(world: &CollisionWorld, subject: &Subject, request: &FollowRe
     let tallest = track.states.iter().map(|s| s.bounds.size().y).fold(0.0f32, f32::max);
     let fit_distance = tallest / (2.0 * (request.vertical_fov * 0.5).tan() * request.max_subject_height) + 0.1;
     let raw: Vec<Vec3> = match request.mode {
-        ShotMode::Reveal => reveal_path(&placer, &track, subject, planned)?,
+        ShotMode::Reveal => reveal_path(&placer, &track, subject, n)?,
         ShotMode::LockOff => {
             let p = lock_off_position(&placer, &track).ok_or_else(|| no_place(0))?;
-            vec![p; planned]
+            vec![p; n]
         }
         mode => {
             let a_start = azimuth(track.headings[0]);
-            let desired: Vec<Vec3> = (0..planned)
+            let desired: Vec<Vec3> = (0..n)
                 .map(|i| {
                     let heading = azimuth(track.headings[i]);
-                    let u = i as f32 / (planned - 1).max(1) as f32;
+                    let u = i as f32 / (n - 1).max(1) as f32;
                     let ground = track.floors[i];
                     let (a, dist, height) = match mode {
                         ShotMode::Follow => (heading + std::f32::consts::PI, d, h),
@@ -675,8 +667,8 @@ pub fn plan_follow(world: &CollisionWorld, subject: &Subject, request: &FollowRe
     let rules = &request.framing;
     let lateral: Vec<f32> = (0..n)
         .map(|i| {
-            let (a, b) = (track.centers[i.saturating_sub(1)], track.centers[(i + 1).min(planned - 1)]);
-            let dt = ((i + 1).min(planned - 1) - i.saturating_sub(1)) as f32 / fps;
+            let (a, b) = (track.centers[i.saturating_sub(1)], track.centers[(i + 1).min(n - 1)]);
+            let dt = ((i + 1).min(n - 1) - i.saturating_sub(1)) as f32 / fps;
             let v = if dt > 0.0 { (b - a) / dt } else { Vec3::ZERO };
             let to = (track.centers[i] - positions[i]).normalize_or_zero();
             let right = to.cross(Vec3::Y).normalize_or_zero();
@@ -735,22 +727,17 @@ fn smooth_positions(world: &CollisionWorld, raw: &[Vec3], track: &Track, request
     let mut weight = vec![0.0f32; n]; // 1: the placement itself.
     let ramp = sigma.ceil().max(1.0) as usize;
     let step = request.max_speed_mps / request.fps * 1.001;
-    let ok = |out: &[Vec3], i: usize, p: Vec3| -> bool {
-        world.check_point(p).is_ok()
-            && !track.states[i].keypoints.iter().any(|k| k.distance(p) < request.min_subject_distance_m.min(LAST_RESORT_SUBJECT_DISTANCE_M))
-            && (i == 0 || (out[i - 1].distance(p) <= step.max(raw[i - 1].distance(raw[i])) && !world.segment_hits(out[i - 1], p)))
-            && (i + 1 >= out.len() || (out[i + 1].distance(p) <= step.max(raw[i].distance(raw[i + 1])) && !world.segment_hits(p, out[i + 1])))
-    };
+    let near = request.min_subject_distance_m.min(LAST_RESORT_SUBJECT_DISTANCE_M);
+    // Frame `i` at `p`: free space, and not into the subject.
+    let frame_ok = |i: usize, p: Vec3| world.check_point(p).is_ok() && track.states[i].keypoints.iter().all(|k| k.distance(p) >= near);
+    // The step into frame `i`, from `a` to `b`: no faster than the limit (or the
+    // placements' own step), through no surface.
+    let step_ok = |i: usize, a: Vec3, b: Vec3| a.distance(b) <= step.max(raw[i - 1].distance(raw[i])) && !world.segment_hits(a, b);
+    let ok = |out: &[Vec3], i: usize, p: Vec3| -> bool { frame_ok(i, p) && (i == 0 || step_ok(i, out[i - 1], p)) && (i + 1 >= out.len() || step_ok(i + 1, p, out[i + 1])) };
     let mut valid: Option<Vec<Vec3>> = None;
     for _round in 0..8 {
         let out: Vec<Vec3> = (0..n).map(|i| smooth[i].lerp(raw[i], weight[i])).collect();
-        let bad: Vec<usize> = (0..n)
-            .filter(|&i| {
-                world.check_point(out[i]).is_err()
-                    || track.states[i].keypoints.iter().any(|k| k.distance(out[i]) < request.min_subject_distance_m.min(LAST_RESORT_SUBJECT_DISTANCE_M))
-                    || (i > 0 && (out[i - 1].distance(out[i]) > step.max(raw[i - 1].distance(raw[i])) || world.segment_hits(out[i - 1], out[i])))
-            })
-            .collect();
+        let bad: Vec<usize> = (0..n).filter(|&i| !frame_ok(i, out[i]) || (i > 0 && !step_ok(i, out[i - 1], out[i]))).collect();
         if bad.is_empty() {
             valid = Some(out);
             break;
