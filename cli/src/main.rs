@@ -6,6 +6,7 @@ use clap::{Parser, Subcommand};
 
 mod bench;
 mod follow;
+mod imitate;
 mod info;
 mod progress;
 mod render;
@@ -40,6 +41,10 @@ enum Command {
     Shots(shots::ShotsArgs),
     /// Film a moving subject: follow, side, lead, orbit, dronie, rise, reveal or lock-off.
     Follow(follow::FollowArgs),
+    /// Film a moving subject in a learned camera style (follow, side, lead, orbit, zoom-out, rise).
+    Imitate(imitate::ImitateArgs),
+    /// Generate reference shots of every style for training a style network.
+    References(imitate::ReferencesArgs),
     /// Measure performance (`gait bench render|collide|env`).
     Bench(bench::BenchArgs),
 }
@@ -69,6 +74,8 @@ fn main() -> ExitCode {
         Command::Score(args) => score::run(args),
         Command::Shots(args) => shots::run(args),
         Command::Follow(args) => follow::run(args),
+        Command::Imitate(args) => imitate::run(args),
+        Command::References(args) => imitate::run_references(args),
         Command::Bench(args) => bench::run(args),
     };
     match result {

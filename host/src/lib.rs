@@ -30,6 +30,7 @@
 pub mod bundled;
 mod error;
 mod follow;
+pub mod imitate;
 pub mod export;
 mod request;
 mod rig;
@@ -39,6 +40,7 @@ pub mod subject;
 pub use error::{error_chain, HostError};
 pub use export::{write_follow, write_shots, write_tour, FollowExportOptions, TourExport, TourExportOptions};
 pub use follow::FollowSpec;
+pub use imitate::{load_style_model, write_references, ImitateSpec, ReferenceSetSpec};
 pub use subject::{FigureSpec, PathSubjectSpec, SubjectSpec};
 pub use request::{PolicyChoice, ShotSpec, TourSpec, MAX_SHOTS};
 pub use rig::RigSpec;

@@ -19,6 +19,7 @@ pub mod domain;
 pub mod env;
 pub mod export;
 pub mod frame;
+pub mod imitate;
 pub mod panic;
 pub mod plan;
 pub mod policy;

@@ -13,6 +13,7 @@ use glam::Vec3;
 
 mod follow;
 mod ik;
+mod imitate;
 mod judge;
 mod quality;
 mod soak;
@@ -54,6 +55,10 @@ enum BenchWhat {
     /// Moving-subject shots of every mode with the built-in figure walking seeded paths:
     /// framing error, cut and occluded frames, jerk, clearance, planning time.
     Follow(follow::FollowBenchArgs),
+    /// The learned camera styles against their parametric modes, constant velocity and
+    /// the follow controller on held-out scenes: flow AEE, step error, framing, jerk,
+    /// style recognition.
+    Imitate(imitate::ImitateBenchArgs),
     /// Memory over many tours in one process: the resident set every N tours (goal:
     /// flat after the first thousand).
     Soak(soak::SoakBenchArgs),
@@ -453,5 +458,6 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         BenchWhat::Soak(a) => soak::run(a),
         BenchWhat::Ik(a) => ik::run(a),
         BenchWhat::Follow(a) => follow::run(a),
+        BenchWhat::Imitate(a) => imitate::run(a),
     }
 }

@@ -334,7 +334,7 @@ pub struct FollowShot {
 /// ends, at the distance to the nearer end, so the window stays symmetric and a motion
 /// that starts at full speed is not pulled ahead of itself (the first and last values
 /// stay as they are).
-fn gaussian<T: Copy + std::ops::Mul<f32, Output = T> + std::ops::Add<Output = T>>(values: &[T], sigma: f32, zero: T) -> Vec<T> {
+pub(crate) fn gaussian<T: Copy + std::ops::Mul<f32, Output = T> + std::ops::Add<Output = T>>(values: &[T], sigma: f32, zero: T) -> Vec<T> {
     if sigma < 0.5 || values.len() < 2 {
         return values.to_vec();
     }
@@ -713,6 +713,19 @@ pub fn plan_follow(world: &CollisionWorld, subject: &Subject, request: &FollowRe
     let mut metrics = measure(world, &frames, &framing, &track.states[..n], fps, revealed_at.unwrap_or(0));
     metrics.planning_s = started.elapsed().as_secs_f64();
     Ok(FollowShot { request: request.clone(), subject: subject.name.clone(), frames, times_s: times[..n].to_vec(), framing, revealed_at, metrics })
+}
+
+/// A shot of `subject` along a given camera path (`frames` at subject clock `times_s`,
+/// one pose each, at `request.fps`): every frame judged against the frame's center, and
+/// the shot's measures as [`plan_follow`] reports them. For paths planned elsewhere (a
+/// learned style, a reference shot).
+pub fn judge_path(world: &CollisionWorld, subject: &Subject, request: &FollowRequest, frames: Vec<Pose5>, times_s: Vec<f32>, planning_s: f64) -> FollowShot {
+    let projection = FrameProjection { vertical_fov: request.vertical_fov, aspect: request.aspect };
+    let states: Vec<SubjectState> = times_s.iter().map(|&t| subject.state_at(t)).collect();
+    let framing: Vec<FrameFraming> = frames.iter().zip(&states).map(|(pose, state)| judge_frame(pose, &projection, state, [0.5, 0.5], world, &request.framing)).collect();
+    let mut metrics = measure(world, &frames, &framing, &states, request.fps, 0);
+    metrics.planning_s = planning_s;
+    FollowShot { request: request.clone(), subject: subject.name.clone(), frames, times_s, framing, revealed_at: None, metrics }
 }
 
 /// The camera path smoothed with a Gaussian of [`FollowRequest::path_smoothing_s`], kept

@@ -30,7 +30,7 @@ pub mod session;
 pub mod shots;
 pub mod tour;
 
-pub use follow::{plan_follow, FollowError, FollowMetrics, FollowRequest, FollowShot, ShotMode, ShotSide};
+pub use follow::{judge_path, plan_follow, FollowError, FollowMetrics, FollowRequest, FollowShot, ShotMode, ShotSide};
 pub use interp::{Interpolation, SegmentRepair};
 pub use moves::{object_move_tour, preset_shots, ObjectMove, ShotPreset};
 pub use planner::{PlannerMode, PlannerOptions};
