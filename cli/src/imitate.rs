@@ -53,6 +53,10 @@ pub struct ImitateArgs {
     /// network's aim alone).
     #[arg(long)]
     assist: Option<f32>,
+    /// Share of the offset from the style's parametric plan corrected per step, 0..1
+    /// (default 0.1, and 0.5 while the subject is hidden; 0: the network alone).
+    #[arg(long)]
+    path_assist: Option<f32>,
     /// Subject clock time of the first frame, seconds.
     #[arg(long, default_value_t = 0.0)]
     start: f32,
@@ -95,6 +99,7 @@ pub fn run(args: ImitateArgs) -> anyhow::Result<()> {
         vertical_fov: args.fov.map(f32::to_radians),
         motion: if args.motion == "regressed" { StepMotion::Regressed } else { StepMotion::Flow },
         framing_assist: args.assist,
+        path_assist: args.path_assist,
         ..ImitateSpec::new(args.style)
     };
     let made = host.imitate(&spec, &model)?;
@@ -102,7 +107,7 @@ pub fn run(args: ImitateArgs) -> anyhow::Result<()> {
     if args.json {
         let mut doc = gait_host::export::follow_document(&host, shot)?;
         doc["style"] = serde_json::json!(made.style);
-        doc["imitation"] = serde_json::json!({ "model": model.path(), "motion": made.request.motion, "framing_assist": made.request.framing_assist, "warm_steps": made.warm_steps, "corrected_steps": made.corrected_steps, "steps": made.steps });
+        doc["imitation"] = serde_json::json!({ "model": model.path(), "motion": made.request.motion, "framing_assist": made.request.framing_assist, "path_assist": made.request.path_assist, "hidden_path_assist": made.request.hidden_path_assist, "warm_steps": made.warm_steps, "corrected_steps": made.corrected_steps, "steps": made.steps });
         println!("{}", serde_json::to_string_pretty(&doc)?);
     } else {
         let m = &shot.metrics;

@@ -409,3 +409,43 @@ fn follow_films_the_figure_and_refuses_bad_arguments_by_name() {
     let info = info_json("builtin:room");
     assert_eq!(info["subjects"].as_array().unwrap().len(), 0);
 }
+
+#[test]
+fn imitate_films_in_a_learned_style_and_references_come_from_follow_exports() {
+    let out = gait(&["imitate", "--scene", "builtin:room", "--figure", "walk", "--path-seed", "2", "--style", "orbit", "--duration", "3", "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("gait imitate --json prints JSON");
+    assert_eq!(doc["style"], "orbit");
+    assert_eq!(doc["frames"].as_array().unwrap().len(), 73);
+    assert_eq!(doc["imitation"]["steps"].as_array().unwrap().len(), 25);
+    assert_eq!(doc["imitation"]["warm_steps"], 8);
+
+    // A follow shot's export is a user reference.
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli-imitate-references");
+    let _ = std::fs::remove_dir_all(&dir);
+    let shot = dir.join("shot");
+    let out = gait(&["follow", "--scene", "builtin:room", "--figure", "walk", "--path-seed", "2", "--mode", "side", "--duration", "2.5", "--frame-width", "0", "--out", shot.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let refs = dir.join("refs");
+    let out = gait(&["references", "--out", refs.to_str().unwrap(), "--from", shot.join("follow.json").to_str().unwrap(), "--styles", "side", "--figure", "walk", "--path-seed", "2"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let index: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(refs.join("references.json")).unwrap()).unwrap();
+    assert_eq!(index["references"][0]["style"], "side");
+    assert_eq!(index["references"][0]["steps"], 21);
+    assert!(refs.join("u0000.features.npy").exists());
+
+    for (args, needle) in [
+        (vec!["imitate", "--scene", "builtin:room", "--figure", "walk", "--style", "spin"], "unknown style \"spin\""),
+        (vec!["imitate", "--scene", "builtin:room", "--figure", "walk", "--style", "side", "--model", "no-such-model"], "no-such-model"),
+        (vec!["imitate", "--scene", "builtin:room", "--figure", "walk", "--style", "side", "--assist", "3"], "framing_assist"),
+        (vec!["references", "--out", "never-written", "--from", "missing.json"], "--styles"),
+        (vec!["references", "--out", "never-written", "--from", "missing.json", "--styles", "side"], "missing.json"),
+    ] {
+        let out = gait(&args);
+        assert!(!out.status.success(), "{args:?} succeeded");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+    assert!(!std::path::Path::new("never-written").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}

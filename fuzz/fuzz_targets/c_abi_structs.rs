@@ -4,8 +4,9 @@
 //! descriptions go through the real entry points; tour and shot requests, and rig
 //! descriptions on a tour request, are read and checked as `gait_suggest_tour` /
 //! `gait_suggest_shots` read them, without planning (nor loading the rig's files);
-//! follow requests, figure and path-subject descriptions as `gait_follow` /
-//! `gait_scene_add_figure` / `gait_scene_add_path_subject` read them.
+//! follow and imitate requests, figure and path-subject descriptions as `gait_follow` /
+//! `gait_imitate` / `gait_scene_add_figure` / `gait_scene_add_path_subject` read them
+//! (an imitate request without a model or a network).
 //! Pointer fields are kept NULL or valid, as the header requires of a caller (a rig's
 //! arrays hold `GAIT_MAX_RIG_*` strings, so any count the bytes claim up to that is
 //! readable). A panic crossing the boundary (`GAIT_STATUS_INTERNAL`) or a read past
@@ -16,7 +17,10 @@ use std::mem::size_of;
 
 use std::ffi::{c_char, CString};
 
-use gait::{GaitFigureDesc, GaitFollowRequest, GaitPathSubjectDesc, GaitRigDesc, GaitRuntime, GaitRuntimeConfig, GaitSceneBuilder, GaitSceneDesc, GaitShotsRequest, GaitStatus, GaitTourRequest, GAIT_MAX_PATH_POINTS, GAIT_MAX_RIG_ATTACHMENTS, GAIT_MAX_RIG_PACKAGES};
+use gait::{
+    GaitFigureDesc, GaitFollowRequest, GaitImitateRequest, GaitPathSubjectDesc, GaitRigDesc, GaitRuntime, GaitRuntimeConfig, GaitSceneBuilder, GaitSceneDesc, GaitShotsRequest, GaitStatus, GaitTourRequest, GAIT_MAX_PATH_POINTS,
+    GAIT_MAX_RIG_ATTACHMENTS, GAIT_MAX_RIG_PACKAGES,
+};
 use libfuzzer_sys::fuzz_target;
 
 /// `bytes` in 8-aligned storage of at least `size_of::<T>()` bytes, and the caller's
@@ -75,7 +79,7 @@ fuzz_target!(|data: &[u8]| {
     static POINTS: std::sync::OnceLock<Vec<f32>> = std::sync::OnceLock::new();
     let points = POINTS.get_or_init(|| vec![0.5f32; 3 * GAIT_MAX_PATH_POINTS as usize]);
     let fix_str = |p: *const c_char| if p.is_null() { p } else { strings.strings[0].as_ptr() };
-    let status = match kind % 8 {
+    let status = match kind % 9 {
         0 => {
             let storage = as_struct::<GaitRuntimeConfig>(bytes);
             let mut runtime: *mut GaitRuntime = std::ptr::null_mut();
@@ -161,7 +165,7 @@ fuzz_target!(|data: &[u8]| {
             // SAFETY: `storage` holds `struct_size` readable bytes, its pointers valid.
             unsafe { gait::fuzzing::check_figure_desc(storage.as_ptr().cast()) }
         }
-        _ => {
+        7 => {
             let mut storage = as_struct::<GaitPathSubjectDesc>(bytes);
             let d = storage.as_mut_ptr().cast::<GaitPathSubjectDesc>();
             // SAFETY: as above; `points` holds GAIT_MAX_PATH_POINTS points (and as many times).
@@ -177,6 +181,14 @@ fuzz_target!(|data: &[u8]| {
             }
             // SAFETY: `storage` holds `struct_size` readable bytes, its pointers valid.
             unsafe { gait::fuzzing::check_path_subject_desc(storage.as_ptr().cast()) }
+        }
+        _ => {
+            let mut storage = as_struct::<GaitImitateRequest>(bytes);
+            let r = storage.as_mut_ptr().cast::<GaitImitateRequest>();
+            // SAFETY: `storage` is 8-aligned and at least `sizeof(GaitImitateRequest)` long.
+            unsafe { (*r).subject = fix_str((*r).subject) };
+            // SAFETY: `storage` holds `struct_size` readable bytes, its string valid.
+            unsafe { gait::fuzzing::check_imitate_request(storage.as_ptr().cast()) }
         }
     };
     assert_ne!(status, GaitStatus::Internal, "an internal error (a caught panic) on a caller's struct");

@@ -107,3 +107,20 @@ mod tests {
         assert!(policy_for(&identity).unwrap().is_none());
     }
 }
+
+/// Folder of the built-in style model in the repository.
+pub const STYLE_MODEL_FOLDER: &str = "policies/styles";
+
+/// The style model compiled into the runtime (`policies/styles/`: the six styles,
+/// conditioned on a style id, trained with `gait-train style` on generated references;
+/// docs/architecture.md § Style imitation), loaded once per process.
+pub fn style_model() -> Result<Arc<gait_runtime::imitate::StyleModel>, gait_runtime::imitate::ModelError> {
+    static MODEL: std::sync::OnceLock<Result<Arc<gait_runtime::imitate::StyleModel>, String>> = std::sync::OnceLock::new();
+    let folder = Path::new(STYLE_MODEL_FOLDER);
+    let loaded = MODEL.get_or_init(|| {
+        let onnx = include_bytes!("../../policies/styles/style_model.onnx");
+        let manifest = include_str!("../../policies/styles/style_model.json");
+        gait_runtime::imitate::StyleModel::from_bytes(onnx, manifest, &folder.join("style_model.onnx"), &folder.join("style_model.json")).map(Arc::new).map_err(|e| e.to_string())
+    });
+    loaded.clone().map_err(|message| gait_runtime::imitate::ModelError::Network { path: folder.to_path_buf(), message })
+}

@@ -47,12 +47,17 @@ pub struct ImitateSpec {
     /// Share of the aim's framing error corrected per step, 0..1. Default 0.3.
     #[serde(default)]
     pub framing_assist: Option<f32>,
+    /// Share of the offset from the style's parametric plan corrected per step while the
+    /// subject is seen, 0..1. Default 0.1 (0.5 while it is hidden; 0 and 0: the network
+    /// alone).
+    #[serde(default)]
+    pub path_assist: Option<f32>,
 }
 
 impl ImitateSpec {
     /// A spec for `style` with every default.
     pub fn new(style: Style) -> Self {
-        Self { subject: None, style, start_s: 0.0, duration_s: None, fps: None, vertical_fov: None, aspect: None, motion: StepMotion::Flow, framing_assist: None }
+        Self { subject: None, style, start_s: 0.0, duration_s: None, fps: None, vertical_fov: None, aspect: None, motion: StepMotion::Flow, framing_assist: None, path_assist: None }
     }
 
     /// The runtime request for `subject`, checked.
@@ -65,6 +70,12 @@ impl ImitateSpec {
         r.aspect = self.aspect.unwrap_or(r.aspect);
         r.motion = self.motion;
         r.framing_assist = self.framing_assist.unwrap_or(r.framing_assist);
+        if let Some(p) = self.path_assist {
+            // One knob for hosts: the hidden share keeps its ratio to the seen one, and
+            // 0 turns the plan's guidance off entirely.
+            r.hidden_path_assist = if p == 0.0 { 0.0 } else { (p * r.hidden_path_assist / r.path_assist).min(1.0) };
+            r.path_assist = p;
+        }
         let invalid = |e: ImitateError| match e {
             ImitateError::BadRequest { field, reason } => HostError::argument(field, reason),
             ImitateError::Follow(gait_runtime::plan::FollowError::BadRequest { field, reason }) => HostError::argument(field, reason),
@@ -85,7 +96,7 @@ pub fn load_style_model(path: &Path) -> Result<Arc<StyleModel>, HostError> {
 pub fn style_model(path: Option<&Path>) -> Result<Arc<StyleModel>, HostError> {
     match path {
         Some(p) => load_style_model(p),
-        None => Err(HostError::argument("model", "this build has no built-in style model: give a model folder (gait-train style export)")),
+        None => crate::bundled::style_model().map_err(|e| HostError::argument("model", format!("the built-in style model: {}", error_chain(&e)))),
     }
 }
 
@@ -382,11 +393,12 @@ pub fn write_user_references(dir: &Path, files: &[PathBuf], holdout: &[PathBuf],
     if files.is_empty() || total > MAX_REFERENCES {
         return Err(HostError::out_of_range("references", files.len(), format!("1..={MAX_REFERENCES} files")));
     }
-    std::fs::create_dir_all(dir).map_err(|e| HostError::export(dir.display().to_string(), e.to_string()))?;
     let mut records = Vec::new();
     for (i, (file, split)) in files.iter().map(|f| (f, "train")).chain(holdout.iter().map(|f| (f, "holdout"))).enumerate() {
         let mut r = reference_from_follow(file, style, subjects, format!("u{i:04}"))?;
         r.record.split = split.into();
+        // Created once the first reference reads: a bad file leaves nothing behind.
+        std::fs::create_dir_all(dir).map_err(|e| HostError::export(dir.display().to_string(), e.to_string()))?;
         write_reference(dir, &r)?;
         records.push(r.record);
         progress(i + 1, total);

@@ -37,8 +37,12 @@
 // `gait_tour_rig_joint_name`, `gait_tour_rig_joints`). 7: moving subjects: builders
 // of files (`gait_scene_begin_load`), the built-in figure and path subjects
 // (`gait_scene_add_figure`, `gait_scene_add_path_subject`), shots of a moving subject
-// (`gait_follow` and its readback, `gait_follow_export`), `GAIT_STATUS_EXPORT`.
-#define GAIT_ABI_VERSION 7
+// (`gait_follow` and its readback, `gait_follow_export`), `GAIT_STATUS_EXPORT`. 8:
+// shots in a learned style: style models (`gait_style_model_load`,
+// `gait_style_model_info`, `gait_style_model_style_name`, `gait_style_model_free`),
+// `gait_imitate` (a follow handle) and `gait_follow_imitation_info`. Existing functions
+// and structs are unchanged, so ABI 7 callers are served as before.
+#define GAIT_ABI_VERSION 8
 
 // The oldest ABI whose callers this library serves: their smaller structs are read
 // with the newer fields at their defaults.
@@ -349,10 +353,59 @@ typedef uint32_t GaitFramingAnchor;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 
+// A learned camera style (`GaitImitateRequest::style`): the values are the style ids,
+// in the order of the host layer's styles. (ABI 8)
+enum GaitStyle
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  // Behind the subject, keeping its distance.
+  GAIT_STYLE_FOLLOW = 0,
+  // Beside it, tracking along.
+  GAIT_STYLE_SIDE = 1,
+  // In front, backing away as it comes.
+  GAIT_STYLE_LEAD = 2,
+  // Circling it.
+  GAIT_STYLE_ORBIT = 3,
+  // Pulling back and up from close in front (a dronie).
+  GAIT_STYLE_ZOOM_OUT = 4,
+  // Rising from low beside it.
+  GAIT_STYLE_RISE = 5,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum GaitStyle GaitStyle;
+#else
+typedef uint32_t GaitStyle;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+// Where each network step's camera motion comes from (`GaitImitateRequest::motion`).
+// (ABI 8)
+enum GaitStepMotion
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  // Recovered from the predicted optical flow and the rendered depth (the default).
+  GAIT_STEP_MOTION_FLOW = 0,
+  // The camera step the network regresses beside the flow.
+  GAIT_STEP_MOTION_REGRESSED = 1,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum GaitStepMotion GaitStepMotion;
+#else
+typedef uint32_t GaitStepMotion;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
 // Opaque handle of a planned moving-subject shot: a camera pose, a subject clock time
 // and the judge's framing per frame, and the shot's measures. It keeps what its export
 // needs of the scene (the renderer, the subject) until it is freed, so it stays valid
-// after `gait_scene_free`. Free with `gait_follow_free` (or with its runtime). (ABI 7)
+// after `gait_scene_free`. Free with `gait_follow_free` (or with its runtime). Made by
+// `gait_follow` (ABI 7) or, in a learned style, `gait_imitate` (ABI 8).
 typedef struct GaitFollow GaitFollow;
 
 // Opaque handle of a trained policy (policy.onnx + policy.json).
@@ -372,6 +425,11 @@ typedef struct GaitSceneBuilder GaitSceneBuilder;
 
 // Opaque handle of a list of suggested shots, best first.
 typedef struct GaitShots GaitShots;
+
+// Opaque handle of a loaded style network (`style_model.onnx` + `style_model.json`).
+// It belongs to no runtime: it may be used with the scenes of any runtime, and only
+// `gait_style_model_free` frees it. (ABI 8)
+typedef struct GaitStyleModel GaitStyleModel;
 
 // Opaque handle of a planned tour: 16 keyframes and the dense path between them.
 typedef struct GaitTour GaitTour;
@@ -559,6 +617,77 @@ typedef struct GaitFollowExportInfo {
   // `follow.mp4`.
   uint32_t no_ffmpeg;
 } GaitFollowExportInfo;
+
+// What a style model knows (`gait_style_model_info`). (ABI 8)
+typedef struct GaitStyleModelInfo {
+  // Set by the caller to `sizeof(GaitStyleModelInfo)`; on return, the bytes the library
+  // filled.
+  uint32_t struct_size;
+  // Styles the network was trained on (its `style` input's columns, in order;
+  // `gait_style_model_style_name` names each).
+  uint32_t style_count;
+  // Past network steps it reads (M).
+  uint32_t past_steps;
+  // Future network steps it predicts (N).
+  uint32_t future_steps;
+  // The styles it knows: bit `i` is set when it knows the `GaitStyle` of value `i`.
+  uint32_t style_mask;
+  // Network steps per second (8).
+  float step_hz;
+} GaitStyleModelInfo;
+
+// What `gait_imitate` makes. Zero (and NULL) means "the default" for every field but
+// `framing_assist`, whose zero is a value (any negative number is its default); a value
+// outside a field's range is `GAIT_STATUS_INVALID_ARGUMENT` naming it. (ABI 8)
+typedef struct GaitImitateRequest {
+  // `sizeof(GaitImitateRequest)`.
+  uint32_t struct_size;
+  // A `GaitStyle` (0: follow). The model must know it (`GaitStyleModelInfo::style_mask`).
+  uint32_t style;
+  // The subject's name, NUL-terminated UTF-8 (a figure's or path subject's name, or an
+  // animated node of the file), or NULL: the scene's only subject.
+  const char *subject;
+  // Subject clock time of the first frame in seconds, ≥ 0 (0: the start of its
+  // motion).
+  float start_s;
+  // Length in seconds, at least the network's past (1 s: 8 steps at 8 Hz) and at most
+  // 36,000 frames at `fps`; 0: the subject's motion from `start_s`, 2 to 10 s.
+  float duration_s;
+  // Frames per second of the shot, (0, 240]; 0: 24. (The network steps at 8 Hz; the
+  // frames are interpolated between its steps.)
+  float fps;
+  // Vertical field of view in radians, (0, π); 0: 60°.
+  float vertical_fov;
+  // Frame width / height, 0.1..=10; 0: 16 / 9.
+  float aspect;
+  // A `GaitStepMotion` (0: flow).
+  uint32_t motion;
+  // Share of the aim's framing error corrected at each network step, [0, 1]; 0: none
+  // (the network's aim alone); negative: the default, 0.3. NaN is refused.
+  float framing_assist;
+} GaitImitateRequest;
+
+// How a learned-style shot was made (`gait_follow_imitation_info`): its request with
+// every default filled in and the network's steps. (ABI 8)
+typedef struct GaitImitationInfo {
+  // Set by the caller to `sizeof(GaitImitationInfo)`; on return, the bytes the library
+  // filled.
+  uint32_t struct_size;
+  // The `GaitStyle`.
+  uint32_t style;
+  // The `GaitStepMotion`.
+  uint32_t motion;
+  // Network steps of the shot (8 per second, both ends included), the warm start's
+  // among them.
+  uint32_t step_count;
+  // Steps taken from the style's parametric mode before the network has its past
+  // (`GaitStyleModelInfo::past_steps` at most).
+  uint32_t warm_steps;
+  // Network steps the collision checks shortened or dropped.
+  uint32_t corrected_steps;
+  // Share of the aim's framing error corrected per step, [0, 1].
+  float framing_assist;
+} GaitImitationInfo;
 
 // The rig of a tour (`gait_tour_rig_info`). Without a rig every field past `struct_size`
 // is 0. (ABI 6)
@@ -1040,6 +1169,72 @@ enum GaitStatus gait_follow_export(struct GaitFollow *follow_handle, const char 
 
 // Frees a moving-subject shot (waits for the calls in flight on it). (ABI 7)
 enum GaitStatus gait_follow_free(struct GaitFollow *follow_handle);
+
+// Loads the style network in the folder `dir` (NUL-terminated UTF-8): its
+// `style_model.onnx` and `style_model.json`, as `gait-train style export` writes them.
+// On success `*out` owns the model (free it with `gait_style_model_free`); on failure
+// `*out` is NULL. A missing or unreadable file, a manifest this runtime does not read
+// or a network that is not ONNX with the declared inputs and outputs is
+// `GAIT_STATUS_INVALID_ARGUMENT` naming the file. (ABI 8)
+//
+// # Safety
+// `dir` is a NUL-terminated string; `out` points to writable storage.
+enum GaitStatus gait_style_model_load(const char *dir, struct GaitStyleModel **out);
+
+// Fills `*info` with what the model knows: the caller sets `struct_size`, the library
+// writes `min(struct_size, sizeof(GaitStyleModelInfo))` bytes and sets `struct_size` to
+// that. (ABI 8)
+//
+// # Safety
+// `info` points to `info->struct_size` writable bytes.
+enum GaitStatus gait_style_model_info(struct GaitStyleModel *model_handle, struct GaitStyleModelInfo *info);
+
+// Writes the name of the model's style `index` (0-based, below
+// `GaitStyleModelInfo::style_count`, in the order of its `style` input) into `name` as
+// NUL-terminated UTF-8 ("follow", "side", "lead", "orbit", "zoom-out", "rise", as the
+// CLI's `--style`). `name_len` is the buffer's size in bytes, at least the name's bytes
+// plus the NUL (16 always suffice), else `GAIT_STATUS_BUFFER_TOO_SMALL` (nothing
+// written). (ABI 8)
+//
+// # Safety
+// `name` points to `name_len` writable bytes.
+enum GaitStatus gait_style_model_style_name(struct GaitStyleModel *model_handle, uint32_t index, char *name, size_t name_len);
+
+// Frees a style model (waits for the calls in flight that use it). The shots made with
+// it stay valid. (ABI 8)
+enum GaitStatus gait_style_model_free(struct GaitStyleModel *model_handle);
+
+// Makes a shot of a moving subject of `scene` in a learned style: the style's
+// parametric mode for the network's first second (its past), then at 8 Hz the camera
+// step the network predicts from the features it sees, kept in free space and clear of
+// the subject, interpolated to the frame rate and smoothed; judged like any
+// moving-subject shot. `model` is a model from `gait_style_model_load`, or NULL: the
+// built-in model (the one in `policies/styles`, compiled in; a build without one says
+// so with `GAIT_STATUS_INVALID_ARGUMENT`). On success `*out` owns the shot, a follow handle: `gait_follow_info` (which
+// reports the style's parametric mode and request), `gait_follow_metrics`,
+// `gait_follow_frame`, `gait_follow_poses`, `gait_follow_times`,
+// `gait_follow_subject_name`, `gait_follow_export` and `gait_follow_free` work on it,
+// and `gait_follow_imitation_info` tells how the network made it. On failure `*out` is
+// NULL. An unknown style or subject, a style the model does not know or a field out of
+// range is `GAIT_STATUS_INVALID_ARGUMENT` naming it (checked before the built-in model
+// is looked for); a shot whose warm start or features fail, `GAIT_STATUS_SCENE`. The
+// same request, scene and model give the same shot. If the scene, its runtime or the
+// model is freed while this call runs, it returns `GAIT_STATUS_DESTROYED` and creates
+// nothing. (ABI 8)
+//
+// # Safety
+// `request` points to `request->struct_size` readable bytes whose string is NULL or
+// NUL-terminated; `out` points to writable storage.
+enum GaitStatus gait_imitate(struct GaitScene *scene_handle, const struct GaitImitateRequest *request, struct GaitStyleModel *model_handle, struct GaitFollow **out);
+
+// Fills `*info` with how a learned-style shot (from `gait_imitate`) was made: the
+// caller sets `struct_size`, the library writes `min(struct_size,
+// sizeof(GaitImitationInfo))` bytes and sets `struct_size` to that. A shot from
+// `gait_follow` is `GAIT_STATUS_INVALID_ARGUMENT` (it is no imitation). (ABI 8)
+//
+// # Safety
+// `info` points to `info->struct_size` writable bytes.
+enum GaitStatus gait_follow_imitation_info(struct GaitFollow *follow_handle, struct GaitImitationInfo *info);
 
 // Renders the view from `pose` as `width × height` RGBA8 (sRGB, alpha 255, rows top to
 // bottom) into `rgba`, which must hold at least `width * height * 4` bytes

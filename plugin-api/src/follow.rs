@@ -20,7 +20,8 @@ use crate::scene::{scene, GaitScene};
 /// Opaque handle of a planned moving-subject shot: a camera pose, a subject clock time
 /// and the judge's framing per frame, and the shot's measures. It keeps what its export
 /// needs of the scene (the renderer, the subject) until it is freed, so it stays valid
-/// after `gait_scene_free`. Free with `gait_follow_free` (or with its runtime). (ABI 7)
+/// after `gait_scene_free`. Free with `gait_follow_free` (or with its runtime). Made by
+/// `gait_follow` (ABI 7) or, in a learned style, `gait_imitate` (ABI 8).
 pub struct GaitFollow {
     _private: [u8; 0],
 }
@@ -322,10 +323,26 @@ unsafe impl Versioned for GaitFollowExportInfo {
 }
 
 /// What a follow handle holds: the shot and the scene it was planned on (its export
-/// renders the scene and reads the subject).
+/// renders the scene and reads the subject), and for a learned-style shot how the
+/// network made it.
 pub struct FollowState {
     pub scene: Arc<HostScene>,
     pub shot: FollowShot,
+    /// `Some` for a shot from `gait_imitate`.
+    pub imitation: Option<Imitation>,
+}
+
+/// What `gait_follow_imitation_info` reports of a learned-style shot (the parts of
+/// `gait_runtime::imitate::ImitationShot` beside its `FollowShot`).
+pub struct Imitation {
+    pub style: gait_runtime::imitate::Style,
+    pub motion: gait_runtime::imitate::StepMotion,
+    /// Share of the aim's framing error corrected per step.
+    pub framing_assist: f32,
+    /// Network steps, the warm start's included.
+    pub steps: usize,
+    pub warm_steps: usize,
+    pub corrected_steps: usize,
 }
 
 /// Every mode's name, as the host layer spells them.
@@ -406,14 +423,14 @@ pub unsafe extern "C" fn gait_follow(scene_handle: *mut GaitScene, request: *con
         // SAFETY: the strings of `r` are NULL or NUL-terminated by contract.
         let spec = unsafe { follow_spec(&r) }?;
         let shot = s.follow(&spec)?;
-        let key = call.insert(owner, Object::Follow(Arc::new(FollowState { scene: s, shot })))?;
+        let key = call.insert(owner, Object::Follow(Arc::new(FollowState { scene: s, shot, imitation: None })))?;
         // SAFETY: checked non-null above.
         unsafe { *out = handle::ptr(key) };
         Ok(())
     })
 }
 
-fn follow(call: &mut Call, ptr: *const GaitFollow) -> FfiResult<Arc<FollowState>> {
+pub(crate) fn follow(call: &mut Call, ptr: *const GaitFollow) -> FfiResult<Arc<FollowState>> {
     call.get(handle::key(ptr), "follow shot", |o| match o {
         Object::Follow(f) => Some(f.clone()),
         _ => None,

@@ -1,6 +1,6 @@
 //! What the `c_abi_structs` fuzz target calls (CONTRIBUTING.md § Fuzz): the C ABI's
 //! reading and checking of a request struct, exactly as `gait_suggest_tour`,
-//! `gait_suggest_shots`, `gait_follow`, `gait_scene_add_figure` and
+//! `gait_suggest_shots`, `gait_follow`, `gait_imitate`, `gait_scene_add_figure` and
 //! `gait_scene_add_path_subject` do it, without the planning or the scene preparation
 //! that follows. Not part of the C ABI.
 
@@ -9,9 +9,10 @@ use std::sync::LazyLock;
 use crate::abi::read_struct;
 use crate::error::guard;
 use crate::follow::follow_spec;
+use crate::imitate::imitate_spec;
 use crate::subject::{figure_spec, path_subject_spec};
 use crate::tour::{shot_spec, tour_spec};
-use crate::{GaitFigureDesc, GaitFollowRequest, GaitPathSubjectDesc, GaitShotsRequest, GaitStatus, GaitTourRequest};
+use crate::{GaitFigureDesc, GaitFollowRequest, GaitImitateRequest, GaitPathSubjectDesc, GaitShotsRequest, GaitStatus, GaitTourRequest};
 
 /// Reads `request` as `gait_suggest_tour` does and checks it in the host layer.
 ///
@@ -64,6 +65,22 @@ pub unsafe fn check_follow_request(request: *const GaitFollowRequest) -> GaitSta
         let r = unsafe { read_struct(request, "request") }?;
         // SAFETY: the strings of `r` are NULL or NUL-terminated, as `gait_follow` requires.
         unsafe { follow_spec(&r) }?.to_request(&FIGURE)?;
+        Ok(())
+    })
+}
+
+/// Reads `request` as `gait_imitate` does and checks it in the host layer against a
+/// walking figure (without a model, a network or rendering).
+///
+/// # Safety
+/// As `gait_imitate`'s `request`: NULL or `struct_size` readable bytes, its string NULL
+/// or NUL-terminated.
+pub unsafe fn check_imitate_request(request: *const GaitImitateRequest) -> GaitStatus {
+    guard("check_imitate_request", || {
+        // SAFETY: forwarded contract.
+        let r = unsafe { read_struct(request, "request") }?;
+        // SAFETY: the string of `r` is NULL or NUL-terminated, as `gait_imitate` requires.
+        unsafe { imitate_spec(&r) }?.to_request(&FIGURE)?;
         Ok(())
     })
 }

@@ -26,6 +26,8 @@ pub enum Object {
     Tour(Arc<gait_runtime::plan::Tour>),
     Shots(Arc<Vec<gait_runtime::plan::Shot>>),
     Follow(Arc<crate::follow::FollowState>),
+    /// Owned by no runtime (its own owner).
+    StyleModel(Arc<gait_runtime::imitate::StyleModel>),
 }
 
 impl Object {
@@ -38,6 +40,7 @@ impl Object {
             Object::Tour(_) => "tour",
             Object::Shots(_) => "shot list",
             Object::Follow(_) => "follow shot",
+            Object::StyleModel(_) => "style model",
         }
     }
 }
@@ -148,8 +151,8 @@ impl Call {
         Ok(())
     }
 
-    /// Registers `object`, owned by runtime `owner` (0: the object is a runtime and owns
-    /// itself), and returns its key; `GAIT_STATUS_DESTROYED` (and nothing registered)
+    /// Registers `object`, owned by runtime `owner` (0: the object owns itself: a runtime,
+    /// or a style model, which belongs to no runtime), and returns its key; `GAIT_STATUS_DESTROYED` (and nothing registered)
     /// when a handle this call used, or `owner`, is being freed or gone.
     pub fn insert(&self, owner: u64, object: Object) -> FfiResult<u64> {
         let mut r = registry();
@@ -197,13 +200,14 @@ pub fn free(key: u64, kind: &str, pick: impl FnOnce(&Object) -> bool) -> FfiResu
     if r.closing(key) {
         return Err(being_freed(kind, key));
     }
-    let is_runtime = entry.owner == key;
+    // A runtime (removed with everything it owns) or a style model (which owns nothing).
+    let owns_itself = entry.owner == key;
     if let Some(e) = r.entries.get_mut(&key) {
         e.closing = true;
     }
     // Without a call in flight on it no new one can start (lookups see `closing`).
     let mut r = CHANGED.wait_while(r, |r| r.entries.get(&key).is_some_and(|e| e.busy > 0)).unwrap_or_else(|e| e.into_inner());
-    let removed = if is_runtime {
+    let removed = if owns_itself {
         let keys: Vec<u64> = r.entries.iter().filter(|(_, e)| e.owner == key).map(|(k, _)| *k).collect();
         keys.into_iter().filter_map(|k| r.entries.remove(&k)).map(|e| e.object).collect()
     } else {

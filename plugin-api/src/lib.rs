@@ -28,6 +28,7 @@ mod follow;
 #[doc(hidden)]
 pub mod fuzzing;
 mod handle;
+mod imitate;
 mod render;
 mod rig;
 mod runtime;
@@ -39,6 +40,9 @@ pub use error::{gait_last_error, GaitStatus};
 pub use follow::{
     gait_follow, gait_follow_export, gait_follow_frame, gait_follow_free, gait_follow_info, gait_follow_metrics, gait_follow_poses, gait_follow_subject_name, gait_follow_times, GaitFollow, GaitFollowExportInfo, GaitFollowExportOptions, GaitFollowFrame, GaitFollowInfo, GaitFollowMetrics,
     GaitFollowRequest, GaitFramingAnchor, GaitShotMode, GaitShotSide,
+};
+pub use imitate::{
+    gait_follow_imitation_info, gait_imitate, gait_style_model_free, gait_style_model_info, gait_style_model_load, gait_style_model_style_name, GaitImitateRequest, GaitImitationInfo, GaitStepMotion, GaitStyle, GaitStyleModel, GaitStyleModelInfo,
 };
 pub use render::{gait_render_view, GaitPose};
 pub use rig::{gait_tour_rig_info, gait_tour_rig_joint_info, gait_tour_rig_joint_name, gait_tour_rig_joints, GaitJointUnit, GaitRigDesc, GaitRigJointInfo, GaitTourRigInfo};
@@ -61,8 +65,12 @@ pub use subject::{gait_scene_add_figure, gait_scene_add_path_subject, GaitFigure
 /// `gait_tour_rig_joint_name`, `gait_tour_rig_joints`). 7: moving subjects: builders
 /// of files (`gait_scene_begin_load`), the built-in figure and path subjects
 /// (`gait_scene_add_figure`, `gait_scene_add_path_subject`), shots of a moving subject
-/// (`gait_follow` and its readback, `gait_follow_export`), `GAIT_STATUS_EXPORT`.
-pub const GAIT_ABI_VERSION: u32 = 7;
+/// (`gait_follow` and its readback, `gait_follow_export`), `GAIT_STATUS_EXPORT`. 8:
+/// shots in a learned style: style models (`gait_style_model_load`,
+/// `gait_style_model_info`, `gait_style_model_style_name`, `gait_style_model_free`),
+/// `gait_imitate` (a follow handle) and `gait_follow_imitation_info`. Existing functions
+/// and structs are unchanged, so ABI 7 callers are served as before.
+pub const GAIT_ABI_VERSION: u32 = 8;
 
 /// The oldest ABI whose callers this library serves: their smaller structs are read
 /// with the newer fields at their defaults.

@@ -1,7 +1,8 @@
 //! The C ABI called as C would call it (through the `extern "C"` functions), with the
 //! real renderer: happy paths and every error path. The hardening promises (old and
 //! misaligned structs, NULL handles, ranges, frees during calls) are in
-//! `c_api/hardening.rs`; camera rigs in `c_api/rig.rs`; moving subjects in `c_api/follow.rs`.
+//! `c_api/hardening.rs`; camera rigs in `c_api/rig.rs`; moving subjects in `c_api/follow.rs`;
+//! learned-style shots in `c_api/imitate.rs`.
 
 use std::ffi::{CStr, CString};
 use std::ptr::{null, null_mut};
@@ -12,6 +13,8 @@ use gait::*;
 mod follow;
 #[path = "c_api/hardening.rs"]
 mod hardening;
+#[path = "c_api/imitate.rs"]
+mod imitate;
 #[path = "c_api/rig.rs"]
 mod rig;
 

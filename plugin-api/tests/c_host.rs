@@ -5,7 +5,10 @@
 //! (tests/c_api/rig_tour.c): a tour and a shot on the UR3e arm with the D415 (the files
 //! under `../shared/rigs`), its joints read back, and bad rigs refused. And the C moving
 //! subject test (tests/c_api/follow.c): the walking figure in builtin:apartment filmed
-//! by an orbit, read back, exported, and bad requests refused.
+//! by an orbit, read back, exported, and bad requests refused; then learned-style shots
+//! (`gait_imitate`): bad requests and models refused, and with a trained style model
+//! (policies/styles, or the folder `GAIT_TEST_STYLE_MODEL` names) the figure filmed in
+//! each style it knows and exported.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -155,11 +158,31 @@ fn the_c_rig_test_runs_clean_under_valgrind() {
     std::fs::remove_dir_all(&work).ok();
 }
 
+/// The trained style model the C follow test films with: `GAIT_TEST_STYLE_MODEL`, else
+/// the one shipped in policies/styles; `None` (the learned-style shots skipped, with a
+/// note) while there is neither.
+fn trained_style_model() -> Option<PathBuf> {
+    if let Some(dir) = std::env::var_os("GAIT_TEST_STYLE_MODEL") {
+        return Some(PathBuf::from(dir));
+    }
+    let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("../policies/styles");
+    shipped.is_dir().then_some(shipped)
+}
+
 #[test]
 fn the_c_follow_test_orbits_the_walking_figure_in_builtin_apartment() {
     let (work, exe) = build_c("c-follow", "plugin-api/tests/c_api/follow.c");
     let out = work.join("export");
-    let run = Command::new(&exe).arg(&out).env("XDG_RUNTIME_DIR", std::env::temp_dir()).output().unwrap();
+    let model = trained_style_model();
+    let mut command = Command::new(&exe);
+    command.arg(&out);
+    match &model {
+        Some(dir) => {
+            command.arg("--style-model").arg(dir);
+        }
+        None => eprintln!("note: no trained style model yet (policies/styles holds none; GAIT_TEST_STYLE_MODEL names none): the C learned-style shots are skipped"),
+    }
+    let run = command.env("XDG_RUNTIME_DIR", std::env::temp_dir()).output().unwrap();
     let stdout = String::from_utf8_lossy(&run.stdout);
     assert!(run.status.success(), "follow failed:\n{stdout}\n{}", String::from_utf8_lossy(&run.stderr));
     assert!(stdout.contains("follow checks passed"), "{stdout}");
@@ -172,6 +195,19 @@ fn the_c_follow_test_orbits_the_walking_figure_in_builtin_apartment() {
     let doc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("follow.json")).unwrap()).unwrap();
     assert_eq!((doc["mode"].as_str(), doc["scene"].as_str()), (Some("orbit"), Some("builtin:apartment")));
     assert_eq!(doc["metrics"]["cut_frames"].as_u64(), Some(0));
+
+    // Learned styles: the refusals, the built-in model (or why there is none), the shots.
+    assert!(stdout.contains("bad style: gait_imitate: request->style is 6: expected a GaitStyle"), "{stdout}");
+    assert!(stdout.contains("missing model: gait_style_model_load: model: style model no/such/style_model_folder/style_model.json"), "{stdout}");
+    assert!(stdout.contains("no built-in model: gait_imitate: model: this build has no built-in style model") || stdout.contains("built-in style model: a learned follow shot"), "{stdout}");
+    if let Some(dir) = &model {
+        let styles = gait_host::imitate::load_style_model(dir).unwrap().manifest().styles.len();
+        assert_eq!(stdout.lines().filter(|l| l.starts_with("learned ") && l.contains(" of figure: 73 frames at 24 fps, 25 network steps")).count(), styles, "{stdout}");
+        let doc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("imitation/follow.json")).unwrap()).unwrap();
+        assert_eq!(doc["frames"].as_array().map(Vec::len), Some(73));
+    } else {
+        assert!(stdout.contains("learned-style shots skipped: no --style-model"), "{stdout}");
+    }
     std::fs::remove_dir_all(&work).ok();
 }
 

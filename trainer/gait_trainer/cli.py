@@ -8,6 +8,10 @@
     gait-train evaluate --policy policies/interior --unseen --baselines
     gait-train finetune --from policies/interior --scene SCENE --minutes 10 --out runs/ft --export policies/ft
     gait-train plot runs/room
+    gait-train style train --references refs/ --out runs/style [--style orbit] [--minutes 60]
+    gait-train style train --out runs/style --resume
+    gait-train style finetune --from runs/style --references mine/ --minutes 10 --out runs/mine
+    gait-train style export runs/style --out models/style [--references refs/]
 """
 
 from __future__ import annotations
@@ -150,6 +154,79 @@ def cmd_finetune(args) -> dict:
     return summary
 
 
+#: Fine-tuning's default epochs: enough that --minutes ends it.
+FINETUNE_EPOCHS = 1000
+
+
+def _style_budgets(args) -> dict:
+    """The budgets given on the command line (a resumed run keeps its own otherwise)."""
+    given = {"epochs": args.epochs, "max_minutes": args.minutes, "max_steps": args.max_steps}
+    return {k: v for k, v in given.items() if v is not None}
+
+
+def _style_config(args, **extra):
+    from .style import StyleTrainConfig
+
+    values = dict(references=str(args.references), styles=list(getattr(args, "style", [])) or None, batch_size=args.batch_size, lr=args.lr, seed=args.seed, threads=args.threads, checkpoint_seconds=args.checkpoint_seconds)
+    if hasattr(args, "hidden"):
+        try:
+            channels = tuple(int(c) for c in args.channels.split(","))
+        except ValueError:
+            raise ValueError(f"--channels {args.channels!r}: expected the encoder's two widths, e.g. 16,32") from None
+        values.update(channels=channels, hidden=args.hidden)
+    values.update(_style_budgets(args))
+    values.update(extra)
+    return StyleTrainConfig(**values)
+
+
+def cmd_style_train(args) -> dict:
+    """Trains a style network on a reference folder (docs/architecture.md § Style
+    imitation) and exports it into --out."""
+    from .style import train_style
+
+    if args.resume:
+        return train_style(None, args.out, resume=True, budgets=_style_budgets(args), progress=not args.no_progress, check=not args.no_check, tolerance=args.tolerance)
+    if args.references is None:
+        raise ValueError("--references is required (unless --resume)")
+    return train_style(_style_config(args), args.out, progress=not args.no_progress, check=not args.no_check, tolerance=args.tolerance)
+
+
+def cmd_style_finetune(args) -> dict:
+    """Continues an exported style network's training on a user's references for a time
+    budget and exports it into --out."""
+    from .style import train_style
+
+    if args.resume:
+        return train_style(None, args.out, resume=True, budgets=_style_budgets(args), progress=not args.no_progress, check=not args.no_check, tolerance=args.tolerance)
+    extra = {"init_from": str(args.source)} | ({} if args.epochs is not None else {"epochs": FINETUNE_EPOCHS})
+    return train_style(_style_config(args, **extra), args.out, progress=not args.no_progress, check=not args.no_check, tolerance=args.tolerance)
+
+
+def cmd_style_export(args) -> dict:
+    """Writes a model folder from a run folder, checkpoint or model and runs the parity
+    check through the runtime."""
+    from .style import export_model, load_model, load_references
+
+    model, record = load_model(args.source)
+    references = load_references(args.references) if args.references is not None else None
+    return export_model(model, args.out, record, references=references, check=not args.no_check, tolerance=args.tolerance)
+
+
+def _style_budget(parser, epochs: int, minutes_help: str, minutes_required: bool = False) -> None:
+    parser.add_argument("--epochs", type=int, default=None, help=f"passes over the train windows (default {epochs})")
+    parser.add_argument("--minutes", type=float, default=None, required=minutes_required, help=minutes_help)
+    parser.add_argument("--max-steps", type=int, default=None, help="stop after this many optimizer steps (default: no limit)")
+    parser.add_argument("--batch-size", type=int, default=16, help="windows per step (default 16)")
+    parser.add_argument("--lr", type=float, default=1e-3, help="Adamax learning rate (default 1e-3, the paper's)")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--threads", type=int, default=1, help="torch threads (default 1; 0: torch's default; on 2 cores busy with other work, 2 threads train about 10× slower than 1)")
+    parser.add_argument("--checkpoint-seconds", type=float, default=60.0, help="seconds between checkpoints inside an epoch (default 60)")
+    parser.add_argument("--resume", action="store_true", help="continue the run saved in --out")
+    parser.add_argument("--no-check", action="store_true", help="skip the runtime-vs-PyTorch parity check of the export")
+    parser.add_argument("--tolerance", type=float, default=1e-4, help="largest allowed |runtime − PyTorch| output difference (default 1e-4)")
+    parser.add_argument("--no-progress", action="store_true", help="no per-epoch lines on stderr")
+
+
 #: Rows of `gait-train table`, in order: (key in an evaluation, label).
 TABLE_ROWS = (
     ("onnx_policy_tour", "policy through suggest_tour (score floor and repair)"),
@@ -257,10 +334,36 @@ def main(argv: list[str] | None = None) -> int:
     pl.add_argument("--baselines", help='JSON object of horizontal lines, e.g. {"random": -13.8}')
     pl.set_defaults(func=cmd_plot)
 
+    st = sub.add_parser("style", help="learn a camera style from reference shots (Seq2Seq ConvLSTM): train, finetune, export")
+    ss = st.add_subparsers(dest="style_command", required=True)
+    s_t = ss.add_parser("train", help="train a style network on a reference folder; export it into --out")
+    s_t.add_argument("--references", type=Path, help="reference folder (references.json and the .npy arrays)")
+    s_t.add_argument("--out", type=Path, required=True, help="run folder (train.csv, checkpoint.pt) and the exported model")
+    s_t.add_argument("--style", action="append", default=[], help="train on this style only (a per-style model, S = 1); repeat for a model of those styles; default: every style of the folder")
+    s_t.add_argument("--channels", default="16,32", help="the encoder's two widths (default 16,32)")
+    s_t.add_argument("--hidden", type=int, default=32, help="ConvLSTM channels (default 32)")
+    _style_budget(s_t, 30, "stop after this many minutes, wall-clock, resumes included (default: no limit)")
+    s_t.set_defaults(func=cmd_style_train, command="style train")
+
+    s_f = ss.add_parser("finetune", help="continue an exported style network's training on a user's references; export it into --out")
+    s_f.add_argument("--from", dest="source", type=Path, required=True, help="an exported model folder (holding style_model.pt) or the .pt file")
+    s_f.add_argument("--references", type=Path, required=True, help="the user's reference folder")
+    s_f.add_argument("--out", type=Path, required=True, help="run folder and the exported model")
+    _style_budget(s_f, FINETUNE_EPOCHS, "training time, minutes, wall-clock (the export and its check add seconds)", minutes_required=True)
+    s_f.set_defaults(func=cmd_style_finetune, command="style finetune")
+
+    s_e = ss.add_parser("export", help="write style_model.onnx + .json + .pt and check them through the runtime")
+    s_e.add_argument("source", type=Path, help="a run folder (its best holdout weights), checkpoint.pt, or a model folder / style_model.pt")
+    s_e.add_argument("--out", type=Path, required=True, help="the model folder")
+    s_e.add_argument("--references", type=Path, help="check parity on this folder's windows (default: random inputs)")
+    s_e.add_argument("--no-check", action="store_true", help="skip the parity check")
+    s_e.add_argument("--tolerance", type=float, default=1e-4, help="largest allowed |runtime − PyTorch| output difference (default 1e-4)")
+    s_e.set_defaults(func=cmd_style_export, command="style export")
+
     args = p.parse_args(argv)
     try:
         result = args.func(args)
-    except (ValueError, FileNotFoundError, FileExistsError, gait.GaitError) as e:
+    except (ValueError, OSError, gait.GaitError) as e:
         print(f"gait-train {args.command}: {e}", file=sys.stderr)
         return 2
     if result is not None:

@@ -5,13 +5,14 @@
 //! radians), its answer the host's `follow.json` document and its `out=` the host's
 //! `write_follow`.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use gait_host::export::{follow_document, FollowExportOptions};
 use gait_host::prelude::{Gait, ShotMode, ShotSide};
 use gait_host::subject::read_path_file;
 use gait_host::{FigureSpec, FollowSpec, HostError, HostScene, PathSubjectSpec, SubjectSpec};
 use gait_runtime::aesthetics::framing::FramingAnchor;
+use gait_runtime::plan::FollowShot;
 use pyo3::prelude::*;
 use pyo3::types::{PyAny, PyDict, PyList, PyString, PyTuple};
 
@@ -124,27 +125,35 @@ impl FollowArgs {
     /// The export options of `out=`; `frame_width` and `force` without `out` are errors
     /// naming them.
     fn export_options(&self) -> PyResult<Option<FollowExportOptions>> {
-        if self.out.is_none() {
-            return match (self.frame_width.is_some(), self.force) {
-                (true, _) => Err(gait_msg("frame_width: given without out (the export folder)")),
-                (_, true) => Err(gait_msg("force: given without out (the export folder)")),
-                _ => Ok(None),
-            };
-        }
-        let defaults = FollowExportOptions::default();
-        let frame_width = self.frame_width.unwrap_or(defaults.frame_width);
-        if frame_width > HostScene::MAX_VIEW_SIDE {
-            return Err(gait_msg(format!("frame_width: {frame_width} is out of range (allowed: 0..={} pixels; 0: no frames and no MP4)", HostScene::MAX_VIEW_SIDE)));
-        }
-        Ok(Some(FollowExportOptions { frame_width, force: self.force }))
+        export_options(self.out.as_ref(), self.frame_width, self.force).map_err(gait_msg)
     }
 }
 
-/// The host layer's error with its argument named as Python spells it: `distance`,
-/// `height`, `start`, `duration` and `fov` for the host's `distance_m`, `height_m`,
-/// `start_s`, `duration_s` and `vertical_fov`, `subject_paths` for `subject_path`.
-pub(crate) fn python_err(e: HostError) -> PyErr {
-    let renamed = |name: &str| match name {
+/// The export options of `out=`, `frame_width=` and `force=` (shared by
+/// `Scene.suggest_follow` and `Scene.imitate`); `frame_width` and `force` without `out`,
+/// or a width past the renderer's largest view, are a message naming the argument.
+pub(crate) fn export_options(out: Option<&PathBuf>, frame_width: Option<u32>, force: bool) -> Result<Option<FollowExportOptions>, String> {
+    if out.is_none() {
+        return match (frame_width.is_some(), force) {
+            (true, _) => Err("frame_width: given without out (the export folder)".into()),
+            (_, true) => Err("force: given without out (the export folder)".into()),
+            _ => Ok(None),
+        };
+    }
+    let defaults = FollowExportOptions::default();
+    let frame_width = frame_width.unwrap_or(defaults.frame_width);
+    if frame_width > HostScene::MAX_VIEW_SIDE {
+        return Err(format!("frame_width: {frame_width} is out of range (allowed: 0..={} pixels; 0: no frames and no MP4)", HostScene::MAX_VIEW_SIDE));
+    }
+    Ok(Some(FollowExportOptions { frame_width, force }))
+}
+
+/// A host argument's name as Python spells the keyword argument: `distance`, `height`,
+/// `start`, `duration` and `fov` for the host's `distance_m`, `height_m`, `start_s`,
+/// `duration_s` and `vertical_fov`, `subject_paths` for `subject_path`; `None` where the
+/// names agree.
+pub(crate) fn python_name(host_name: &str) -> Option<&'static str> {
+    match host_name {
         "distance_m" => Some("distance"),
         "height_m" => Some("height"),
         "start_s" => Some("start"),
@@ -152,9 +161,13 @@ pub(crate) fn python_err(e: HostError) -> PyErr {
         "vertical_fov" => Some("fov"),
         "subject_path" => Some("subject_paths"),
         _ => None,
-    };
+    }
+}
+
+/// The host layer's error with its argument named as Python spells it ([`python_name`]).
+pub(crate) fn python_err(e: HostError) -> PyErr {
     match &e {
-        HostError::Argument { name, reason } => match renamed(name) {
+        HostError::Argument { name, reason } => match python_name(name) {
             Some(python) => gait_msg(format!("{python}: {reason}")),
             None => gait_err(e),
         },
@@ -168,23 +181,37 @@ pub(crate) fn suggest_follow<'py>(py: Python<'py>, host: &HostScene, args: &Foll
     let spec = args.spec()?;
     let export = args.export_options()?;
     let shot = py.detach(|| host.follow(&spec)).map_err(python_err)?;
-    let out = to_py(py, &follow_document(host, &shot).map_err(gait_err)?)?;
+    let out = shot_document(py, host, &shot)?;
+    if let (Some(dir), Some(options)) = (&args.out, export) {
+        out.set_item("export", write_exports(py, host, &shot, dir, &options)?)?;
+    }
+    Ok(out)
+}
+
+/// The `follow.json` document of `shot` (`gait_host::export::follow_document`) as a dict,
+/// each frame with its "pose_tuple", and "export" None.
+pub(crate) fn shot_document<'py>(py: Python<'py>, host: &HostScene, shot: &FollowShot) -> PyResult<Bound<'py, PyAny>> {
+    let out = to_py(py, &follow_document(host, shot).map_err(gait_err)?)?;
     for (frame, pose) in out.get_item("frames")?.try_iter()?.zip(&shot.frames) {
         let [x, y, z, yaw, pitch] = pose.to_array();
         frame?.set_item("pose_tuple", (x, y, z, yaw, pitch))?;
     }
     out.set_item("export", py.None())?;
-    if let (Some(dir), Some(options)) = (&args.out, export) {
-        let written = py.detach(|| gait_host::write_follow(dir, host, &shot, &options, &mut |_, _| {})).map_err(gait_err)?;
-        let report = PyDict::new(py);
-        report.set_item("dir", dir.to_string_lossy().into_owned())?;
-        report.set_item("written", written.written.iter().map(|p| p.to_string_lossy().into_owned()).collect::<Vec<_>>())?;
-        report.set_item("frames", written.frames.as_ref().map(|p| p.to_string_lossy().into_owned()))?;
-        report.set_item("mp4", written.mp4.as_ref().map(|p| p.to_string_lossy().into_owned()))?;
-        report.set_item("no_ffmpeg", written.no_ffmpeg)?;
-        out.set_item("export", report)?;
-    }
     Ok(out)
+}
+
+/// Writes the exports of `shot` into `dir` with `gait_host::write_follow` (the GIL
+/// released) and says what was written: {"dir", "written", "frames", "mp4", "no_ffmpeg"}.
+/// A folder or file that cannot be written is a GaitError.
+pub(crate) fn write_exports<'py>(py: Python<'py>, host: &HostScene, shot: &FollowShot, dir: &Path, options: &FollowExportOptions) -> PyResult<Bound<'py, PyDict>> {
+    let written = py.detach(|| gait_host::write_follow(dir, host, shot, options, &mut |_, _| {})).map_err(gait_err)?;
+    let report = PyDict::new(py);
+    report.set_item("dir", dir.to_string_lossy().into_owned())?;
+    report.set_item("written", written.written.iter().map(|p| p.to_string_lossy().into_owned()).collect::<Vec<_>>())?;
+    report.set_item("frames", written.frames.as_ref().map(|p| p.to_string_lossy().into_owned()))?;
+    report.set_item("mp4", written.mp4.as_ref().map(|p| p.to_string_lossy().into_owned()))?;
+    report.set_item("no_ffmpeg", written.no_ffmpeg)?;
+    Ok(report)
 }
 
 /// The scene's moving subjects: [{"name", "instance_id", "duration_s", "keypoint_names"}].

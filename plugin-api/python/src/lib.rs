@@ -1,14 +1,19 @@
 //! The native half of the Python package `gait` (module `gait._gait`): scenes (with
 //! moving subjects), rendering to numpy arrays, policies, tours, shots, shots of a moving
-//! subject, exclusion control and the batched
-//! environment core that `gait.TourEnv` / `gait.VecTourEnv` wrap with the Gymnasium API.
+//! subject, exclusion control, trained camera-style networks, learned-style shots and
+//! their reference sets, and the batched environment core that `gait.TourEnv` /
+//! `gait.VecTourEnv` wrap with the Gymnasium API.
 //!
 //! Long calls (rendering, planning, stepping) release the GIL. Every error becomes
-//! `gait.GaitError` with the runtime's message, which names the file or argument.
+//! `gait.GaitError` with the runtime's message, which names the file or argument (a
+//! style model's or a learned-style shot's bad input is a ValueError and an unreadable
+//! file an OSError: `style.rs`, `imitate.rs`).
 
 mod env;
 mod follow;
+mod imitate;
 mod scene;
+mod style;
 
 use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::PyRuntimeError;
@@ -113,9 +118,12 @@ fn _gait(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("GaitError", m.py().get_type::<GaitError>())?;
     m.add_class::<scene::Scene>()?;
     m.add_class::<scene::Policy>()?;
+    m.add_class::<style::StyleModel>()?;
     m.add_class::<env::VecEnvCore>()?;
     m.add_function(wrap_pyfunction!(scene::suggest_tour, m)?)?;
     m.add_function(wrap_pyfunction!(scene::suggest_shots, m)?)?;
+    m.add_function(wrap_pyfunction!(imitate::write_references, m)?)?;
+    m.add_function(wrap_pyfunction!(imitate::write_user_references, m)?)?;
     m.add_function(wrap_pyfunction!(scene::camera_matrices, m)?)?;
     m.add_function(wrap_pyfunction!(scene::focal_length, m)?)?;
     m.add_function(wrap_pyfunction!(scene::adapter_name, m)?)?;

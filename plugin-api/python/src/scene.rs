@@ -392,6 +392,33 @@ impl Scene {
         crate::follow::suggest_follow(py, &self.host, &args)
     }
 
+    /// A shot of a moving subject in a learned camera style (see the stubs for the
+    /// arguments): the `follow.json` document with "style" and "imitation", as `gait
+    /// imitate --json` prints it; with `out`, the exports written there too.
+    #[pyo3(signature = (style, *, model = None, subject = None, start = 0.0, duration = None, fps = None, fov = None, aspect = None, motion = "flow".to_string(), framing_assist = None, path_assist = None, out = None, frame_width = None, force = false))]
+    #[allow(clippy::too_many_arguments)]
+    fn imitate<'py>(
+        &self,
+        py: Python<'py>,
+        style: String,
+        model: Option<&Bound<'py, PyAny>>,
+        subject: Option<String>,
+        start: f32,
+        duration: Option<f32>,
+        fps: Option<f32>,
+        fov: Option<f32>,
+        aspect: Option<f32>,
+        motion: String,
+        framing_assist: Option<f32>,
+        path_assist: Option<f32>,
+        out: Option<PathBuf>,
+        frame_width: Option<u32>,
+        force: bool,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let args = crate::imitate::ImitateArgs { style, subject, start, duration, fps, fov, aspect, motion, framing_assist, path_assist, out, frame_width, force };
+        crate::imitate::imitate(py, &self.host, &args, model)
+    }
+
     fn __repr__(&self) -> String {
         format!("<gait.Scene {} ({} meshes, {} triangles)>", self.host.source(), self.host.scene().meshes.len(), self.host.scene().triangle_count())
     }

@@ -2,10 +2,15 @@
  * walks a seeded path across builtin:apartment, an orbit shot follows it, every frame is
  * read back and checked (no frame cuts the figure, the measures are sane), the shot is
  * exported, and a bad mode, an unknown subject and a bad figure are refused by name.
- * Compiled and run by tests/c_host.rs.
+ * Then a shot in a learned style (gait_imitate): bad requests and models are refused by
+ * name, the built-in model answers (or says there is none), and with a trained model
+ * folder the figure is filmed in each style the model knows, read back through the
+ * follow calls and exported. Compiled and run by tests/c_host.rs.
  *
- *   ./follow OUT_DIR [--no-frames]   (--no-frames: the export without frames and MP4, for
- *                                     memcheck)
+ *   ./follow OUT_DIR [--no-frames] [--style-model DIR]
+ *       --no-frames: the export without frames and MP4, for memcheck
+ *       --style-model DIR: a style model folder (style_model.onnx + style_model.json);
+ *                          without it the learned-style shot itself is skipped
  *
  * Exit status 0 when every check passes; otherwise the failed check and the library's
  * message go to stderr. */
@@ -68,13 +73,92 @@ static int finite_pose(GaitPose p) {
     return isfinite(p.x) && isfinite(p.y) && isfinite(p.z) && isfinite(p.yaw) && isfinite(p.pitch) && fabsf(p.pitch) <= GAIT_MAX_PITCH;
 }
 
+static GaitImitateRequest imitate_request(GaitStyle style) {
+    GaitImitateRequest req;
+    memset(&req, 0, sizeof req); /* 0 / NULL: the defaults ... */
+    req.struct_size = sizeof req;
+    req.style = style;
+    req.framing_assist = -1.0f; /* ... and a negative framing_assist (0 is no assist) */
+    return req;
+}
+
+/* Films the figure of `scene` for 3 s in every style `model` knows, reads each shot back
+ * through the follow calls, and exports the first into `dir`. */
+static void learned_shots(GaitScene *scene, const char *model_dir, const char *dir) {
+    GaitStyleModel *model = NULL;
+    CHECK(gait_style_model_load(model_dir, &model));
+    GaitStyleModelInfo mi;
+    memset(&mi, 0, sizeof mi);
+    mi.struct_size = sizeof mi;
+    CHECK(gait_style_model_info(model, &mi));
+    printf("style model: %u styles, %u past and %u future steps at %.0f Hz\n", mi.style_count, mi.past_steps, mi.future_steps, mi.step_hz);
+    EXPECT(mi.struct_size == sizeof mi && mi.style_count >= 1 && mi.style_mask != 0 && mi.step_hz == 8.0f);
+    int exported = 0;
+    for (uint32_t k = 0; k < mi.style_count; k++) {
+        char name[16];
+        CHECK(gait_style_model_style_name(model, k, name, sizeof name));
+        static const char *const ids[] = {"follow", "side", "lead", "orbit", "zoom-out", "rise"};
+        uint32_t style = 0;
+        while (style < 6 && strcmp(ids[style], name) != 0) {
+            style++;
+        }
+        EXPECT(style < 6 && (mi.style_mask & (1u << style)) != 0);
+        GaitImitateRequest req = imitate_request((GaitStyle)style);
+        req.duration_s = 3.0f;
+        GaitFollow *shot = NULL;
+        CHECK(gait_imitate(scene, &req, model, &shot));
+        GaitFollowInfo info;
+        memset(&info, 0, sizeof info);
+        info.struct_size = sizeof info;
+        CHECK(gait_follow_info(shot, &info));
+        GaitImitationInfo im;
+        memset(&im, 0, sizeof im);
+        im.struct_size = sizeof im;
+        CHECK(gait_follow_imitation_info(shot, &im));
+        printf("learned %s of figure: %u frames at %.0f fps, %u network steps (%u warm-start, %u corrected), framing assist %.2f\n", name, info.frame_count,
+               info.fps, im.step_count, im.warm_steps, im.corrected_steps, im.framing_assist);
+        EXPECT(info.frame_count == 3 * 24 + 1 && info.fps == 24.0f && info.duration_s == 3.0f);
+        EXPECT(im.struct_size == sizeof im && im.style == style && im.motion == GAIT_STEP_MOTION_FLOW && im.step_count == 3 * 8 + 1);
+        EXPECT(im.warm_steps >= 1 && im.warm_steps <= mi.past_steps && im.corrected_steps < im.step_count && im.framing_assist == 0.3f);
+        GaitPose *poses = malloc(info.frame_count * sizeof *poses);
+        EXPECT(poses != NULL);
+        CHECK(gait_follow_poses(shot, poses, info.frame_count));
+        for (uint32_t i = 0; i < info.frame_count; i++) {
+            EXPECT(finite_pose(poses[i]));
+        }
+        free(poses);
+        if (!exported) {
+            GaitFollowExportOptions options;
+            memset(&options, 0, sizeof options);
+            options.struct_size = sizeof options;
+            options.no_frames = 1;
+            options.force = 1;
+            CHECK(gait_follow_export(shot, dir, &options, NULL));
+            exported = 1;
+        }
+        CHECK(gait_follow_free(shot));
+    }
+    CHECK(gait_style_model_free(model));
+    EXPECT_ERROR(gait_style_model_free(model), GAIT_STATUS_INVALID_HANDLE, "not valid");
+}
+
 int main(int argc, char **argv) {
-    int no_frames = argc == 3 && strcmp(argv[2], "--no-frames") == 0;
-    if (argc != 2 && !no_frames) {
-        fprintf(stderr, "usage: %s OUT_DIR [--no-frames]\n", argv[0]);
+    int no_frames = 0, usage = argc < 2;
+    const char *style_model = NULL;
+    for (int i = 2; i < argc && !usage; i++) {
+        if (strcmp(argv[i], "--no-frames") == 0) {
+            no_frames = 1;
+        } else if (strcmp(argv[i], "--style-model") == 0 && i + 1 < argc) {
+            style_model = argv[++i];
+        } else {
+            usage = 1;
+        }
+    }
+    if (usage) {
+        fprintf(stderr, "usage: %s OUT_DIR [--no-frames] [--style-model DIR]\n", argv[0]);
         return 2;
     }
-    EXPECT(gait_abi_version() == GAIT_ABI_VERSION && GAIT_ABI_VERSION >= 7);
+    EXPECT(gait_abi_version() == GAIT_ABI_VERSION && GAIT_ABI_VERSION >= 8);
     GaitRuntimeConfig config;
     memset(&config, 0, sizeof config);
     config.struct_size = sizeof config;
@@ -215,6 +299,54 @@ int main(int argc, char **argv) {
     GaitFollowRequest plain = follow_request(GAIT_SHOT_MODE_FOLLOW);
     EXPECT_ERROR(gait_follow(bare, &plain, &none), GAIT_STATUS_INVALID_ARGUMENT, "no moving subjects");
     CHECK(gait_scene_free(bare));
+
+    /* A shot in a learned style: refusals by name, before any model is looked for. */
+    GaitImitateRequest bad_style = imitate_request(GAIT_STYLE_FOLLOW);
+    bad_style.style = 6;
+    GaitFollow *learned = (GaitFollow *)&bad_style; /* not NULL: a failed call sets it to NULL */
+    EXPECT_ERROR(gait_imitate(scene, &bad_style, NULL, &learned), GAIT_STATUS_INVALID_ARGUMENT, "request->style is 6");
+    EXPECT(learned == NULL);
+    printf("bad style: %s\n", gait_last_error());
+    GaitImitateRequest bad_assist = imitate_request(GAIT_STYLE_ORBIT);
+    bad_assist.framing_assist = 1.5f;
+    EXPECT_ERROR(gait_imitate(scene, &bad_assist, NULL, &learned), GAIT_STATUS_INVALID_ARGUMENT, "framing_assist: 1.5 must be in [0, 1]");
+    GaitImitateRequest old_imitate = imitate_request(GAIT_STYLE_ORBIT);
+    old_imitate.struct_size = 8;
+    EXPECT_ERROR(gait_imitate(scene, &old_imitate, NULL, &learned), GAIT_STATUS_STRUCT_SIZE, "sizeof(GaitImitateRequest)");
+    EXPECT_ERROR(gait_imitate(scene, NULL, NULL, &learned), GAIT_STATUS_NULL_POINTER, "`request` is NULL");
+    EXPECT_ERROR(gait_imitate(scene, &bad_style, (GaitStyleModel *)scene, &learned), GAIT_STATUS_INVALID_HANDLE, "not a style model");
+    GaitStyleModel *no_model = (GaitStyleModel *)&bad_style;
+    EXPECT_ERROR(gait_style_model_load("no/such/style_model_folder", &no_model), GAIT_STATUS_INVALID_ARGUMENT, "no/such/style_model_folder/style_model.json");
+    EXPECT(no_model == NULL);
+    printf("missing model: %s\n", gait_last_error());
+    GaitImitationInfo not_learned;
+    memset(&not_learned, 0, sizeof not_learned);
+    not_learned.struct_size = sizeof not_learned;
+    EXPECT_ERROR(gait_follow_imitation_info(shot, &not_learned), GAIT_STATUS_INVALID_ARGUMENT, "not an imitation");
+    /* NULL: the built-in model, or the reason this build has none. */
+    GaitImitateRequest builtin = imitate_request(GAIT_STYLE_FOLLOW);
+    builtin.duration_s = 2.0f;
+    GaitStatus builtin_status = gait_imitate(scene, &builtin, NULL, &learned);
+    if (builtin_status == GAIT_STATUS_OK) {
+        GaitFollowInfo builtin_info;
+        memset(&builtin_info, 0, sizeof builtin_info);
+        builtin_info.struct_size = sizeof builtin_info;
+        CHECK(gait_follow_info(learned, &builtin_info));
+        EXPECT(builtin_info.frame_count == 2 * 24 + 1);
+        printf("built-in style model: a learned follow shot\n");
+        CHECK(gait_follow_free(learned));
+    } else {
+        EXPECT_ERROR(builtin_status, GAIT_STATUS_INVALID_ARGUMENT, "no built-in style model");
+        EXPECT(learned == NULL);
+        printf("no built-in model: %s\n", gait_last_error());
+    }
+    if (style_model != NULL) {
+        char dir[4096];
+        EXPECT(snprintf(dir, sizeof dir, "%s/imitation", argv[1]) < (int)sizeof dir);
+        learned_shots(scene, style_model, dir);
+    } else {
+        printf("learned-style shots skipped: no --style-model\n");
+    }
 
     /* The shot outlives its scene; the runtime frees whatever is left. */
     CHECK(gait_scene_free(scene));

@@ -15,7 +15,7 @@ use gait_runtime::plan::ShotMode;
 
 use super::{box_room_cm_z_up, box_room_desc, last_error, load, new_runtime};
 
-fn figure_desc() -> GaitFigureDesc {
+pub(super) fn figure_desc() -> GaitFigureDesc {
     GaitFigureDesc { struct_size: size_of::<GaitFigureDesc>() as u32, gait: GaitFigureGait::Walk as u32, name: null(), path_points: null(), path_point_count: 0, speed_mps: 0.0, seed: 0, height_m: 0.0 }
 }
 
@@ -39,7 +39,7 @@ fn follow_request(mode: GaitShotMode) -> GaitFollowRequest {
 }
 
 /// `spec` begun with `gait_scene_begin_load`, `figures` added, ended.
-fn load_with_figures(rt: *mut GaitRuntime, spec: &str, figures: &[GaitFigureDesc]) -> Result<*mut GaitScene, (GaitStatus, String)> {
+pub(super) fn load_with_figures(rt: *mut GaitRuntime, spec: &str, figures: &[GaitFigureDesc]) -> Result<*mut GaitScene, (GaitStatus, String)> {
     let c = CString::new(spec).unwrap();
     let mut b = null_mut();
     assert_eq!(unsafe { gait_scene_begin_load(rt, c.as_ptr(), &mut b) }, GaitStatus::Ok, "{}", last_error());
@@ -64,13 +64,13 @@ fn plan_follow(scene: *mut GaitScene, request: &GaitFollowRequest) -> Result<*mu
     }
 }
 
-fn info(follow: *mut GaitFollow) -> GaitFollowInfo {
+pub(super) fn info(follow: *mut GaitFollow) -> GaitFollowInfo {
     let mut info = GaitFollowInfo { struct_size: size_of::<GaitFollowInfo>() as u32, ..Default::default() };
     assert_eq!(unsafe { gait_follow_info(follow, &mut info) }, GaitStatus::Ok, "{}", last_error());
     info
 }
 
-fn metrics(follow: *mut GaitFollow) -> GaitFollowMetrics {
+pub(super) fn metrics(follow: *mut GaitFollow) -> GaitFollowMetrics {
     let mut m = GaitFollowMetrics { struct_size: size_of::<GaitFollowMetrics>() as u32, ..Default::default() };
     assert_eq!(unsafe { gait_follow_metrics(follow, &mut m) }, GaitStatus::Ok, "{}", last_error());
     m
@@ -98,7 +98,7 @@ fn the_moving_subject_structs_have_their_first_layouts() {
         assert_eq!(*c as usize, i);
         assert_eq!(format!("{c:?}").to_lowercase(), m.name().replace('-', ""));
     }
-    assert_eq!(gait_abi_version(), 7);
+    assert!(gait_abi_version() >= 7);
 }
 
 #[test]

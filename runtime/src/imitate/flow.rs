@@ -16,6 +16,13 @@ use crate::camera::Pose5;
 /// move them.
 pub const SKY_DEPTH_M: f32 = 1000.0;
 
+/// Nearest a point may be to the second camera and still get a flow, meters.
+pub const NEAR_M: f32 = 0.05;
+
+/// Largest flow component, in widths of the grid (half the image: 20 px on the feature
+/// grid; the trainer clips at the same bound).
+pub const FLOW_LIMIT_WIDTHS: f32 = 0.5;
+
 /// A pinhole pixel grid: `width` × `height` pixels, the vertical field of view in
 /// radians, square pixels.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -85,8 +92,12 @@ pub fn apply_step(a: &Pose5, step: &CameraStep) -> Pose5 {
 
 /// Flow of every pixel of `grid` seen from `a` with `depth` (row-major, meters; infinite:
 /// nothing) when the camera moves to `b`: `[dx, dy]` pixels per pixel, row-major. A pixel
-/// that lands behind the second camera gets zero flow.
+/// that lands behind the second camera or within [`NEAR_M`] of it gets zero flow, and
+/// each component is clamped to ±[`FLOW_LIMIT_WIDTHS`] of the grid's width: a surface the
+/// camera passes close by projects arbitrarily far out of the view (measured: 2637 px on a
+/// 40 px grid), which no flow estimate would report and which would swamp an L2 loss.
 pub fn camera_flow(grid: &PixelGrid, depth: &[f32], a: &Pose5, b: &Pose5) -> Vec<[f32; 2]> {
+    let limit = grid.width as f32 * FLOW_LIMIT_WIDTHS;
     let to_b = b.view_matrix() * a.camera_to_world();
     let mut flow = Vec::with_capacity(grid.pixels());
     for y in 0..grid.height {
@@ -94,8 +105,8 @@ pub fn camera_flow(grid: &PixelGrid, depth: &[f32], a: &Pose5, b: &Pose5) -> Vec
             let d = depth.get(y * grid.width + x).copied().unwrap_or(f32::INFINITY);
             let d = if d.is_finite() && d > 0.0 { d } else { SKY_DEPTH_M };
             let p = to_b.transform_point3(grid.ray(x, y) * d);
-            flow.push(match grid.project(p) {
-                Some([u, v]) => [u - (x as f32 + 0.5), v - (y as f32 + 0.5)],
+            flow.push(match grid.project(p).filter(|_| p.z < -NEAR_M) {
+                Some([u, v]) => [(u - (x as f32 + 0.5)).clamp(-limit, limit), (v - (y as f32 + 0.5)).clamp(-limit, limit)],
                 None => [0.0, 0.0],
             });
         }

@@ -7,14 +7,18 @@
 //! 2. **Closed loop at 8 Hz.** Each step renders the features of the newest step, runs
 //!    the network on the last M, and takes its first predicted step: recovered from the
 //!    predicted flow with the rendered depth ([`step_from_flow`], the default) or the
-//!    step regressed beside the flow ([`StepMotion::Regressed`]). The translation is
-//!    capped at the speed limit; the aim is pulled toward the subject by
-//!    [`ImitateRequest::framing_assist`] of its error (0: the network's aim alone); a step
-//!    into an obstacle, through a surface or too near the subject is shortened (½, ¼)
-//!    or dropped.
-//! 3. **Frames.** The steps are interpolated to the shot's frame rate (Catmull–Rom,
-//!    linear where a curved frame would be refused) and smoothed with a Gaussian of
-//!    [`ImitateRequest::path_smoothing_s`], each smoothed frame kept only when valid; then
+//!    step regressed beside the flow ([`StepMotion::Regressed`]). The position is pulled
+//!    toward the style's parametric plan by [`ImitateRequest::path_assist`] of its offset
+//!    (more while the subject is hidden: the network sees one second back and cannot plan
+//!    a way through a doorway), the aim toward the subject by
+//!    [`ImitateRequest::framing_assist`] of its error (0 and 0: the network alone), and
+//!    the move is capped at the speed limit. A move whose end or chord leaves the
+//!    clearance, that crosses a surface or comes too near the subject is shortened (½,
+//!    ¼) or dropped.
+//! 3. **Frames.** The steps are interpolated to the shot's frame rate (Catmull–Rom;
+//!    where a curved frame is refused, the chord's point, pushed off a corner if need be)
+//!    and smoothed with a Gaussian of [`ImitateRequest::path_smoothing_s`], a refused
+//!    smoothed frame blended back to its raw position with its neighbours; then
 //!    judged like any moving-subject shot ([`judge_path`]).
 
 use std::time::Instant;
@@ -22,7 +26,7 @@ use std::time::Instant;
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 
-use crate::aesthetics::framing::FrameProjection;
+use crate::aesthetics::framing::{visible_fraction, FrameProjection};
 use crate::camera::Pose5;
 use crate::collide::CollisionWorld;
 use crate::plan::follow::gaussian;
@@ -66,6 +70,13 @@ pub struct ImitateRequest {
     pub motion: StepMotion,
     /// Share of the aim's framing error corrected at each step, 0..1 (default 0.3).
     pub framing_assist: f32,
+    /// Share of the camera's offset from the style's parametric plan corrected at each
+    /// step while the subject is seen, 0..1 (default 0.1; 0: the network alone). While the
+    /// subject is hidden the share is [`ImitateRequest::hidden_path_assist`]: the network
+    /// sees only the last second and cannot plan a way through a doorway; the plan can.
+    pub path_assist: f32,
+    /// The share while the subject is hidden from the camera, 0..1 (default 0.5).
+    pub hidden_path_assist: f32,
     /// Fastest the camera may move, m/s (default 3).
     pub max_speed_mps: f32,
     /// Closest the camera may come to a keypoint, meters (default 0.6).
@@ -86,6 +97,8 @@ impl ImitateRequest {
             aspect: 16.0 / 9.0,
             motion: StepMotion::Flow,
             framing_assist: 0.3,
+            path_assist: 0.1,
+            hidden_path_assist: 0.5,
             max_speed_mps: 3.0,
             min_subject_distance_m: 0.6,
             path_smoothing_s: 0.15,
@@ -107,8 +120,10 @@ impl ImitateRequest {
     /// Checks every field; the error names it.
     pub fn validate(&self) -> Result<(), ImitateError> {
         let bad = |field: &'static str, reason: String| Err(ImitateError::BadRequest { field, reason });
-        if !(self.framing_assist.is_finite() && (0.0..=1.0).contains(&self.framing_assist)) {
-            return bad("framing_assist", format!("{} must be in [0, 1]", self.framing_assist));
+        for (field, v) in [("framing_assist", self.framing_assist), ("path_assist", self.path_assist), ("hidden_path_assist", self.hidden_path_assist)] {
+            if !(v.is_finite() && (0.0..=1.0).contains(&v)) {
+                return bad(field, format!("{v} must be in [0, 1]"));
+            }
         }
         if !(self.min_subject_distance_m.is_finite() && self.min_subject_distance_m >= 0.0) {
             return bad("min_subject_distance_m", format!("{} m must be ≥ 0", self.min_subject_distance_m));
@@ -178,11 +193,11 @@ pub fn imitate(world: &CollisionWorld, renderer: &Renderer, subject: &Subject, m
     let parametric = request.parametric(subject);
     parametric.validate()?;
     let m = model.manifest().past_steps;
-    // The warm start: the parametric shot's first M steps, at the step rate.
-    let mut warm_request = parametric.clone();
-    warm_request.fps = STEP_HZ;
-    warm_request.duration_s = request.duration_s.min(((m + 1) as f32 / STEP_HZ).max(2.0));
-    let warm = plan_follow(world, subject, &warm_request)?;
+    // The parametric plan at the step rate: its first M steps are the warm start, the
+    // rest guides the path ([`ImitateRequest::path_assist`]).
+    let mut plan_request = parametric.clone();
+    plan_request.fps = STEP_HZ;
+    let warm = plan_follow(world, subject, &plan_request)?;
     let step_count = (request.duration_s * STEP_HZ).floor() as usize + 1;
     let step_times: Vec<f32> = (0..step_count).map(|i| request.start_s + i as f32 / STEP_HZ).collect();
     let features = FeatureRenderer { vertical_fov: request.vertical_fov };
@@ -203,25 +218,28 @@ pub fn imitate(world: &CollisionWorld, renderer: &Renderer, subject: &Subject, m
         let prediction = model.predict(&past, &[style_column])?;
         let regressed = prediction.steps[0];
         let previous = steps[k - 1];
-        let mut step: CameraStep = match request.motion {
+        let step: CameraStep = match request.motion {
             StepMotion::Regressed => regressed,
             StepMotion::Flow => step_from_flow(&fine, &seq.depths[k - 1], RENDER_SCALE, &prediction.flow_field(0, 0), &previous, regressed),
         };
-        let length = Vec3::new(step[0], step[1], step[2]).length();
-        if length > max_step {
-            step[..3].iter_mut().for_each(|v| *v *= max_step / length);
-        }
         let state = subject.state_at(step_times[k]);
-        let ok = |p: Vec3| world.check_point(p).is_ok() && !world.segment_hits(previous.position, p) && state.keypoints.iter().all(|q| q.distance(p) >= request.min_subject_distance_m);
+        // A step is taken when its end and its chord keep the clearance (the frames between
+        // steps lie near the chord) and it stays off the subject.
+        let ok = |p: Vec3| [0.25f32, 0.5, 0.75, 1.0].into_iter().all(|f| world.check_point(previous.position.lerp(p, f)).is_ok()) && !world.segment_hits(previous.position, p) && state.keypoints.iter().all(|q| q.distance(p) >= request.min_subject_distance_m);
         let mut pose = apply_step(&previous, &step);
+        if let Some(guide) = warm.frames.get(k) {
+            let hidden = visible_fraction(world, previous.position, &state.keypoints) < 0.5;
+            let g = if hidden { request.hidden_path_assist } else { request.path_assist };
+            pose.position += (guide.position - pose.position) * g;
+        }
+        let travel = pose.position - previous.position;
+        if travel.length() > max_step {
+            pose.position = previous.position + travel * (max_step / travel.length());
+        }
         if !ok(pose.position) {
             corrected += 1;
-            let shortened = [0.5f32, 0.25].into_iter().map(|f| {
-                let mut s = step;
-                s[..3].iter_mut().for_each(|v| *v *= f);
-                apply_step(&previous, &s)
-            });
-            pose = shortened.into_iter().find(|p| ok(p.position)).unwrap_or(Pose5::new(previous.position, pose.yaw, pose.pitch));
+            let full = pose;
+            pose = [0.5f32, 0.25].into_iter().map(|f| Pose5::new(previous.position.lerp(full.position, f), full.yaw, full.pitch)).find(|p| ok(p.position)).unwrap_or(Pose5::new(previous.position, full.yaw, full.pitch));
         }
         if request.framing_assist > 0.0 {
             if let Some((yaw, pitch)) = projection.aim(pose.position, state.center(), [0.5, 0.5]) {
@@ -239,7 +257,8 @@ pub fn imitate(world: &CollisionWorld, renderer: &Renderer, subject: &Subject, m
 }
 
 /// The steps at the request's frame rate: Catmull–Rom through the step positions, yaws
-/// (unwrapped) and pitches, linear where a curved frame is refused; then the Gaussian
+/// (unwrapped) and pitches, linear where a curved frame is refused (the nearer step
+/// where that is refused too); then the Gaussian
 /// smoothing, a smoothed frame kept only where it is valid.
 fn dense_frames(world: &CollisionWorld, subject: &Subject, steps: &[Pose5], request: &ImitateRequest) -> (Vec<Pose5>, Vec<f32>) {
     let n = ((steps.len() - 1) as f32 / STEP_HZ * request.fps).round() as usize + 1;
@@ -261,19 +280,47 @@ fn dense_frames(world: &CollisionWorld, subject: &Subject, steps: &[Pose5], requ
         let u = (s - k as f32).clamp(0.0, 1.0);
         let (a, b, c, d) = (at(k - 1), at(k), at(k + 1), at(k + 2));
         let curved = Vec3::new(cr(a.0.x, b.0.x, c.0.x, d.0.x, u), cr(a.0.y, b.0.y, c.0.y, d.0.y, u), cr(a.0.z, b.0.z, c.0.z, d.0.z, u));
-        let p = if valid(i, curved) { curved } else { b.0.lerp(c.0, u) };
+        // The steps themselves are valid: where neither the curve nor the chord is (it
+        // cuts a corner within the clearance), the chord's point is pushed off the corner,
+        // or else the frame takes the nearest valid point of the chord on its own side.
+        let toward = |f: f32| b.0.lerp(c.0, if u < 0.5 { u * (1.0 - f) } else { u + (1.0 - u) * f });
+        let nearer = if u < 0.5 { b.0 } else { c.0 };
+        let straight = toward(0.0);
+        // Pushed off the corner (2 to 15 cm along an axis or a horizontal diagonal), or
+        // along the chord.
+        let pushed = [0.02f32, 0.05, 0.1, 0.15].into_iter().flat_map(|d| [Vec3::X, Vec3::NEG_X, Vec3::Z, Vec3::NEG_Z, Vec3::Y, Vec3::NEG_Y, Vec3::new(0.7, 0.0, 0.7), Vec3::new(-0.7, 0.0, 0.7), Vec3::new(0.7, 0.0, -0.7), Vec3::new(-0.7, 0.0, -0.7)].map(move |a| straight + a * d));
+        let p = if valid(i, curved) {
+            curved
+        } else {
+            // The valid candidate nearest the chord and the previous frame: no jumps.
+            let before = raw.last().map_or(straight, |q: &Pose5| q.position);
+            let cost = |p: Vec3| p.distance(straight) + p.distance(before);
+            std::iter::once(straight).chain(pushed).chain((1..=8).map(|k| toward(k as f32 / 8.0))).filter(|&p| valid(i, p)).min_by(|a, b| cost(*a).total_cmp(&cost(*b))).unwrap_or(nearer)
+        };
         raw.push(Pose5::new(p, cr(a.1, b.1, c.1, d.1, u), cr(a.2, b.2, c.2, d.2, u)));
     }
     let sigma = request.path_smoothing_s * request.fps;
     let positions = gaussian(&raw.iter().map(|p| p.position).collect::<Vec<_>>(), sigma, Vec3::ZERO);
     let yaw = gaussian(&raw.iter().map(|p| p.yaw).collect::<Vec<_>>(), sigma, 0.0);
     let pitch = gaussian(&raw.iter().map(|p| p.pitch).collect::<Vec<_>>(), sigma, 0.0);
-    let mut frames: Vec<Pose5> = Vec::with_capacity(n);
-    for i in 0..n {
-        let smooth = positions[i];
-        let ok = valid(i, smooth) && frames.last().is_none_or(|q: &Pose5| !world.segment_hits(q.position, smooth));
-        let p = if ok { smooth } else { raw[i].position };
-        frames.push(Pose5::new(p, wrap(yaw[i]), pitch[i]));
+    // A smoothed frame that is refused goes back to its raw position, and its neighbours
+    // within a σ blend toward theirs, so the path does not jump between the two.
+    let ramp = sigma.ceil().max(1.0) as usize;
+    let mut weight = vec![0.0f32; n];
+    let mut out: Vec<Vec3> = positions.clone();
+    for _round in 0..8 {
+        out = (0..n).map(|i| positions[i].lerp(raw[i].position, weight[i])).collect();
+        let bad: Vec<usize> = (0..n).filter(|&i| weight[i] < 1.0 && (!valid(i, out[i]) || (i > 0 && world.segment_hits(out[i - 1], out[i])))).collect();
+        if bad.is_empty() {
+            break;
+        }
+        for &i in &bad {
+            for j in i.saturating_sub(ramp)..(i + ramp + 1).min(n) {
+                weight[j] = weight[j].max(1.0 - (j as f32 - i as f32).abs() / (ramp + 1) as f32);
+            }
+            weight[i] = 1.0;
+        }
     }
+    let frames: Vec<Pose5> = (0..n).map(|i| Pose5::new(if weight[i] < 1.0 && valid(i, out[i]) { out[i] } else { raw[i].position }, wrap(yaw[i]), pitch[i])).collect();
     (frames, times)
 }

@@ -2,7 +2,9 @@
 
 Scenes (glTF, USD, built-in interiors, or numpy arrays), rendering to numpy arrays,
 trained policies, aesthetic camera tours, the k best shots, shots of a moving subject
-(the built-in figure or scene meshes on a path), exclusion control, and the GAIT
+(the built-in figure or scene meshes on a path), exclusion control, trained camera-style
+networks (`StyleModel`), shots in a learned style (`Scene.imitate`) and the reference
+shots a style is learned from (`write_references`, `write_user_references`), and the GAIT
 environment as Gymnasium `TourEnv` / `VecTourEnv`.
 
 Conventions: right-handed world, +Y up, meters; a pose is (x, y, z, yaw, pitch) in
@@ -27,11 +29,14 @@ from ._gait import (
     GaitError,
     Policy,
     Scene,
+    StyleModel,
     VecEnvCore,
     __version__,
     adapter_name,
     camera_matrices,
     focal_length,
+    write_references,
+    write_user_references,
 )
 from ._gait import suggest_shots as _suggest_shots
 from ._gait import suggest_tour as _suggest_tour
@@ -45,6 +50,7 @@ __all__ = [
     "GaitError",
     "Policy",
     "Scene",
+    "StyleModel",
     "TourEnv",
     "VecTourEnv",
     "VecEnvCore",
@@ -52,10 +58,13 @@ __all__ = [
     "adapter_name",
     "camera_matrices",
     "focal_length",
+    "imitate",
     "pose_tuple",
     "suggest_follow",
     "suggest_shots",
     "suggest_tour",
+    "write_references",
+    "write_user_references",
 ]
 
 
@@ -89,6 +98,13 @@ def suggest_follow(scene, mode="follow", subject=None, **options):
     subject, **options)` (see `gait._gait.Scene.suggest_follow`), spelled as
     `suggest_tour` and `suggest_shots` are. Each frame carries "pose_tuple"."""
     return scene.suggest_follow(mode, subject, **options)
+
+
+def imitate(scene, style, **options):
+    """A shot of a moving subject of `scene` in a learned camera style; the same as
+    `scene.imitate(style, **options)` (see `gait._gait.Scene.imitate`), spelled as
+    `suggest_follow` is. Each frame carries "pose_tuple"."""
+    return scene.imitate(style, **options)
 
 
 from .envs import TourEnv, VecTourEnv  # noqa: E402  (needs the names above)

@@ -228,6 +228,59 @@ class Scene:
         "export" says what was written: {"dir", "written" (paths), "frames" (the folder or
         None), "mp4" (None without), "no_ffmpeg"}; "export" is None without `out`. A bad
         argument, an unknown subject or mode raises GaitError naming it."""
+    def imitate(
+        self,
+        style: str,
+        *,
+        model: Union[StrPath, "StyleModel", None] = None,
+        subject: Optional[str] = None,
+        start: float = 0.0,
+        duration: Optional[float] = None,
+        fps: Optional[float] = None,
+        fov: Optional[float] = None,
+        aspect: Optional[float] = None,
+        motion: str = "flow",
+        framing_assist: Optional[float] = None,
+        path_assist: Optional[float] = None,
+        out: Optional[StrPath] = None,
+        frame_width: Optional[int] = None,
+        force: bool = False,
+    ) -> dict[str, Any]:
+        """A shot of a moving subject in a learned camera style, as `gait imitate` makes
+        it (docs/architecture.md § Style imitation): `style` "follow", "side", "lead",
+        "orbit", "zoom-out" or "rise", which the model must know; `model` a model folder
+        (style_model.onnx + style_model.json, from `gait-train style export`), a loaded
+        `StyleModel` (shared, not reloaded) or None: the built-in model (an error naming
+        `model` in a build without one); `subject` its name (None: the scene's only
+        subject); `start` the subject clock time of the first frame and `duration` the
+        length, seconds (None: the subject's motion, 2 to 10 s; at least the network's
+        past, 1 s); `fps` (None: 24; the network steps at 8 Hz, the frames are
+        interpolated); `fov` the vertical field of view in RADIANS (None: 60 degrees;
+        the CLI's --fov is in degrees); `aspect` width / height (None: 16/9); `motion`
+        where each step's motion comes from, "flow" (recovered from the predicted flow)
+        or "regressed" (the network's own step); `framing_assist` the share of the aim's
+        framing error corrected per step, 0..1 (None: 0.3; 0: the network's aim alone);
+        `path_assist` the share of the camera's offset from the style's parametric plan
+        corrected per step, 0..1 (None: 0.1, and 0.5 while the subject is hidden; 0: the
+        network alone). The request is checked before the model is loaded. Releases the GIL while it
+        loads the model and makes the shot; the same scene, model and arguments give the
+        same shot.
+
+        Returns the `follow.json` document, as `suggest_follow` does (each frame with
+        "pose_tuple"; "mode" and "request" are the style's parametric shot, which opens
+        it), plus "style" and "imitation" as `gait imitate --json` prints them:
+        {"model" (the network file), "motion", "framing_assist", "path_assist",
+        "hidden_path_assist", "warm_steps" (steps of
+        the parametric start), "corrected_steps" (steps the collision checks shortened or
+        dropped), "steps" (the camera at every network step, {"position", "yaw",
+        "pitch"})}. `out`, `frame_width`, `force` and "export" as in `suggest_follow`
+        (the exports of `gait imitate --out`).
+
+        A bad argument, an unknown subject or a style the model does not know raises
+        ValueError naming it (`model` of another type TypeError); a model folder that is
+        missing FileNotFoundError, one that holds no valid model (and None without a
+        built-in model) ValueError naming `model`; a shot that cannot be made or an
+        export that cannot be written GaitError."""
 
 class Policy:
     """A trained policy: policy.onnx + policy.json (docs/architecture.md § Policies)."""
@@ -241,6 +294,34 @@ class Policy:
     def act(self, image: npt.ArrayLike, pose: npt.ArrayLike, t: npt.ArrayLike, exclusions: npt.ArrayLike, recent_actions: npt.ArrayLike) -> np.ndarray:
         """Actions (B, 5) for a batch of observations: image (B, 3, H, W) uint8, pose
         (B, 5), t (B, 1), exclusions (B, 4, 7), recent_actions (B, 3, 5)."""
+
+class StyleModel:
+    """A trained camera-style network: style_model.onnx + style_model.json, run with
+    tract (docs/architecture.md § Style imitation)."""
+
+    @staticmethod
+    def load(path: StrPath) -> "StyleModel":
+        """The model folder. A missing or unreadable file raises OSError
+        (FileNotFoundError when missing); a bad manifest or network GaitError; the
+        message names the file."""
+    @property
+    def styles(self) -> list[str]:
+        """The style columns by name ("follow", "side", "lead", "orbit", "zoom-out",
+        "rise"), in column order."""
+    @property
+    def past_steps(self) -> int:
+        """M: past steps read (8)."""
+    @property
+    def future_steps(self) -> int:
+        """N: future steps predicted (8)."""
+    @property
+    def manifest(self) -> dict[str, Any]: ...
+    def predict(self, past: npt.ArrayLike, style: npt.ArrayLike) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """One forward pass: past float32 (B, M, 18, 20, 40) features, style (B,) integer
+        style columns. Returns flow (B, N, 2, 20, 40) in feature pixels, keypoints
+        (B, N, 13, 20, 40) and step (B, N, 5) ([dx, dy, dz] meters, [dyaw, dpitch]
+        radians). A wrong shape or dtype, a value that is not finite or a column out of
+        range raises ValueError."""
 
 def suggest_tour(
     scene: Scene,
@@ -332,6 +413,58 @@ def suggest_shots(
     prefers. `rig`, `attach`, `rig_base` (meters, radians), `camera_link`, `packages`:
     a camera rig as in `suggest_tour`; only views it reaches with its links clear of
     the scene (not with `presets`). Releases the GIL."""
+
+def write_references(
+    out: StrPath,
+    *,
+    train: Sequence[str],
+    holdout: Sequence[str] = (),
+    styles: Optional[Sequence[str]] = None,
+    walks: Optional[int] = None,
+    duration: Optional[float] = None,
+    seed: Optional[int] = None,
+) -> dict[str, Any]:
+    """Writes the reference shots a style network is trained on into the folder `out`
+    (created if missing), as `gait references` does (docs/architecture.md § Style
+    imitation): in every scene of `train` and `holdout` (held out: never trained on;
+    `builtin:room?seed=1`, files), the built-in figure walks `walks` seeded walks (None:
+    2), each shot `duration` seconds (None: 8; 2..=60) in every style of `styles` (None:
+    all six) by a seeded operator; `seed` (None: 0) seeds the walks and the operators.
+    Writes references.json and per reference NAME.features.npy (float32 [T, 18, 20,
+    40]), NAME.camera.npy ([T, 5] world poses) and NAME.step.npy ([T, 5] camera steps);
+    files of those names are replaced, nothing else in `out` is touched. Releases the
+    GIL.
+
+    Returns {"references": [{"name", "style", "scene", "split" ("train" or "holdout"),
+    "walk_seed", "seed", "steps"}], "skipped" (shots that could not be planned, with the
+    reason), "index" (the path of references.json)}. A bad argument (no train scene, an
+    unknown style, a number out of range) raises ValueError naming it, a folder or file
+    that cannot be written OSError, a scene that cannot be loaded GaitError."""
+
+def write_user_references(
+    out: StrPath,
+    files: Sequence[StrPath],
+    *,
+    style: str,
+    holdout: Sequence[StrPath] = (),
+    figure: Optional[str] = None,
+    path_seed: int = 0,
+) -> dict[str, Any]:
+    """Writes your own reference shots, labelled `style`, into the folder `out` as a
+    reference set for `gait-train style finetune`, as `gait references --from` does:
+    `files` are follow.json files (the `out=` exports of `Scene.suggest_follow` or
+    `Scene.imitate`, `gait follow --out`, or any file with "scene" and "frames" holding
+    "time_s", "pose" and the subject's world "keypoints"), `holdout` more of them held
+    out. Each is sampled at the network's 8 Hz in its scene (a relative scene path is
+    taken beside the file first), with the built-in figure doing `figure` ("walk",
+    "jog", "turn" or "stretch") on the seeded walk `path_seed` drawn in it (None: the
+    scene alone; the heatmaps come from the file's keypoints). The folder is created
+    once the first file reads. Releases the GIL.
+
+    Returns the summary of `write_references`. A missing file raises FileNotFoundError
+    naming `files` or `holdout` and the path; a file that is no follow.json, an unknown
+    style or figure, or `path_seed` without `figure` ValueError naming it; a folder or
+    file that cannot be written OSError; a scene that cannot be loaded GaitError."""
 
 def camera_matrices(poses: npt.ArrayLike, *, z_up: bool = False, meters_per_unit: float = 1.0) -> np.ndarray:
     """Camera-to-stage matrices (N, 4, 4) float64 of poses (N, 5) in USD's layout (row
