@@ -98,19 +98,8 @@ pub struct FollowArgs {
     /// Put the subject on a third line (behind its motion) instead of the center.
     #[arg(long)]
     thirds: bool,
-    /// Print the shot as JSON (the follow.json document) instead of a summary.
-    #[arg(long)]
-    json: bool,
-    /// Write every export to this folder: follow.json, follow.usda, follow.glb,
-    /// contact_sheet.png, frames/ and follow.mp4 (with ffmpeg on PATH).
-    #[arg(long)]
-    out: Option<PathBuf>,
-    /// Width in pixels of the frames written with --out (0: no frames, no MP4).
-    #[arg(long, default_value_t = FollowExportOptions::default().frame_width)]
-    frame_width: u32,
-    /// Write --out into a non-empty folder that holds no earlier export.
-    #[arg(long, requires = "out")]
-    force: bool,
+    #[command(flatten)]
+    output: ShotOutput,
 }
 
 pub fn run(args: FollowArgs) -> anyhow::Result<()> {
@@ -137,7 +126,7 @@ pub fn run(args: FollowArgs) -> anyhow::Result<()> {
         ..FollowSpec::default()
     };
     let shot = host.follow(&spec)?;
-    if args.json {
+    if args.output.json {
         println!("{}", serde_json::to_string_pretty(&gait_host::export::follow_document(&host, &shot)?)?);
     } else {
         let m = &shot.metrics;
@@ -148,17 +137,42 @@ pub fn run(args: FollowArgs) -> anyhow::Result<()> {
         println!("clearance       scene {:.3} m  subject {:.3} m", m.min_clearance_m, m.min_subject_distance_m);
         println!("framing score   {:.3}   planned in {:.3} s", m.framing_score_mean, m.planning_s);
     }
-    if let Some(dir) = &args.out {
-        let options = FollowExportOptions { frame_width: args.frame_width, force: args.force };
+    args.output.write(&host, &shot)?;
+    Ok(())
+}
+
+/// How a moving-subject shot is printed and exported (`gait follow`, `gait imitate`).
+#[derive(Args)]
+pub struct ShotOutput {
+    /// Print the shot as JSON (the follow.json document) instead of a summary.
+    #[arg(long)]
+    pub json: bool,
+    /// Write every export to this folder: follow.json, follow.usda, follow.glb,
+    /// contact_sheet.png, frames/ and follow.mp4 (with ffmpeg on PATH).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Width in pixels of the frames written with --out (0: no frames, no MP4).
+    #[arg(long, default_value_t = FollowExportOptions::default().frame_width)]
+    pub frame_width: u32,
+    /// Write --out into a non-empty folder that holds no earlier export.
+    #[arg(long, requires = "out")]
+    pub force: bool,
+}
+
+impl ShotOutput {
+    /// Writes the exports of `shot` with --out (a progress bar on the terminal).
+    pub fn write(&self, host: &HostScene, shot: &FollowShot) -> anyhow::Result<()> {
+        let Some(dir) = &self.out else { return Ok(()) };
+        let options = FollowExportOptions { frame_width: self.frame_width, force: self.force };
         let bar = progress::bar("frames", shot.frames.len() as u64);
-        let written = gait_host::write_follow(dir, &host, &shot, &options, &mut |done, _| bar.set_position(done as u64)).with_context(|| format!("cannot export to {}", dir.display()))?;
+        let written = gait_host::write_follow(dir, host, shot, &options, &mut |done, _| bar.set_position(done as u64)).with_context(|| format!("cannot export to {}", dir.display()))?;
         bar.finish_and_clear();
         if written.no_ffmpeg {
             eprintln!("note: ffmpeg is not on PATH: frames written, no follow.mp4");
         }
-        if !args.json {
+        if !self.json {
             println!("wrote {} files to {}", written.written.len(), dir.display());
         }
+        Ok(())
     }
-    Ok(())
 }

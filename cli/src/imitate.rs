@@ -4,9 +4,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::Context;
 use clap::Args;
-use gait_host::export::FollowExportOptions;
 use gait_host::imitate::{write_references, ImitateSpec, ReferenceSetSpec};
 use gait_host::prelude::*;
 use gait_runtime::imitate::{StepMotion, Style};
@@ -69,18 +67,8 @@ pub struct ImitateArgs {
     /// Vertical field of view in DEGREES (default 60).
     #[arg(long)]
     fov: Option<f32>,
-    /// Print the shot as JSON (the follow.json document) instead of a summary.
-    #[arg(long)]
-    json: bool,
-    /// Write every export to this folder, as `gait follow --out` does.
-    #[arg(long)]
-    out: Option<PathBuf>,
-    /// Width in pixels of the frames written with --out (0: no frames, no MP4).
-    #[arg(long, default_value_t = FollowExportOptions::default().frame_width)]
-    frame_width: u32,
-    /// Write --out into a non-empty folder that holds no earlier export.
-    #[arg(long, requires = "out")]
-    force: bool,
+    #[command(flatten)]
+    output: crate::follow::ShotOutput,
 }
 
 pub fn run(args: ImitateArgs) -> anyhow::Result<()> {
@@ -104,7 +92,7 @@ pub fn run(args: ImitateArgs) -> anyhow::Result<()> {
     };
     let made = host.imitate(&spec, &model)?;
     let shot = &made.shot;
-    if args.json {
+    if args.output.json {
         let mut doc = gait_host::export::follow_document(&host, shot)?;
         doc["style"] = serde_json::json!(made.style);
         doc["imitation"] = serde_json::json!({ "model": model.path(), "motion": made.request.motion, "framing_assist": made.request.framing_assist, "path_assist": made.request.path_assist, "hidden_path_assist": made.request.hidden_path_assist, "warm_steps": made.warm_steps, "corrected_steps": made.corrected_steps, "steps": made.steps });
@@ -117,18 +105,7 @@ pub fn run(args: ImitateArgs) -> anyhow::Result<()> {
         println!("jerk            mean {:.2}  p95 {:.2} m/s^3   top speed {:.2} m/s", m.jerk_mean, m.jerk_p95, m.max_speed_mps);
         println!("clearance       scene {:.3} m  subject {:.3} m   made in {:.2} s", m.min_clearance_m, m.min_subject_distance_m, m.planning_s);
     }
-    if let Some(dir) = &args.out {
-        let options = FollowExportOptions { frame_width: args.frame_width, force: args.force };
-        let bar = progress::bar("frames", shot.frames.len() as u64);
-        let written = gait_host::write_follow(dir, &host, shot, &options, &mut |done, _| bar.set_position(done as u64)).with_context(|| format!("cannot export to {}", dir.display()))?;
-        bar.finish_and_clear();
-        if written.no_ffmpeg {
-            eprintln!("note: ffmpeg is not on PATH: frames written, no follow.mp4");
-        }
-        if !args.json {
-            println!("wrote {} files to {}", written.written.len(), dir.display());
-        }
-    }
+    args.output.write(&host, shot)?;
     Ok(())
 }
 
