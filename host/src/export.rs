@@ -14,10 +14,11 @@ use std::error::Error;
 use std::path::{Path, PathBuf};
 
 use gait_importers::gltf::camera_glb;
+use serde::{Deserialize, Serialize};
 use gait_importers::usd::camera_layer::{follow_layer, tour_camera_layer, CameraLayerOptions};
 use gait_runtime::env::{EnvConfig, EnvScene};
 use gait_runtime::export::{self, contact_sheet, top_down_map, write_atomic, write_png, ExportFolder, MapOptions, Mp4Outcome, SheetCell, EXPORT_MARKER};
-use gait_runtime::aesthetics::framing::FrameProjection;
+use gait_runtime::aesthetics::framing::{FrameFraming, FrameProjection};
 use gait_runtime::plan::{FollowShot, Shot, Tour};
 use gait_runtime::render::{Camera, Outputs, RenderSettings, Views};
 use gait_runtime::Pose5;
@@ -306,24 +307,38 @@ impl Default for FollowExportOptions {
 /// Views on a moving-subject contact sheet.
 const FOLLOW_SHEET_CELLS: usize = 12;
 
+/// One frame of a `follow.json`: what [`follow_document`] writes and
+/// [`crate::imitate::parse_follow_reference`] reads back (a user's file may leave out
+/// all but `time_s` and `pose`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FollowFrameRecord {
+    /// Seconds on the subject's clock.
+    pub time_s: f32,
+    /// The camera (meters, radians).
+    pub pose: Pose5,
+    /// How the frame frames the subject.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub framing: Option<FrameFraming>,
+    /// The subject's center, world meters.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub subject_center: Option<[f32; 3]>,
+    /// The subject's keypoints, world meters, in the document's `keypoint_names` order.
+    #[serde(default)]
+    pub keypoints: Vec<[f32; 3]>,
+}
+
 /// The `follow.json` document of `shot` on `host`: the request, the measures, and per
 /// frame its time, camera pose, framing and the subject's keypoints.
 pub fn follow_document(host: &HostScene, shot: &FollowShot) -> Result<serde_json::Value, HostError> {
     let subject = host.subject(Some(&shot.subject))?;
-    let frames: Vec<serde_json::Value> = shot
+    let frames: Vec<FollowFrameRecord> = shot
         .frames
         .iter()
         .zip(&shot.times_s)
         .zip(&shot.framing)
         .map(|((pose, &t), framing)| {
             let state = subject.state_at(t);
-            serde_json::json!({
-                "time_s": t,
-                "pose": pose,
-                "framing": framing,
-                "subject_center": state.center().to_array(),
-                "keypoints": state.keypoints.iter().map(|k| k.to_array()).collect::<Vec<_>>(),
-            })
+            FollowFrameRecord { time_s: t, pose: *pose, framing: Some(*framing), subject_center: Some(state.center().to_array()), keypoints: state.keypoints.iter().map(|k| k.to_array()).collect() }
         })
         .collect();
     Ok(serde_json::json!({

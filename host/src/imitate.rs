@@ -15,6 +15,7 @@ use gait_runtime::imitate::{FEATURE_CHANNELS, FEATURE_HEIGHT, FEATURE_WIDTH, STE
 use gait_runtime::Subject;
 
 use crate::subject::{FigureSpec, SubjectSpec};
+use crate::export::FollowFrameRecord;
 use crate::{error_chain, HostError, HostScene, SceneOptions};
 
 /// A learned-style shot. `None` fields take the defaults of [`ImitateRequest::new`].
@@ -306,83 +307,108 @@ fn write_reference(dir: &Path, r: &GeneratedReference) -> Result<(), HostError> 
 
 /// Most frames read from one user reference.
 pub const MAX_REFERENCE_FRAMES: usize = 100_000;
+/// Most keypoints per frame of a user's reference (the built-in figure has 13).
+pub const MAX_REFERENCE_KEYPOINTS: usize = 64;
 /// Largest user reference file read, bytes.
 pub const MAX_REFERENCE_FILE_BYTES: u64 = 64 << 20;
 
-#[derive(Deserialize)]
-struct FollowFrame {
-    time_s: f32,
-    pose: gait_runtime::Pose5,
-    #[serde(default)]
-    keypoints: Vec<[f32; 3]>,
+/// A `follow.json` read and sampled at the network's step rate
+/// ([`parse_follow_reference`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct FollowReference {
+    /// The scene as the file names it.
+    pub scene: String,
+    /// Seconds on the subject's clock, one per step.
+    pub times_s: Vec<f32>,
+    /// The camera at each step.
+    pub poses: Vec<gait_runtime::Pose5>,
+    /// The subject's world keypoints at each step (empty where the file has none).
+    pub keypoints: Vec<Vec<glam::Vec3>>,
 }
 
 #[derive(Deserialize)]
 struct FollowFile {
     scene: String,
-    frames: Vec<FollowFrame>,
+    frames: Vec<FollowFrameRecord>,
 }
 
-/// A user's reference shot read from a `follow.json` (what `gait follow` and `gait
-/// imitate` write, or any file of that shape: `scene`, and `frames` with `time_s`, `pose`
-/// and the subject's world `keypoints`), labelled `style`. The camera and keypoints are
-/// sampled at the network's step rate (linear between frames, yaw the short way); the
-/// scene is loaded as the file names it (relative paths against the file's folder
-/// first) with `subjects` added (the subject as it was filmed, e.g. the built-in figure
-/// on the same walk, so the background shows it; without it, the background shows the
-/// scene alone and the heatmaps still come from the file's keypoints).
+/// Parses a `follow.json` (what `gait follow` and `gait imitate` write, or any file of
+/// that shape: `scene`, and `frames` with `time_s`, `pose` and optionally the subject's
+/// world `keypoints`) and samples its camera and keypoints at the network's step rate
+/// (linear between frames, yaw the short way). `origin` names the file in errors.
+pub fn parse_follow_reference(bytes: &[u8], origin: &str) -> Result<FollowReference, HostError> {
+    let bad = |cause: String| HostError::argument("references", format!("{origin}: {cause}"));
+    if bytes.len() as u64 > MAX_REFERENCE_FILE_BYTES {
+        return Err(bad(format!("larger than {MAX_REFERENCE_FILE_BYTES} bytes")));
+    }
+    let doc: FollowFile = serde_json::from_slice(bytes).map_err(|e| bad(format!("not a follow.json document: {e}")))?;
+    let frames = &doc.frames;
+    if frames.len() < 2 || frames.len() > MAX_REFERENCE_FRAMES {
+        return Err(bad(format!("{} frames: expected 2 to {MAX_REFERENCE_FRAMES}", frames.len())));
+    }
+    let finite = |f: &FollowFrameRecord| f.time_s.is_finite() && f.pose.position.is_finite() && f.pose.yaw.is_finite() && f.pose.pitch.is_finite() && f.keypoints.iter().flatten().all(|v| v.is_finite());
+    if let Some(i) = frames.iter().position(|f| !finite(f)) {
+        return Err(bad(format!("frame {i} holds a value that is not finite")));
+    }
+    if frames[0].keypoints.len() > MAX_REFERENCE_KEYPOINTS {
+        return Err(bad(format!("{} keypoints per frame: expected at most {MAX_REFERENCE_KEYPOINTS}", frames[0].keypoints.len())));
+    }
+    if let Some(i) = frames.iter().position(|f| f.keypoints.len() != frames[0].keypoints.len()) {
+        return Err(bad(format!("frame {i} has {} keypoints, frame 0 has {}", frames[i].keypoints.len(), frames[0].keypoints.len())));
+    }
+    if frames.windows(2).any(|w| w[1].time_s <= w[0].time_s) {
+        return Err(bad("frame times must increase".into()));
+    }
+    let (t0, t1) = (frames[0].time_s, frames[frames.len() - 1].time_s);
+    let span = f64::from(t1) - f64::from(t0);
+    if span * f64::from(STEP_HZ) >= MAX_REFERENCE_FRAMES as f64 {
+        return Err(bad(format!("{span:.1} s is longer than {MAX_REFERENCE_FRAMES} network steps")));
+    }
+    let steps = (span * f64::from(STEP_HZ)).floor() as usize + 1;
+    if steps < 2 {
+        return Err(bad(format!("{span:.2} s is shorter than two network steps")));
+    }
+    let wrap = |a: f32| (a + std::f32::consts::PI).rem_euclid(std::f32::consts::TAU) - std::f32::consts::PI;
+    let mut out = FollowReference { scene: doc.scene.clone(), times_s: Vec::with_capacity(steps), poses: Vec::with_capacity(steps), keypoints: Vec::with_capacity(steps) };
+    let mut j = 0;
+    for k in 0..steps {
+        let t = t0 + k as f32 / STEP_HZ;
+        while j + 2 < frames.len() && frames[j + 1].time_s <= t {
+            j += 1;
+        }
+        let (a, b) = (&frames[j], &frames[j + 1]);
+        let u = ((t - a.time_s) / (b.time_s - a.time_s)).clamp(0.0, 1.0);
+        out.poses.push(gait_runtime::Pose5::new(a.pose.position.lerp(b.pose.position, u), wrap(a.pose.yaw + u * wrap(b.pose.yaw - a.pose.yaw)), a.pose.pitch + u * (b.pose.pitch - a.pose.pitch)));
+        out.keypoints.push(a.keypoints.iter().zip(&b.keypoints).map(|(p, q)| glam::Vec3::from(*p).lerp(glam::Vec3::from(*q), u)).collect());
+        out.times_s.push(t);
+    }
+    Ok(out)
+}
+
+/// A user's reference shot read from a `follow.json` ([`parse_follow_reference`]),
+/// labelled `style`. The scene is loaded as the file names it (relative paths against
+/// the file's folder first) with `subjects` added (the subject as it was filmed, e.g.
+/// the built-in figure on the same walk, so the background shows it; without it, the
+/// background shows the scene alone and the heatmaps still come from the file's
+/// keypoints).
 pub fn reference_from_follow(path: &Path, style: Style, subjects: &[SubjectSpec], name: String) -> Result<GeneratedReference, HostError> {
     use std::io::Read;
     let bad = |cause: String| HostError::argument("references", format!("{}: {cause}", path.display()));
     let file = std::fs::File::open(path).map_err(|e| bad(e.to_string()))?;
-    let mut text = String::new();
-    file.take(MAX_REFERENCE_FILE_BYTES + 1).read_to_string(&mut text).map_err(|e| bad(e.to_string()))?;
-    if text.len() as u64 > MAX_REFERENCE_FILE_BYTES {
-        return Err(bad(format!("larger than {MAX_REFERENCE_FILE_BYTES} bytes")));
-    }
-    let doc: FollowFile = serde_json::from_str(&text).map_err(|e| bad(format!("not a follow.json document: {e}")))?;
-    if doc.frames.len() < 2 || doc.frames.len() > MAX_REFERENCE_FRAMES {
-        return Err(bad(format!("{} frames: expected 2 to {MAX_REFERENCE_FRAMES}", doc.frames.len())));
-    }
-    let finite = |f: &FollowFrame| f.time_s.is_finite() && f.pose.position.is_finite() && f.pose.yaw.is_finite() && f.pose.pitch.is_finite() && f.keypoints.iter().flatten().all(|v| v.is_finite());
-    if let Some(i) = doc.frames.iter().position(|f| !finite(f)) {
-        return Err(bad(format!("frame {i} holds a value that is not finite")));
-    }
-    if doc.frames.windows(2).any(|w| w[1].time_s <= w[0].time_s) {
-        return Err(bad("frame times must increase".into()));
-    }
-    let scene = if doc.scene.starts_with("builtin:") || Path::new(&doc.scene).is_absolute() {
-        doc.scene.clone()
+    let mut bytes = Vec::new();
+    file.take(MAX_REFERENCE_FILE_BYTES + 1).read_to_end(&mut bytes).map_err(|e| bad(e.to_string()))?;
+    let reference = parse_follow_reference(&bytes, &path.display().to_string())?;
+    let scene = if reference.scene.starts_with("builtin:") || Path::new(&reference.scene).is_absolute() {
+        reference.scene.clone()
     } else {
-        let beside = path.parent().unwrap_or(Path::new(".")).join(&doc.scene);
-        if beside.exists() { beside.display().to_string() } else { doc.scene.clone() }
+        let beside = path.parent().unwrap_or(Path::new(".")).join(&reference.scene);
+        if beside.exists() { beside.display().to_string() } else { reference.scene.clone() }
     };
     let host = HostScene::load(&scene, &SceneOptions { subjects: subjects.to_vec(), ..SceneOptions::default() })?;
-    let (t0, t1) = (doc.frames[0].time_s, doc.frames[doc.frames.len() - 1].time_s);
-    let steps = ((t1 - t0) * STEP_HZ).floor() as usize + 1;
-    if steps < 2 {
-        return Err(bad(format!("{:.2} s is shorter than two network steps", t1 - t0)));
-    }
-    let wrap = |a: f32| (a + std::f32::consts::PI).rem_euclid(std::f32::consts::TAU) - std::f32::consts::PI;
-    let mut poses = Vec::with_capacity(steps);
-    let mut times = Vec::with_capacity(steps);
-    let mut keypoints = Vec::with_capacity(steps);
-    let mut j = 0;
-    for k in 0..steps {
-        let t = t0 + k as f32 / STEP_HZ;
-        while j + 2 < doc.frames.len() && doc.frames[j + 1].time_s <= t {
-            j += 1;
-        }
-        let (a, b) = (&doc.frames[j], &doc.frames[j + 1]);
-        let u = ((t - a.time_s) / (b.time_s - a.time_s)).clamp(0.0, 1.0);
-        poses.push(gait_runtime::Pose5::new(a.pose.position.lerp(b.pose.position, u), wrap(a.pose.yaw + u * wrap(b.pose.yaw - a.pose.yaw)), a.pose.pitch + u * (b.pose.pitch - a.pose.pitch)));
-        keypoints.push(a.keypoints.iter().zip(&b.keypoints).map(|(p, q)| glam::Vec3::from(*p).lerp(glam::Vec3::from(*q), u)).collect::<Vec<_>>());
-        times.push(t);
-    }
     let features = FeatureRenderer { vertical_fov: gait_runtime::render::DEFAULT_VERTICAL_FOV };
-    let seq = features.sequence(host.stage().renderer(), &poses, &times, &keypoints).map_err(|e| HostError::Scene { scene: scene.clone(), cause: format!("rendering reference features: {}", error_chain(&e)) })?;
+    let seq = features.sequence(host.stage().renderer(), &reference.poses, &reference.times_s, &reference.keypoints).map_err(|e| HostError::Scene { scene: scene.clone(), cause: format!("rendering reference features: {}", error_chain(&e)) })?;
     let record = ReferenceRecord { name, style, scene, split: "train".into(), walk_seed: 0, seed: 0, steps: seq.steps };
-    Ok(GeneratedReference { record, shot: None, poses, features: seq })
+    Ok(GeneratedReference { record, shot: None, poses: reference.poses, features: seq })
 }
 
 /// Writes the user's references `files` (each a `follow.json`, [`reference_from_follow`])
@@ -405,4 +431,38 @@ pub fn write_user_references(dir: &Path, files: &[PathBuf], holdout: &[PathBuf],
     }
     let index = write_index(dir, &records)?;
     Ok(ReferenceSetSummary { references: records, skipped: vec![], index })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn doc(frames: &[(f32, usize)]) -> Vec<u8> {
+        let frames: Vec<_> = frames.iter().map(|&(t, keypoints)| serde_json::json!({ "time_s": t, "pose": { "position": [1.0, 1.5, t], "yaw": 3.1, "pitch": -0.1 }, "keypoints": vec![[0.0, 1.0, 2.0]; keypoints] })).collect();
+        serde_json::to_vec(&serde_json::json!({ "scene": "builtin:room", "frames": frames })).unwrap()
+    }
+
+    #[test]
+    fn a_follow_file_is_sampled_at_the_step_rate() {
+        let r = parse_follow_reference(&doc(&[(0.0, 13), (0.5, 13), (1.0, 13)]), "a.json").unwrap();
+        assert_eq!((r.scene.as_str(), r.poses.len(), r.keypoints[8].len()), ("builtin:room", 9, 13));
+        assert!((r.poses[4].position.z - 0.5).abs() < 1e-6 && (r.times_s[8] - 1.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn bad_follow_files_name_the_file_and_the_cause() {
+        let cases: [(Vec<u8>, &str); 6] = [
+            (b"{".to_vec(), "not a follow.json document"),
+            (doc(&[(0.0, 13)]), "1 frames: expected 2"),
+            (doc(&[(0.0, 13), (0.0, 13)]), "frame times must increase"),
+            (doc(&[(0.0, 13), (1.0, 12)]), "frame 1 has 12 keypoints, frame 0 has 13"),
+            (doc(&[(0.0, 65), (1.0, 65)]), "65 keypoints per frame"),
+            // Two frames an age apart would have been sampled into 10^13 steps.
+            (doc(&[(0.0, 0), (1.0e12, 0)]), "longer than 100000 network steps"),
+        ];
+        for (bytes, cause) in cases {
+            let e = parse_follow_reference(&bytes, "mine/follow.json").unwrap_err().to_string();
+            assert!(e.contains("mine/follow.json") && e.contains(cause), "{cause}: {e}");
+        }
+    }
 }

@@ -38,6 +38,11 @@ fn follow_exports_read_back_in_other_readers() {
     assert_eq!(frames.len(), shot.frames.len());
     assert_eq!(frames[5]["keypoints"].as_array().unwrap().len(), 13);
     assert_eq!(doc["metrics"]["cut_frames"].as_u64().unwrap() as usize, shot.metrics.cut_frames);
+    // The reader of user references reads the same frames back, at 8 network steps/s.
+    let reference = gait_host::imitate::parse_follow_reference(&std::fs::read(dir.join("follow.json")).unwrap(), "follow.json").unwrap();
+    let span = shot.times_s[shot.times_s.len() - 1] - shot.times_s[0];
+    assert_eq!(reference.poses.len(), (span * 8.0).floor() as usize + 1);
+    assert!((reference.poses[0].position - shot.frames[0].position).length() < 1e-6 && reference.keypoints[3].len() == 13);
 
     // The glTF camera animation: our importer reads the same poses back.
     let paths = gait_importers::gltf::load_camera_paths(&dir.join("follow.glb")).unwrap();
