@@ -3,10 +3,14 @@
 //! seeds the training set never used:
 //!
 //! - **AEE**: average endpoint error of the next N steps' flow, feature pixels, for the
-//!   network and for three baselines whose steps give the flow exactly through the
-//!   reference's depth: (a) the parametric mode that generated the style, with the
-//!   reference's settings (the plan the operator flew), (b) constant velocity (the last
-//!   observed step repeated), (c) the follow-shot controller (a default follow shot);
+//!   network's flow and for baselines whose steps give the flow exactly through the
+//!   reference's true camera and depth at each predicted step: (a) the parametric mode
+//!   that generated the style, with the reference's settings (the plan the operator
+//!   flew), (b) constant velocity (the last observed step repeated), (c) the follow-shot
+//!   controller (a default follow shot); and two more on that footing: the network's
+//!   step (recovered from its flow) through the same geometry, and the paper's
+//!   constant-velocity baseline, the last observed flow map repeated, which knows
+//!   nothing of where the camera will be;
 //! - **step error**: position (cm) and angle (°) error of each predicted step against the
 //!   reference's, the network's step recovered from its flow and regressed, and the
 //!   baselines';
@@ -71,7 +75,8 @@ impl Acc {
     }
 }
 
-/// Per style: AEE of [network, parametric, constant velocity, follow]; step position and
+/// Per style: AEE of [network, network step through the geometry, parametric, constant
+/// velocity, last flow repeated, follow]; step position and
 /// angle errors of [network flow, network regressed, parametric, constant velocity,
 /// follow]; closed-loop framing error and jerk of [imitate, parametric, follow,
 /// reference]; recognition hits.
@@ -79,7 +84,7 @@ impl Acc {
 struct Row {
     references: usize,
     windows: usize,
-    aee: [Acc; 4],
+    aee: [Acc; 6],
     pos_cm: [Acc; 5],
     ang_deg: [Acc; 5],
     framing: [Acc; 4],
@@ -159,20 +164,17 @@ pub fn run(args: ImitateBenchArgs) -> anyhow::Result<()> {
     }
     println!("{} references evaluated in {:.1} s", rows.iter().map(|r| r.references).sum::<usize>(), started.elapsed().as_secs_f64());
     println!();
-    println!("| style | refs / windows | AEE network | AEE parametric | AEE const. velocity | AEE follow | step error network (flow / regressed) | step error parametric | step error const. velocity | step error follow | framing error imitate / parametric / follow / reference | jerk imitate / parametric / follow / reference | recognized |");
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("| style | refs / windows | AEE network | AEE network step | AEE parametric | AEE const. velocity | AEE last flow | AEE follow | step error network (flow / regressed) | step error parametric | step error const. velocity | step error follow | framing error imitate / parametric / follow / reference | jerk imitate / parametric / follow / reference | recognized |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for (style, r) in styles.iter().zip(&rows) {
         let se = |k: usize| format!("{:.1} cm {:.2}°", r.pos_cm[k].mean(), r.ang_deg[k].mean());
         let four = |a: &[Acc; 4], p: usize| a.iter().map(|x| format!("{:.*}", p, x.mean())).collect::<Vec<_>>().join(" / ");
         println!(
-            "| {} | {} / {} | {:.3} | {:.3} | {:.3} | {:.3} | {} / {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} / {} | {} | {} / {} | {} | {} | {} | {} | {} | {} |",
             style.name(),
             r.references,
             r.windows,
-            r.aee[0].mean(),
-            r.aee[1].mean(),
-            r.aee[2].mean(),
-            r.aee[3].mean(),
+            r.aee.iter().map(|a| format!("{:.3}", a.mean())).collect::<Vec<_>>().join(" | "),
             se(0),
             se(1),
             se(2),
@@ -222,7 +224,9 @@ fn evaluate_reference(model: &StyleModel, r: &GeneratedReference, follow: Option
     let baseline_flow = |i: usize, step: &CameraStep| downsample_flow(fine, &camera_flow(fine, &r.features.depths[i], &poses[i], &apply_step(&poses[i], step)), RENDER_SCALE);
     for (b, &s) in windows.iter().enumerate() {
         row.windows += 1;
-        let cv = step_between(&poses[s + m - 2], &poses[s + m - 1]);
+        // The last observed step (none with a single past step).
+        let cv = step_between(&poses[(s + m).saturating_sub(2)], &poses[s + m - 1]);
+        let last_flow = flow_at(&r.features, s + m - 1);
         let mut best = (f64::INFINITY, usize::MAX);
         for k in 0..n {
             let j = s + m + k; // the predicted step: from j - 1 to j
@@ -230,15 +234,17 @@ fn evaluate_reference(model: &StyleModel, r: &GeneratedReference, follow: Option
             let truth_step = step_between(&poses[j - 1], &poses[j]);
             let predicted = prediction.flow_field(b, k);
             row.aee[0].add(aee(&predicted, &truth));
-            let param_step = step_between(&plan[j - 1], &plan[j]);
-            row.aee[1].add(aee(&baseline_flow(j - 1, &param_step), &truth));
-            row.aee[2].add(aee(&baseline_flow(j - 1, &cv), &truth));
-            let follow_step = follow.filter(|f| j < f.len()).map(|f| step_between(&f[j - 1], &f[j]));
-            if let Some(fs) = &follow_step {
-                row.aee[3].add(aee(&baseline_flow(j - 1, fs), &truth));
-            }
             let regressed = prediction.steps[b * n + k];
             let from_flow = step_from_flow(fine, &r.features.depths[j - 1], RENDER_SCALE, &predicted, &poses[j - 1], regressed);
+            row.aee[1].add(aee(&baseline_flow(j - 1, &from_flow), &truth));
+            let param_step = step_between(&plan[j - 1], &plan[j]);
+            row.aee[2].add(aee(&baseline_flow(j - 1, &param_step), &truth));
+            row.aee[3].add(aee(&baseline_flow(j - 1, &cv), &truth));
+            row.aee[4].add(aee(&last_flow, &truth));
+            let follow_step = follow.filter(|f| j < f.len()).map(|f| step_between(&f[j - 1], &f[j]));
+            if let Some(fs) = &follow_step {
+                row.aee[5].add(aee(&baseline_flow(j - 1, fs), &truth));
+            }
             for (slot, step) in [(0usize, Some(from_flow)), (1, Some(regressed)), (2, Some(param_step)), (3, Some(cv)), (4, follow_step)] {
                 if let Some(step) = step {
                     let (p, a) = step_errors(&step, &truth_step);
