@@ -40,9 +40,10 @@
 // (`gait_follow` and its readback, `gait_follow_export`), `GAIT_STATUS_EXPORT`. 8:
 // shots in a learned style: style models (`gait_style_model_load`,
 // `gait_style_model_info`, `gait_style_model_style_name`, `gait_style_model_free`),
-// `gait_imitate` (a follow handle) and `gait_follow_imitation_info`. Existing functions
-// and structs are unchanged, so ABI 7 callers are served as before.
-#define GAIT_ABI_VERSION 8
+// `gait_imitate` (a follow handle) and `gait_follow_imitation_info`. 9: `path_assist`
+// in `GaitImitateRequest`. Existing functions are unchanged and a struct only grows
+// at its end, so older callers are served as before.
+#define GAIT_ABI_VERSION 9
 
 // The oldest ABI whose callers this library serves: their smaller structs are read
 // with the newer fields at their defaults.
@@ -637,8 +638,9 @@ typedef struct GaitStyleModelInfo {
 } GaitStyleModelInfo;
 
 // What `gait_imitate` makes. Zero (and NULL) means "the default" for every field but
-// `framing_assist`, whose zero is a value (any negative number is its default); a value
-// outside a field's range is `GAIT_STATUS_INVALID_ARGUMENT` naming it. (ABI 8)
+// `framing_assist`, whose zero is a value (any negative number is its default); a
+// negative `path_assist` turns that assist off; a value outside a field's range is
+// `GAIT_STATUS_INVALID_ARGUMENT` naming it. (ABI 8; `path_assist` ABI 9)
 typedef struct GaitImitateRequest {
   // `sizeof(GaitImitateRequest)`.
   uint32_t struct_size;
@@ -665,6 +667,14 @@ typedef struct GaitImitateRequest {
   // Share of the aim's framing error corrected at each network step, [0, 1]; 0: none
   // (the network's aim alone); negative: the default, 0.3. NaN is refused.
   float framing_assist;
+  // Ignored: the padding of ABI 8's struct, which an ABI 8 caller may leave unset.
+  // (ABI 9)
+  uint32_t reserved;
+  // Share of the camera's offset from the style's parametric plan corrected at each
+  // network step while the subject is seen, (0, 1]; 0: the default, 0.1 (0.5 while it
+  // is hidden, the same ratio for any value); negative: none, the network alone. NaN
+  // is refused. (ABI 9)
+  float path_assist;
 } GaitImitateRequest;
 
 // How a learned-style shot was made (`gait_follow_imitation_info`): its request with

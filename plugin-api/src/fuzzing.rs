@@ -69,6 +69,18 @@ pub unsafe fn check_follow_request(request: *const GaitFollowRequest) -> GaitSta
     })
 }
 
+/// The host layer's spec that `gait_imitate` reads from `request`, or the message of
+/// the error it reports.
+///
+/// # Safety
+/// As [`check_imitate_request`].
+pub unsafe fn imitate_spec_of(request: *const GaitImitateRequest) -> Result<gait_host::imitate::ImitateSpec, String> {
+    // SAFETY: forwarded contract.
+    let r = unsafe { read_struct(request, "request") }.map_err(|e| e.message)?;
+    // SAFETY: as above.
+    unsafe { imitate_spec(&r) }.map_err(|e| e.message)
+}
+
 /// Reads `request` as `gait_imitate` does and checks it in the host layer against a
 /// walking figure (without a model, a network or rendering).
 ///

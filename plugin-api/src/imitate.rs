@@ -85,8 +85,9 @@ fn style_names() -> String {
 }
 
 /// What `gait_imitate` makes. Zero (and NULL) means "the default" for every field but
-/// `framing_assist`, whose zero is a value (any negative number is its default); a value
-/// outside a field's range is `GAIT_STATUS_INVALID_ARGUMENT` naming it. (ABI 8)
+/// `framing_assist`, whose zero is a value (any negative number is its default); a
+/// negative `path_assist` turns that assist off; a value outside a field's range is
+/// `GAIT_STATUS_INVALID_ARGUMENT` naming it. (ABI 8; `path_assist` ABI 9)
 #[repr(C)]
 #[derive(Clone, Copy, Debug)]
 pub struct GaitImitateRequest {
@@ -115,12 +116,21 @@ pub struct GaitImitateRequest {
     /// Share of the aim's framing error corrected at each network step, [0, 1]; 0: none
     /// (the network's aim alone); negative: the default, 0.3. NaN is refused.
     pub framing_assist: f32,
+    /// Ignored: the padding of ABI 8's struct, which an ABI 8 caller may leave unset.
+    /// (ABI 9)
+    pub reserved: u32,
+    /// Share of the camera's offset from the style's parametric plan corrected at each
+    /// network step while the subject is seen, (0, 1]; 0: the default, 0.1 (0.5 while it
+    /// is hidden, the same ratio for any value); negative: none, the network alone. NaN
+    /// is refused. (ABI 9)
+    pub path_assist: f32,
 }
 
 // SAFETY: repr(C), struct_size first, integers, floats and a raw pointer.
 unsafe impl Versioned for GaitImitateRequest {
     const NAME: &'static str = "GaitImitateRequest";
-    const MIN_SIZE: usize = std::mem::size_of::<GaitImitateRequest>();
+    /// ABI 8's struct: up to `framing_assist` and its padding.
+    const MIN_SIZE: usize = std::mem::offset_of!(GaitImitateRequest, path_assist);
 }
 
 /// What a style model knows (`gait_style_model_info`). (ABI 8)
@@ -180,7 +190,8 @@ unsafe impl Versioned for GaitImitationInfo {
 }
 
 /// The host layer's imitate spec for `r` (zero fields keep the host's defaults, a
-/// negative `framing_assist` too; the host layer checks every range).
+/// negative `framing_assist` too, a negative `path_assist` is 0; the host layer checks
+/// every range).
 ///
 /// # Safety
 /// `r.subject` is NULL or a NUL-terminated string.
@@ -207,7 +218,10 @@ pub(crate) unsafe fn imitate_spec(r: &GaitImitateRequest) -> FfiResult<ImitateSp
         motion,
         // NaN is not negative: it reaches the host layer, which refuses it.
         framing_assist: if r.framing_assist < 0.0 { None } else { Some(r.framing_assist) },
-        path_assist: None,
+        path_assist: match r.path_assist {
+            p if p < 0.0 => Some(0.0),
+            p => given(p),
+        },
     })
 }
 

@@ -158,7 +158,7 @@ int main(int argc, char **argv) {
         fprintf(stderr, "usage: %s OUT_DIR [--no-frames] [--style-model DIR]\n", argv[0]);
         return 2;
     }
-    EXPECT(gait_abi_version() == GAIT_ABI_VERSION && GAIT_ABI_VERSION >= 8);
+    EXPECT(gait_abi_version() == GAIT_ABI_VERSION && GAIT_ABI_VERSION >= 9);
     GaitRuntimeConfig config;
     memset(&config, 0, sizeof config);
     config.struct_size = sizeof config;
@@ -310,6 +310,9 @@ int main(int argc, char **argv) {
     GaitImitateRequest bad_assist = imitate_request(GAIT_STYLE_ORBIT);
     bad_assist.framing_assist = 1.5f;
     EXPECT_ERROR(gait_imitate(scene, &bad_assist, NULL, &learned), GAIT_STATUS_INVALID_ARGUMENT, "framing_assist: 1.5 must be in [0, 1]");
+    GaitImitateRequest bad_path = imitate_request(GAIT_STYLE_ORBIT);
+    bad_path.path_assist = 2.0f; /* ABI 9; 0 is the default, negative none */
+    EXPECT_ERROR(gait_imitate(scene, &bad_path, NULL, &learned), GAIT_STATUS_INVALID_ARGUMENT, "path_assist: 2 must be in [0, 1]");
     GaitImitateRequest old_imitate = imitate_request(GAIT_STYLE_ORBIT);
     old_imitate.struct_size = 8;
     EXPECT_ERROR(gait_imitate(scene, &old_imitate, NULL, &learned), GAIT_STATUS_STRUCT_SIZE, "sizeof(GaitImitateRequest)");

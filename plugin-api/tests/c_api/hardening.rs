@@ -347,7 +347,7 @@ fn abi_version_zero_is_the_current_one_and_older_served_ones_are_accepted() {
             assert!(last_error().contains("abi_version"), "{}", last_error());
         }
     }
-    assert_eq!(gait_abi_version(), 8);
+    assert_eq!(gait_abi_version(), 9);
 }
 
 /// Every numeric field and parameter: a value past its documented range (NaN and ∞

@@ -23,7 +23,7 @@ use super::{last_error, load, new_runtime};
 
 /// Every field 0 / NULL, `framing_assist` negative: the defaults.
 fn imitate_request(style: GaitStyle) -> GaitImitateRequest {
-    GaitImitateRequest { struct_size: size_of::<GaitImitateRequest>() as u32, style: style as u32, subject: null(), start_s: 0.0, duration_s: 0.0, fps: 0.0, vertical_fov: 0.0, aspect: 0.0, motion: 0, framing_assist: -1.0 }
+    GaitImitateRequest { struct_size: size_of::<GaitImitateRequest>() as u32, style: style as u32, subject: null(), start_s: 0.0, duration_s: 0.0, fps: 0.0, vertical_fov: 0.0, aspect: 0.0, motion: 0, framing_assist: -1.0, reserved: 0, path_assist: 0.0 }
 }
 
 fn imitate(scene: *mut GaitScene, request: &GaitImitateRequest, model: *mut GaitStyleModel) -> Result<*mut GaitFollow, (GaitStatus, String)> {
@@ -85,12 +85,13 @@ fn manifest(styles: &[&str]) -> String {
     .to_string()
 }
 
-/// The first versions of the ABI 8 structs: their sizes are what the library reads and
-/// writes at least, and later fields will start past them.
+/// The ABI 8 structs' layouts, and `GaitImitateRequest` grown at its end in ABI 9 (past
+/// ABI 8's 48 bytes, which the library still reads).
 #[test]
 fn the_imitation_structs_have_their_first_layouts() {
-    assert_eq!((size_of::<GaitImitateRequest>(), size_of::<GaitStyleModelInfo>(), size_of::<GaitImitationInfo>()), (48, 24, 28));
+    assert_eq!((size_of::<GaitImitateRequest>(), size_of::<GaitStyleModelInfo>(), size_of::<GaitImitationInfo>()), (56, 24, 28));
     assert_eq!((offset_of!(GaitImitateRequest, subject), offset_of!(GaitImitateRequest, start_s), offset_of!(GaitImitateRequest, motion), offset_of!(GaitImitateRequest, framing_assist)), (8, 16, 36, 40));
+    assert_eq!((offset_of!(GaitImitateRequest, reserved), offset_of!(GaitImitateRequest, path_assist)), (44, 48));
     assert_eq!((offset_of!(GaitStyleModelInfo, style_mask), offset_of!(GaitImitationInfo, framing_assist)), (16, 24));
     // The C styles are the host layer's, in order, under their names.
     let c = [GaitStyle::Follow, GaitStyle::Side, GaitStyle::Lead, GaitStyle::Orbit, GaitStyle::ZoomOut, GaitStyle::Rise];
@@ -100,7 +101,7 @@ fn the_imitation_structs_have_their_first_layouts() {
         assert_eq!(format!("{c:?}").to_lowercase(), s.name().replace('-', ""));
     }
     assert_eq!((GaitStepMotion::Flow as u32, GaitStepMotion::Regressed as u32), (0, 1));
-    assert_eq!((gait_abi_version(), GAIT_ABI_VERSION, GAIT_ABI_VERSION_MIN), (8, 8, 3));
+    assert_eq!((gait_abi_version(), GAIT_ABI_VERSION, GAIT_ABI_VERSION_MIN), (9, 9, 3));
 }
 
 /// `GaitImitateRequest` is the host layer's `ImitateSpec`: zero fields are `None` (the
@@ -121,6 +122,20 @@ fn an_imitate_request_is_the_host_layers_spec() {
     let given =
         ImitateSpec { start_s: 0.5, duration_s: Some(3.0), fps: Some(30.0), vertical_fov: Some(1.0), aspect: Some(1.5), motion: StepMotion::Regressed, framing_assist: Some(0.0), ..ImitateSpec::new(Style::ZoomOut) }.to_request(figure).unwrap();
     assert_eq!((given.start_s, given.duration_s, given.fps, given.vertical_fov, given.aspect, given.framing_assist), (0.5, 3.0, 30.0, 1.0, 1.5, 0.0));
+    // path_assist (ABI 9): 0 the host's default, a share, negative none; an ABI 8 caller's
+    // 48 bytes leave it at the default whatever its padding holds.
+    let path = |p: f32| {
+        let r = GaitImitateRequest { path_assist: p, ..imitate_request(GaitStyle::Orbit) };
+        let spec = unsafe { gait::fuzzing::imitate_spec_of(&r) }.unwrap();
+        let request = spec.to_request(figure).unwrap();
+        (request.path_assist, request.hidden_path_assist)
+    };
+    assert_eq!(path(0.0), (defaults.path_assist, defaults.hidden_path_assist));
+    assert_eq!(path(-1.0), (0.0, 0.0));
+    assert_eq!(path(0.2).0, 0.2);
+    let abi8 = GaitImitateRequest { struct_size: 48, reserved: 0xdead_beef, path_assist: 0.9, ..imitate_request(GaitStyle::Orbit) };
+    let spec = unsafe { gait::fuzzing::imitate_spec_of(&abi8) }.unwrap();
+    assert_eq!(spec.path_assist, None);
 }
 
 #[test]
@@ -136,6 +151,8 @@ fn imitate_requests_name_the_bad_style_the_bad_field_and_the_unknown_subject() {
         (GaitStatus::InvalidArgument, "framing_assist: 1.5 must be in [0, 1]", GaitImitateRequest { framing_assist: 1.5, ..q() }),
         (GaitStatus::InvalidArgument, "framing_assist: NaN must be in [0, 1]", GaitImitateRequest { framing_assist: f32::NAN, ..q() }),
         (GaitStatus::InvalidArgument, "framing_assist: inf must be in [0, 1]", GaitImitateRequest { framing_assist: f32::INFINITY, ..q() }),
+        (GaitStatus::InvalidArgument, "path_assist: 1.5 must be in [0, 1]", GaitImitateRequest { path_assist: 1.5, ..q() }),
+        (GaitStatus::InvalidArgument, "path_assist: NaN must be in [0, 1]", GaitImitateRequest { path_assist: f32::NAN, ..q() }),
         (GaitStatus::InvalidArgument, "duration_s: 0.5 s is shorter than the network's 8 past steps", GaitImitateRequest { duration_s: 0.5, ..q() }),
         (GaitStatus::InvalidArgument, "duration_s", GaitImitateRequest { duration_s: -1.0, ..q() }),
         (GaitStatus::InvalidArgument, "duration_s", GaitImitateRequest { duration_s: 1e9, ..q() }),
