@@ -52,6 +52,12 @@ pub struct FollowSpec {
     pub orbit_rate: Option<f32>,
 }
 
+/// A moving-subject shot's length when the host gives none (follow and imitate shots):
+/// the subject's remaining motion from `start_s`, 2 to 10 s.
+pub(crate) fn default_shot_duration(subject: &Subject, start_s: f32) -> f32 {
+    (subject.duration_s() - start_s).clamp(2.0, 10.0)
+}
+
 fn default_mode() -> ShotMode {
     ShotMode::Follow
 }
@@ -70,11 +76,7 @@ impl FollowSpec {
         r.height_m = self.height_m.unwrap_or(r.height_m);
         r.side = self.side;
         r.start_s = self.start_s;
-        if self.duration_s.is_none() {
-            // The subject's remaining motion from the start, 2 to 10 s.
-            r.duration_s = (subject.duration_s() - self.start_s).clamp(2.0, 10.0);
-        }
-        r.duration_s = self.duration_s.unwrap_or(r.duration_s);
+        r.duration_s = self.duration_s.unwrap_or_else(|| default_shot_duration(subject, self.start_s));
         r.fps = self.fps.unwrap_or(r.fps);
         r.vertical_fov = self.vertical_fov.unwrap_or(r.vertical_fov);
         r.aspect = self.aspect.unwrap_or(r.aspect);

@@ -65,7 +65,7 @@ impl ImitateSpec {
     pub fn to_request(&self, subject: &Subject) -> Result<ImitateRequest, HostError> {
         let mut r = ImitateRequest::new(self.style, subject);
         r.start_s = self.start_s;
-        r.duration_s = self.duration_s.unwrap_or_else(|| (subject.duration_s() - self.start_s).clamp(2.0, 10.0));
+        r.duration_s = self.duration_s.unwrap_or_else(|| crate::follow::default_shot_duration(subject, self.start_s));
         r.fps = self.fps.unwrap_or(r.fps);
         r.vertical_fov = self.vertical_fov.unwrap_or(r.vertical_fov);
         r.aspect = self.aspect.unwrap_or(r.aspect);

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from cli_parity import f32, gait_binary, without_timing
 
 gait = pytest.importorskip("gait")
 
@@ -29,34 +30,6 @@ def walk():
 def shots(walk):
     """One shot per mode, planned once for the module."""
     return {mode: walk.suggest_follow(mode) for mode in MODES}
-
-
-def gait_binary():
-    """The `gait` CLI built by `cargo test` (CI exports GAIT_BIN)."""
-    candidates = [os.environ.get("GAIT_BIN", "")]
-    target = os.environ.get("CARGO_TARGET_DIR", str(ROOT / "target"))
-    candidates += [str(Path(target) / profile / "gait") for profile in ("debug", "release")]
-    return next((c for c in candidates if c and Path(c).is_file()), None)
-
-
-def f32(value):
-    """`value` with every float as the float32 it was, for bit-for-bit comparisons."""
-    if isinstance(value, float):
-        return float(np.float32(value))
-    if isinstance(value, (list, tuple)):
-        return [f32(v) for v in value]
-    if isinstance(value, dict):
-        return {k: f32(v) for k, v in value.items()}
-    return value
-
-
-def without_timing(shot):
-    """The shot's document less what depends on the machine (the planning time) and what
-    only the module adds (each frame's "pose_tuple", "export")."""
-    doc = {k: v for k, v in shot.items() if k != "export"}
-    doc["metrics"] = {k: v for k, v in shot["metrics"].items() if k != "planning_s"}
-    doc["frames"] = [{k: v for k, v in f.items() if k != "pose_tuple"} for f in shot["frames"]]
-    return doc
 
 
 def test_the_figure_joins_the_scene_as_its_only_subject(walk):

@@ -2,7 +2,6 @@
 exclusions, policies and the Gymnasium environments."""
 
 import json
-import os
 import subprocess
 import threading
 from pathlib import Path
@@ -13,6 +12,7 @@ import pytest
 gait = pytest.importorskip("gait")
 gym = pytest.importorskip("gymnasium")
 from gymnasium.utils.env_checker import check_env  # noqa: E402
+from cli_parity import gait_binary  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 LIVING_ROOM = ROOT.parent / "shared/scenes/living-room/furnished_living_room.gltf"
@@ -173,14 +173,6 @@ def test_the_built_in_policy_tours_the_built_in_room_unless_opted_out(room):
     policy = gait.Policy.load(str(POLICY), any_scene=True)
     with pytest.raises(gait.GaitError, match="no_policy"):
         gait.suggest_tour(room, policy=policy, no_policy=True)
-
-
-def gait_binary():
-    """The `gait` CLI built by `cargo test` (CI exports GAIT_BIN)."""
-    candidates = [os.environ.get("GAIT_BIN", "")]
-    target = os.environ.get("CARGO_TARGET_DIR", str(ROOT / "target"))
-    candidates += [str(Path(target) / profile / "gait") for profile in ("debug", "release")]
-    return next((c for c in candidates if c and Path(c).is_file()), None)
 
 
 def test_a_tour_through_python_is_the_clis_tour_bit_for_bit():

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from cli_parity import f32, gait_binary, without_timing
 
 gait = pytest.importorskip("gait")
 
@@ -23,34 +24,6 @@ ROOT = Path(__file__).resolve().parents[2]
 MODEL_STYLES = ["orbit", "side"]
 #: The shot every test compares with: 2 s at 12 fps (25 frames, 17 network steps at 8 Hz).
 SHOT = dict(duration=2.0, fps=12)
-
-
-def gait_binary():
-    """The `gait` CLI built by `cargo test` (CI exports GAIT_BIN)."""
-    candidates = [os.environ.get("GAIT_BIN", "")]
-    target = os.environ.get("CARGO_TARGET_DIR", str(ROOT / "target"))
-    candidates += [str(Path(target) / profile / "gait") for profile in ("debug", "release")]
-    return next((c for c in candidates if c and Path(c).is_file()), None)
-
-
-def f32(value):
-    """`value` with every float as the float32 it was, for bit-for-bit comparisons."""
-    if isinstance(value, float):
-        return float(np.float32(value))
-    if isinstance(value, (list, tuple)):
-        return [f32(v) for v in value]
-    if isinstance(value, dict):
-        return {k: f32(v) for k, v in value.items()}
-    return value
-
-
-def without_timing(shot):
-    """The shot's document less what depends on the machine (the planning time) and what
-    only the module adds (each frame's "pose_tuple", "export")."""
-    doc = {k: v for k, v in shot.items() if k != "export"}
-    doc["metrics"] = {k: v for k, v in shot["metrics"].items() if k != "planning_s"}
-    doc["frames"] = [{k: v for k, v in f.items() if k != "pose_tuple"} for f in shot["frames"]]
-    return doc
 
 
 def poses(shot):

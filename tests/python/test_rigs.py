@@ -6,13 +6,13 @@ files under ../shared/rigs) on a pedestal in builtin:room."""
 
 import json
 import math
-import os
 import re
 import subprocess
 from pathlib import Path
 
 import numpy as np
 import pytest
+from cli_parity import f32, gait_binary
 
 gait = pytest.importorskip("gait")
 
@@ -29,26 +29,6 @@ SMALL = dict(no_policy=True, popsize=8, generations=2, start_candidates=2, plan_
 @pytest.fixture(scope="module")
 def room():
     return gait.Scene.load("builtin:room", aesthetic_size=64)
-
-
-def gait_binary():
-    """The `gait` CLI built by `cargo test` (CI exports GAIT_BIN)."""
-    candidates = [os.environ.get("GAIT_BIN", "")]
-    target = os.environ.get("CARGO_TARGET_DIR", str(ROOT / "target"))
-    candidates += [str(Path(target) / profile / "gait") for profile in ("debug", "release")]
-    return next((c for c in candidates if c and Path(c).is_file()), None)
-
-
-def f32(value):
-    """`value` with every float as the float32 it was (the CLI's JSON prints a float32
-    exactly, the module's shortest), for bit-for-bit comparisons."""
-    if isinstance(value, float):
-        return float(np.float32(value))
-    if isinstance(value, list):
-        return [f32(v) for v in value]
-    if isinstance(value, dict):
-        return {k: f32(v) for k, v in value.items()}
-    return value
 
 
 def ur3e(base=BASE):
