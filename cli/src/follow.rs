@@ -16,7 +16,7 @@ fn parse_mode(s: &str) -> Result<ShotMode, String> {
     ShotMode::from_name(s).ok_or_else(|| format!("unknown mode {s:?} (follow, side, lead, orbit, dronie, rise, reveal or lock-off)"))
 }
 
-fn parse_gait(s: &str) -> Result<Gait, String> {
+pub fn parse_gait(s: &str) -> Result<Gait, String> {
     Gait::from_name(s).ok_or_else(|| format!("unknown figure motion {s:?} (walk, jog, turn or stretch)"))
 }
 
@@ -48,27 +48,8 @@ pub struct FollowArgs {
     scene: String,
     #[command(flatten)]
     load: crate::scene::LoadArgs,
-    /// The subject to film, by name (an animated node of the file, a --subject-path
-    /// subject, or `figure`). Default: the scene's only subject.
-    #[arg(long)]
-    subject: Option<String>,
-    /// Add the built-in figure doing this: walk, jog, turn or stretch.
-    #[arg(long, value_parser = parse_gait)]
-    figure: Option<Gait>,
-    /// The figure's floor path `x,z;x,z;…` (meters). Default: a walk across the scene's
-    /// floor seeded by --path-seed.
-    #[arg(long, requires = "figure", allow_hyphen_values = true, value_parser = parse_points)]
-    figure_path: Option<FloorPath>,
-    /// Seed of the figure's walk.
-    #[arg(long, default_value_t = 0)]
-    path_seed: u64,
-    /// The figure's speed in m/s (default: walk 1.3, jog 2.6).
-    #[arg(long, requires = "figure")]
-    speed: Option<f32>,
-    /// A JSON file moving scene meshes along a path: {"select": "car", "points":
-    /// [[x,y,z],…], "times_s": […] or "speed_mps": 1.0}, or a list of them.
-    #[arg(long)]
-    subject_path: Option<PathBuf>,
+    #[command(flatten)]
+    subject: SubjectArgs,
     /// Shot mode: follow, side, lead, orbit, dronie, rise, reveal or lock-off.
     #[arg(long, value_parser = parse_mode, default_value = "follow")]
     mode: ShotMode,
@@ -83,18 +64,8 @@ pub struct FollowArgs {
     /// Side of the subject for side, orbit, rise and dronie shots: left or right.
     #[arg(long, default_value = "left", value_parser = ["left", "right"])]
     side: String,
-    /// Subject clock time of the first frame, seconds.
-    #[arg(long, default_value_t = 0.0)]
-    start: f32,
-    /// Shot length in seconds (default: the subject's motion, 2 to 10 s).
-    #[arg(long)]
-    duration: Option<f32>,
-    /// Frames per second (default 24).
-    #[arg(long)]
-    fps: Option<f32>,
-    /// Vertical field of view in DEGREES (default 60).
-    #[arg(long)]
-    fov: Option<f32>,
+    #[command(flatten)]
+    timing: ShotTiming,
     /// Put the subject on a third line (behind its motion) instead of the center.
     #[arg(long)]
     thirds: bool,
@@ -103,25 +74,18 @@ pub struct FollowArgs {
 }
 
 pub fn run(args: FollowArgs) -> anyhow::Result<()> {
-    let mut subjects = Vec::new();
-    if let Some(file) = &args.subject_path {
-        subjects.extend(read_path_file(file)?.into_iter().map(SubjectSpec::Path));
-    }
-    if let Some(gait) = args.figure {
-        subjects.push(SubjectSpec::Figure(FigureSpec { gait, path: args.figure_path.clone().map(|p| p.0), seed: args.path_seed, speed_mps: args.speed, ..FigureSpec::default() }));
-    }
-    let options = SceneOptions { subjects, ..args.load.scene_options(None)? };
+    let options = SceneOptions { subjects: args.subject.specs()?, ..args.load.scene_options(None)? };
     let host = HostScene::load(&args.scene, &options)?;
     let spec = FollowSpec {
-        subject: args.subject.clone(),
+        subject: args.subject.subject.clone(),
         mode: args.mode,
         distance_m: args.distance,
         height_m: args.height,
         side: if args.side == "right" { ShotSide::Right } else { ShotSide::Left },
-        start_s: args.start,
-        duration_s: args.duration,
-        fps: args.fps,
-        vertical_fov: args.fov.map(f32::to_radians),
+        start_s: args.timing.start,
+        duration_s: args.timing.duration,
+        fps: args.timing.fps,
+        vertical_fov: args.timing.vertical_fov(),
         anchor: if args.thirds { FramingAnchor::Thirds } else { FramingAnchor::Center },
         ..FollowSpec::default()
     };
@@ -139,6 +103,72 @@ pub fn run(args: FollowArgs) -> anyhow::Result<()> {
     }
     args.output.write(&host, &shot)?;
     Ok(())
+}
+
+/// Who a moving-subject shot films (`gait follow`, `gait imitate`): a subject of the
+/// scene, the built-in figure added to it, or meshes moved along a path.
+#[derive(Args)]
+pub struct SubjectArgs {
+    /// The subject to film, by name (an animated node of the file, a --subject-path
+    /// subject, or `figure`). Default: the scene's only subject.
+    #[arg(long)]
+    pub subject: Option<String>,
+    /// Add the built-in figure doing this: walk, jog, turn or stretch.
+    #[arg(long, value_parser = parse_gait)]
+    figure: Option<Gait>,
+    /// The figure's floor path `x,z;x,z;…` (meters). Default: a walk across the scene's
+    /// floor seeded by --path-seed.
+    #[arg(long, requires = "figure", allow_hyphen_values = true, value_parser = parse_points)]
+    figure_path: Option<FloorPath>,
+    /// Seed of the figure's walk.
+    #[arg(long, default_value_t = 0)]
+    path_seed: u64,
+    /// The figure's speed in m/s (default: walk 1.3, jog 2.6).
+    #[arg(long, requires = "figure")]
+    speed: Option<f32>,
+    /// A JSON file moving scene meshes along a path: {"select": "car", "points":
+    /// [[x,y,z],…], "times_s": […] or "speed_mps": 1.0}, or a list of them.
+    #[arg(long)]
+    subject_path: Option<PathBuf>,
+}
+
+impl SubjectArgs {
+    /// The subjects to add to the scene.
+    pub fn specs(&self) -> anyhow::Result<Vec<SubjectSpec>> {
+        let mut subjects = Vec::new();
+        if let Some(file) = &self.subject_path {
+            subjects.extend(read_path_file(file)?.into_iter().map(SubjectSpec::Path));
+        }
+        if let Some(gait) = self.figure {
+            subjects.push(SubjectSpec::Figure(FigureSpec { gait, path: self.figure_path.clone().map(|p| p.0), seed: self.path_seed, speed_mps: self.speed, ..FigureSpec::default() }));
+        }
+        Ok(subjects)
+    }
+}
+
+/// When a moving-subject shot starts, how long it lasts and its lens (`gait follow`,
+/// `gait imitate`).
+#[derive(Args)]
+pub struct ShotTiming {
+    /// Subject clock time of the first frame, seconds.
+    #[arg(long, default_value_t = 0.0)]
+    pub start: f32,
+    /// Shot length in seconds (default: the subject's motion, 2 to 10 s).
+    #[arg(long)]
+    pub duration: Option<f32>,
+    /// Frames per second (default 24).
+    #[arg(long)]
+    pub fps: Option<f32>,
+    /// Vertical field of view in DEGREES (default 60).
+    #[arg(long)]
+    fov: Option<f32>,
+}
+
+impl ShotTiming {
+    /// `--fov` in radians, the host layer's unit.
+    pub fn vertical_fov(&self) -> Option<f32> {
+        self.fov.map(f32::to_radians)
+    }
 }
 
 /// How a moving-subject shot is printed and exported (`gait follow`, `gait imitate`).

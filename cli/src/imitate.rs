@@ -9,15 +9,13 @@ use gait_host::imitate::{write_references, ImitateSpec, ReferenceSetSpec};
 use gait_host::prelude::*;
 use gait_runtime::imitate::{StepMotion, Style};
 
+use crate::follow::parse_gait;
 use crate::progress;
 
 pub fn parse_style(s: &str) -> Result<Style, String> {
     Style::from_name(s).ok_or_else(|| format!("unknown style {s:?} ({})", Style::ALL.map(|s| s.name()).join(", ")))
 }
 
-fn parse_gait(s: &str) -> Result<Gait, String> {
-    Gait::from_name(s).ok_or_else(|| format!("unknown figure motion {s:?} (walk, jog, turn or stretch)"))
-}
 
 /// Arguments of `gait imitate`.
 #[derive(Args)]
@@ -27,15 +25,8 @@ pub struct ImitateArgs {
     scene: String,
     #[command(flatten)]
     load: crate::scene::LoadArgs,
-    /// The subject to film, by name. Default: the scene's only subject.
-    #[arg(long)]
-    subject: Option<String>,
-    /// Add the built-in figure doing this: walk, jog, turn or stretch.
-    #[arg(long, value_parser = parse_gait)]
-    figure: Option<Gait>,
-    /// Seed of the figure's walk across the scene's floor.
-    #[arg(long, default_value_t = 0)]
-    path_seed: u64,
+    #[command(flatten)]
+    subject: crate::follow::SubjectArgs,
     /// The style: follow, side, lead, orbit, zoom-out or rise.
     #[arg(long, value_parser = parse_style)]
     style: Style,
@@ -55,36 +46,22 @@ pub struct ImitateArgs {
     /// (default 0.1, and 0.5 while the subject is hidden; 0: the network alone).
     #[arg(long)]
     path_assist: Option<f32>,
-    /// Subject clock time of the first frame, seconds.
-    #[arg(long, default_value_t = 0.0)]
-    start: f32,
-    /// Shot length in seconds (default: the subject's motion, 2 to 10 s).
-    #[arg(long)]
-    duration: Option<f32>,
-    /// Frames per second (default 24).
-    #[arg(long)]
-    fps: Option<f32>,
-    /// Vertical field of view in DEGREES (default 60).
-    #[arg(long)]
-    fov: Option<f32>,
+    #[command(flatten)]
+    timing: crate::follow::ShotTiming,
     #[command(flatten)]
     output: crate::follow::ShotOutput,
 }
 
 pub fn run(args: ImitateArgs) -> anyhow::Result<()> {
-    let mut subjects = Vec::new();
-    if let Some(gait) = args.figure {
-        subjects.push(SubjectSpec::Figure(FigureSpec { gait, seed: args.path_seed, ..FigureSpec::default() }));
-    }
-    let options = SceneOptions { subjects, ..args.load.scene_options(None)? };
+    let options = SceneOptions { subjects: args.subject.specs()?, ..args.load.scene_options(None)? };
     let host = HostScene::load(&args.scene, &options)?;
     let model = gait_host::imitate::style_model(args.model.as_deref())?;
     let spec = ImitateSpec {
-        subject: args.subject.clone(),
-        start_s: args.start,
-        duration_s: args.duration,
-        fps: args.fps,
-        vertical_fov: args.fov.map(f32::to_radians),
+        subject: args.subject.subject.clone(),
+        start_s: args.timing.start,
+        duration_s: args.timing.duration,
+        fps: args.timing.fps,
+        vertical_fov: args.timing.vertical_fov(),
         motion: if args.motion == "regressed" { StepMotion::Regressed } else { StepMotion::Flow },
         framing_assist: args.assist,
         path_assist: args.path_assist,
