@@ -449,3 +449,28 @@ fn imitate_films_in_a_learned_style_and_references_come_from_follow_exports() {
     assert!(!std::path::Path::new("never-written").exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn bench_imitate_prints_a_row_per_style_with_every_baseline() {
+    let out = gait(&["bench", "imitate", "--scenes", "builtin:room?seed=3", "--walks", "1", "--duration", "3"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    let header: Vec<String> = text.lines().find(|l| l.starts_with("| style")).unwrap_or_else(|| panic!("no table in {text}")).split('|').map(|c| c.trim().to_string()).collect();
+    let column = |name: &str| header.iter().position(|c| c == name).unwrap_or_else(|| panic!("no column {name:?} in {header:?}"));
+    let aee = ["AEE network", "AEE network step", "AEE parametric", "AEE const. velocity", "AEE last flow", "AEE follow"].map(column);
+    let shots = column("recognized (shots / network alone)");
+    let mut evaluated = 0;
+    for style in ["follow", "side", "lead", "orbit", "zoom-out", "rise"] {
+        let row: Vec<&str> = text.lines().find(|l| l.starts_with(&format!("| {style} |"))).unwrap_or_else(|| panic!("no {style} row in {text}")).split('|').map(str::trim).collect();
+        if row[2].starts_with("0 /") {
+            continue; // no reference of the style could be flown on this walk
+        }
+        evaluated += 1;
+        for c in aee {
+            let v: f64 = row[c].parse().unwrap_or_else(|_| panic!("{style}: {} is {:?}", header[c], row[c]));
+            assert!(v.is_finite() && v > 0.0 && v < 20.0, "{style}: {} = {v}", header[c]);
+        }
+        assert!(row[shots].ends_with('%') && row[shots].contains(" / "), "{style}: {}", row[shots]);
+    }
+    assert!(evaluated >= 4, "{text}");
+}

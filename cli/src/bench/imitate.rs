@@ -17,7 +17,10 @@
 //! - **closed loop**: framing error and jerk of `gait imitate` shots against the
 //!   parametric shot, the follow controller and the references themselves;
 //! - **recognition**: the share of windows whose best-matching style column (lowest AEE)
-//!   is the reference's own style (a style-conditioned model only).
+//!   is the reference's own style (a style-conditioned model only), and of closed-loop
+//!   shots of style X on a walk whose nearest reference on that walk (mean camera
+//!   distance over the frames) is the reference of style X, with the rollout's default
+//!   assists and with the path assist off (the network alone after its warm start).
 
 use std::path::PathBuf;
 
@@ -90,10 +93,17 @@ struct Row {
     framing: [Acc; 4],
     jerk: [Acc; 4],
     recognized: Acc,
+    recognized_shots: [Acc; 2],
 }
 
 fn aee(a: &[[f32; 2]], b: &[[f32; 2]]) -> f64 {
     a.iter().zip(b).map(|(p, q)| f64::from(((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt())).sum::<f64>() / a.len() as f64
+}
+
+/// Mean distance between two camera paths over their common frames, meters.
+fn path_distance(a: &[Pose5], b: &[Pose5]) -> f64 {
+    let n = a.len().min(b.len()).max(1);
+    a.iter().zip(b).map(|(p, q)| f64::from(p.position.distance(q.position))).sum::<f64>() / n as f64
 }
 
 fn step_errors(got: &CameraStep, want: &CameraStep) -> (f64, f64) {
@@ -132,6 +142,8 @@ pub fn run(args: ImitateBenchArgs) -> anyhow::Result<()> {
             // The follow controller over the same subject clock.
             let follow_request = FollowRequest { duration_s: args.duration, ..FollowRequest::new(ShotMode::Follow, &subject) };
             let follow = plan_follow(world, &subject, &follow_request).ok();
+            // Closed-loop shots of the walk, with and without the path assist, by style.
+            let mut made_shots: [Vec<(usize, Vec<Pose5>)>; 2] = [Vec::new(), Vec::new()];
             for r in &refs {
                 let Some(shot) = &r.shot else { continue };
                 let row_index = styles.iter().position(|s| *s == r.record.style).unwrap_or(0);
@@ -145,6 +157,9 @@ pub fn run(args: ImitateBenchArgs) -> anyhow::Result<()> {
                 let row = &mut rows[row_index];
                 let spec = ImitateSpec { duration_s: Some(args.duration), ..ImitateSpec::new(r.record.style) };
                 let made = host.imitate(&spec, &model)?;
+                made_shots[0].push((row_index, made.shot.frames.clone()));
+                let alone = host.imitate(&ImitateSpec { path_assist: Some(0.0), ..spec.clone() }, &model)?;
+                made_shots[1].push((row_index, alone.shot.frames));
                 let request = &shot.request;
                 let parametric = made.request.parametric(&subject);
                 let shots = [
@@ -160,17 +175,24 @@ pub fn run(args: ImitateBenchArgs) -> anyhow::Result<()> {
                     }
                 }
             }
+            let references: Vec<(usize, &[Pose5])> = refs.iter().filter_map(|r| Some((styles.iter().position(|s| *s == r.record.style)?, r.shot.as_ref()?.frames.as_slice()))).collect();
+            for (k, made) in made_shots.iter().enumerate() {
+                for (style, frames) in made {
+                    let nearest = references.iter().min_by(|a, b| path_distance(frames, a.1).total_cmp(&path_distance(frames, b.1))).map(|r| r.0);
+                    rows[*style].recognized_shots[k].add(if nearest == Some(*style) { 1.0 } else { 0.0 });
+                }
+            }
         }
     }
     println!("{} references evaluated in {:.1} s", rows.iter().map(|r| r.references).sum::<usize>(), started.elapsed().as_secs_f64());
     println!();
-    println!("| style | refs / windows | AEE network | AEE network step | AEE parametric | AEE const. velocity | AEE last flow | AEE follow | step error network (flow / regressed) | step error parametric | step error const. velocity | step error follow | framing error imitate / parametric / follow / reference | jerk imitate / parametric / follow / reference | recognized |");
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("| style | refs / windows | AEE network | AEE network step | AEE parametric | AEE const. velocity | AEE last flow | AEE follow | step error network (flow / regressed) | step error parametric | step error const. velocity | step error follow | framing error imitate / parametric / follow / reference | jerk imitate / parametric / follow / reference | recognized (windows) | recognized (shots / network alone) |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for (style, r) in styles.iter().zip(&rows) {
         let se = |k: usize| format!("{:.1} cm {:.2}°", r.pos_cm[k].mean(), r.ang_deg[k].mean());
         let four = |a: &[Acc; 4], p: usize| a.iter().map(|x| format!("{:.*}", p, x.mean())).collect::<Vec<_>>().join(" / ");
         println!(
-            "| {} | {} / {} | {} | {} / {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} / {} | {} | {} / {} | {} | {} | {} | {} | {} | {} | {} |",
             style.name(),
             r.references,
             r.windows,
@@ -182,7 +204,8 @@ pub fn run(args: ImitateBenchArgs) -> anyhow::Result<()> {
             se(4),
             four(&r.framing, 4),
             four(&r.jerk, 1),
-            if styles.len() > 1 { format!("{:.0} %", 100.0 * r.recognized.mean()) } else { "–".into() }
+            if styles.len() > 1 { format!("{:.0} %", 100.0 * r.recognized.mean()) } else { "–".into() },
+            r.recognized_shots.iter().map(|a| format!("{:.0} %", 100.0 * a.mean())).collect::<Vec<_>>().join(" / ")
         );
     }
     Ok(())
