@@ -118,3 +118,22 @@ fn bad_requests_name_what_is_wrong() {
     let e = HostScene::load("builtin:room", &SceneOptions { subjects: vec![walk], ..SceneOptions::default() }).err().unwrap().to_string();
     assert!(e.contains("figure") && e.contains("2 path points"), "{e}");
 }
+
+/// A path judged after the fact (a learned shot, a reference) is held to the planner's
+/// own framing: lead room ahead of the motion, headroom. A planned shot judged that way
+/// scores exactly as its planner said, so the two can be compared (judged against the
+/// frame's center, these planned shots erred by 0.07–0.09 of the width).
+#[test]
+fn a_planned_shot_judged_after_the_fact_frames_as_its_planner_reported() {
+    let host = apartment(2);
+    let world = host.stage().collision();
+    let subject = host.subject(Some("figure")).unwrap();
+    for mode in [ShotMode::Follow, ShotMode::Side, ShotMode::Orbit] {
+        let shot = host.follow(&FollowSpec { mode, duration_s: Some(4.0), ..FollowSpec::default() }).unwrap();
+        let judged = gait_runtime::plan::judge_path(world, subject, &shot.request, shot.frames.clone(), shot.times_s.clone(), 0.0);
+        assert_eq!(judged.framing, shot.framing, "{}: judged after the fact as planned", mode.name());
+        assert_eq!(judged.metrics.framing_error_mean, shot.metrics.framing_error_mean);
+        let shifted = judged.framing.iter().filter(|f| (f.target[0] - 0.5).abs() > 0.02).count();
+        assert!(shifted * 4 > judged.framing.len(), "{}: lead room in {shifted} of {} frames", mode.name(), judged.framing.len());
+    }
+}

@@ -134,16 +134,75 @@ pub fn judge_frame(pose: &Pose5, projection: &FrameProjection, state: &SubjectSt
     let aspect = projection.aspect;
     let center = projection.project(pose, state.center());
     let error = center.map_or(1.0, |c| ((c[0] - target[0]).powi(2) + ((c[1] - target[1]) / aspect).powi(2)).sqrt());
-    let m = rules.edge_margin;
-    let (mx, my) = (m, m * aspect);
-    let cut = state.keypoints.iter().any(|&k| match projection.project(pose, k) {
-        Some([x, y]) => x < mx || x > 1.0 - mx || y < my || y > 1.0 - my,
-        None => true,
-    });
+    let cut = is_cut(pose, projection, state, rules);
     let visible = visible_fraction(world, pose.position, &state.keypoints);
     let occluded = visible < rules.min_visible;
     let score = (-(error / 0.05).powi(2)).exp() * if cut { 0.3 } else { 1.0 } * visible;
     FrameFraming { center, target, error, cut, visible, occluded, score }
+}
+
+/// A keypoint of `state` falls outside the frame's [`FramingRules::edge_margin`] or behind
+/// the camera.
+pub fn is_cut(pose: &Pose5, projection: &FrameProjection, state: &SubjectState, rules: &FramingRules) -> bool {
+    let m = rules.edge_margin;
+    let (mx, my) = (m, m * projection.aspect);
+    state.keypoints.iter().any(|&k| match projection.project(pose, k) {
+        Some([x, y]) => x < mx || x > 1.0 - mx || y < my || y > 1.0 - my,
+        None => true,
+    })
+}
+
+/// The subject's sideways motion across the view from each camera position, −1..1 of
+/// [`FramingRules::lead_speed_mps`] (positive: toward the frame's right), smoothed over
+/// a quarter second: what sets the lead room. `centers` are the subject's centers at the
+/// frames of `positions`, `fps` apart.
+pub fn lateral_motion(centers: &[Vec3], positions: &[Vec3], fps: f32, rules: &FramingRules) -> Vec<f32> {
+    let n = centers.len().min(positions.len());
+    let lateral: Vec<f32> = (0..n)
+        .map(|i| {
+            let (a, b) = (centers[i.saturating_sub(1)], centers[(i + 1).min(n - 1)]);
+            let dt = ((i + 1).min(n - 1) - i.saturating_sub(1)) as f32 / fps;
+            let v = if dt > 0.0 { (b - a) / dt } else { Vec3::ZERO };
+            let to = (centers[i] - positions[i]).normalize_or_zero();
+            let right = to.cross(Vec3::Y).normalize_or_zero();
+            (v.dot(right) / rules.lead_speed_mps).clamp(-1.0, 1.0)
+        })
+        .collect();
+    crate::plan::follow::gaussian(&lateral, 0.5 * fps / 2.0, 0.0)
+}
+
+/// The aim from `position` at `aim_point` (the subject's center, or the planner's
+/// smoothed track of it) that frames `state` by `rules` with sideways motion `lateral`
+/// ([`lateral_motion`]), and the screen point it puts the aim point at (x right, y down,
+/// fractions of the frame): the anchor with lead room ahead of the motion, lowered for
+/// headroom, centered where that would cut the subject. The planner aims there, and every
+/// shot, planned or not, is judged against it.
+pub fn framed_aim(projection: &FrameProjection, position: Vec3, state: &SubjectState, aim_point: Vec3, lateral: f32, rules: &FramingRules) -> (Pose5, [f32; 2]) {
+    let x = match rules.anchor {
+        FramingAnchor::Center => 0.5 - rules.lead_room * lateral,
+        FramingAnchor::Thirds => 0.5 - (1.0 / 6.0) * (3.0 * lateral).clamp(-1.0, 1.0),
+    };
+    let mut target = [x, 0.5];
+    let first = projection.aim(position, aim_point, target).unwrap_or((0.0, 0.0));
+    // Headroom: lower the subject when its top would come closer to the frame's top.
+    let pose = Pose5::new(position, first.0, first.1);
+    let top = state.keypoints.iter().filter_map(|&k| projection.project(&pose, k)).map(|p| p[1]).fold(1.0f32, f32::min);
+    if top < rules.headroom {
+        target[1] = (0.5 + rules.headroom - top).min(0.75);
+    }
+    let (yaw, pitch) = projection.aim(position, aim_point, target).unwrap_or(first);
+    let pose = Pose5::new(position, yaw, pitch);
+    if is_cut(&pose, projection, state, rules) {
+        // The lead room or the headroom pushed a tight subject over an edge: center it.
+        let centered = [0.5, 0.5];
+        if let Some((yaw, pitch)) = projection.aim(position, aim_point, centered) {
+            let alt = Pose5::new(position, yaw, pitch);
+            if !is_cut(&alt, projection, state, rules) {
+                return (alt, centered);
+            }
+        }
+    }
+    (pose, target)
 }
 
 /// Fraction of `points` whose segment from `eye` crosses no surface of the static scene.

@@ -26,7 +26,7 @@ use std::time::Instant;
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 
-use crate::aesthetics::framing::{visible_fraction, FrameProjection};
+use crate::aesthetics::framing::{framed_aim, lateral_motion, visible_fraction, FrameProjection};
 use crate::camera::Pose5;
 use crate::collide::CollisionWorld;
 use crate::plan::follow::gaussian;
@@ -241,11 +241,16 @@ pub fn imitate(world: &CollisionWorld, renderer: &Renderer, subject: &Subject, m
             let full = pose;
             pose = [0.5f32, 0.25].into_iter().map(|f| Pose5::new(previous.position.lerp(full.position, f), full.yaw, full.pitch)).find(|p| ok(p.position)).unwrap_or(Pose5::new(previous.position, full.yaw, full.pitch));
         }
-        if request.framing_assist > 0.0 {
-            if let Some((yaw, pitch)) = projection.aim(pose.position, state.center(), [0.5, 0.5]) {
-                let g = request.framing_assist;
-                pose = Pose5::new(pose.position, pose.yaw + g * wrap(yaw - pose.yaw), pose.pitch + g * (pitch - pose.pitch));
-            }
+        // (No aim exists with the subject at the camera.)
+        if request.framing_assist > 0.0 && projection.aim(pose.position, state.center(), [0.5, 0.5]).is_some() {
+            // Toward the aim a planned shot takes from here (lead room, headroom): the
+            // subject's motion two steps either side sets the lead room.
+            let around: Vec<f32> = (-2..=2).map(|d| step_times[k] + d as f32 / STEP_HZ).collect();
+            let centers: Vec<Vec3> = around.iter().map(|&t| subject.state_at(t).center()).collect();
+            let lateral = lateral_motion(&centers, &[pose.position; 5], STEP_HZ, &parametric.framing)[2];
+            let (aim, _) = framed_aim(&projection, pose.position, &state, state.center(), lateral, &parametric.framing);
+            let g = request.framing_assist;
+            pose = Pose5::new(pose.position, pose.yaw + g * wrap(aim.yaw - pose.yaw), pose.pitch + g * (aim.pitch - pose.pitch));
         }
         let (values, depth) = features.step(renderer, &pose, step_times[k], &state.keypoints, Some((&previous, &seq.depths[k - 1])))?;
         seq.push(values, depth);

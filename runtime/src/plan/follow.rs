@@ -35,7 +35,7 @@ use std::time::Instant;
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 
-use crate::aesthetics::framing::{judge_frame, visible_fraction, FrameFraming, FrameProjection, FramingAnchor, FramingRules};
+use crate::aesthetics::framing::{framed_aim, judge_frame, lateral_motion, visible_fraction, FrameFraming, FrameProjection, FramingRules};
 use crate::camera::Pose5;
 use crate::collide::CollisionWorld;
 use crate::subject::{Subject, SubjectState};
@@ -665,48 +665,12 @@ pub fn plan_follow(world: &CollisionWorld, subject: &Subject, request: &FollowRe
     // Framing: targets with lead room, then the aim.
     let projection = FrameProjection { vertical_fov: request.vertical_fov, aspect: request.aspect };
     let rules = &request.framing;
-    let lateral: Vec<f32> = (0..n)
-        .map(|i| {
-            let (a, b) = (track.centers[i.saturating_sub(1)], track.centers[(i + 1).min(n - 1)]);
-            let dt = ((i + 1).min(n - 1) - i.saturating_sub(1)) as f32 / fps;
-            let v = if dt > 0.0 { (b - a) / dt } else { Vec3::ZERO };
-            let to = (track.centers[i] - positions[i]).normalize_or_zero();
-            let right = to.cross(Vec3::Y).normalize_or_zero();
-            (v.dot(right) / rules.lead_speed_mps).clamp(-1.0, 1.0)
-        })
-        .collect();
-    let lateral = gaussian(&lateral, 0.5 * fps / 2.0, 0.0);
+    let lateral = lateral_motion(&track.centers[..n], &positions, fps, rules);
     let mut frames = Vec::with_capacity(n);
     let mut framing = Vec::with_capacity(n);
     for i in 0..n {
-        let x = match rules.anchor {
-            FramingAnchor::Center => 0.5 - rules.lead_room * lateral[i],
-            FramingAnchor::Thirds => 0.5 - (1.0 / 6.0) * (3.0 * lateral[i]).clamp(-1.0, 1.0),
-        };
-        let aim_point = track.centers[i];
-        let mut target = [x, 0.5];
-        let first = projection.aim(positions[i], aim_point, target).unwrap_or((0.0, 0.0));
-        // Headroom: lower the subject when its top would come closer to the frame's top.
-        let pose = Pose5::new(positions[i], first.0, first.1);
-        let top = track.states[i].keypoints.iter().filter_map(|&k| projection.project(&pose, k)).map(|p| p[1]).fold(1.0f32, f32::min);
-        if top < rules.headroom {
-            target[1] = (0.5 + rules.headroom - top).min(0.75);
-        }
-        let (yaw, pitch) = projection.aim(positions[i], aim_point, target).unwrap_or(first);
-        let mut pose = Pose5::new(positions[i], yaw, pitch);
-        let mut judged = judge_frame(&pose, &projection, &track.states[i], target, world, rules);
-        if judged.cut {
-            // The lead room or the headroom pushed a tight subject over an edge: center it.
-            let centered = [0.5, 0.5];
-            if let Some((yaw, pitch)) = projection.aim(positions[i], aim_point, centered) {
-                let alt = Pose5::new(positions[i], yaw, pitch);
-                let alt_judged = judge_frame(&alt, &projection, &track.states[i], centered, world, rules);
-                if !alt_judged.cut {
-                    (pose, judged) = (alt, alt_judged);
-                }
-            }
-        }
-        framing.push(judged);
+        let (pose, target) = framed_aim(&projection, positions[i], &track.states[i], track.centers[i], lateral[i], rules);
+        framing.push(judge_frame(&pose, &projection, &track.states[i], target, world, rules));
         frames.push(pose);
     }
     let revealed_at = matches!(request.mode, ShotMode::Reveal).then(|| framing.iter().position(|f| !f.occluded)).flatten();
@@ -721,9 +685,18 @@ pub fn plan_follow(world: &CollisionWorld, subject: &Subject, request: &FollowRe
 /// learned style, a reference shot).
 pub fn judge_path(world: &CollisionWorld, subject: &Subject, request: &FollowRequest, frames: Vec<Pose5>, times_s: Vec<f32>, planning_s: f64) -> FollowShot {
     let projection = FrameProjection { vertical_fov: request.vertical_fov, aspect: request.aspect };
-    let states: Vec<SubjectState> = times_s.iter().map(|&t| subject.state_at(t)).collect();
-    let framing: Vec<FrameFraming> = frames.iter().zip(&states).map(|(pose, state)| judge_frame(pose, &projection, state, [0.5, 0.5], world, &request.framing)).collect();
-    let mut metrics = measure(world, &frames, &framing, &states, request.fps, 0);
+    // The subject as the planner reads it: each frame is judged against the target the
+    // planner would frame it at from the frame's position.
+    let track = Track::new(subject, &times_s, request.fps, request.subject_smoothing_s);
+    let positions: Vec<Vec3> = frames.iter().map(|p| p.position).collect();
+    let lateral = lateral_motion(&track.centers, &positions, request.fps, &request.framing);
+    let framing: Vec<FrameFraming> = (0..frames.len())
+        .map(|i| {
+            let (_, target) = framed_aim(&projection, frames[i].position, &track.states[i], track.centers[i], lateral[i], &request.framing);
+            judge_frame(&frames[i], &projection, &track.states[i], target, world, &request.framing)
+        })
+        .collect();
+    let mut metrics = measure(world, &frames, &framing, &track.states, request.fps, 0);
     metrics.planning_s = planning_s;
     FollowShot { request: request.clone(), subject: subject.name.clone(), frames, times_s, framing, revealed_at: None, metrics }
 }
