@@ -680,9 +680,11 @@ pub fn plan_follow(world: &CollisionWorld, subject: &Subject, request: &FollowRe
 }
 
 /// A shot of `subject` along a given camera path (`frames` at subject clock `times_s`,
-/// one pose each, at `request.fps`): every frame judged against the frame's center, and
-/// the shot's measures as [`plan_follow`] reports them. For paths planned elsewhere (a
-/// learned style, a reference shot).
+/// one pose each, at `request.fps`): every frame judged against the target
+/// [`plan_follow`] would frame the subject at from its position (lead room, headroom:
+/// [`framed_aim`]), and the shot's measures as [`plan_follow`] reports them, so a planned
+/// shot judged again scores the same. For paths planned elsewhere (a learned style, a
+/// reference shot).
 pub fn judge_path(world: &CollisionWorld, subject: &Subject, request: &FollowRequest, frames: Vec<Pose5>, times_s: Vec<f32>, planning_s: f64) -> FollowShot {
     let projection = FrameProjection { vertical_fov: request.vertical_fov, aspect: request.aspect };
     // The subject as the planner reads it: each frame is judged against the target the
