@@ -152,31 +152,12 @@ pub fn is_cut(pose: &Pose5, projection: &FrameProjection, state: &SubjectState, 
     })
 }
 
-/// The subject's sideways motion across the view from each camera position, −1..1 of
-/// [`FramingRules::lead_speed_mps`] (positive: toward the frame's right), smoothed over
-/// a quarter second: what sets the lead room. `centers` are the subject's centers at the
-/// frames of `positions`, `fps` apart.
-pub fn lateral_motion(centers: &[Vec3], positions: &[Vec3], fps: f32, rules: &FramingRules) -> Vec<f32> {
-    let n = centers.len().min(positions.len());
-    let lateral: Vec<f32> = (0..n)
-        .map(|i| {
-            let (a, b) = (centers[i.saturating_sub(1)], centers[(i + 1).min(n - 1)]);
-            let dt = ((i + 1).min(n - 1) - i.saturating_sub(1)) as f32 / fps;
-            let v = if dt > 0.0 { (b - a) / dt } else { Vec3::ZERO };
-            let to = (centers[i] - positions[i]).normalize_or_zero();
-            let right = to.cross(Vec3::Y).normalize_or_zero();
-            (v.dot(right) / rules.lead_speed_mps).clamp(-1.0, 1.0)
-        })
-        .collect();
-    crate::plan::follow::gaussian(&lateral, 0.5 * fps / 2.0, 0.0)
-}
-
 /// The aim from `position` at `aim_point` (the subject's center, or the planner's
 /// smoothed track of it) that frames `state` by `rules` with sideways motion `lateral`
-/// ([`lateral_motion`]), and the screen point it puts the aim point at (x right, y down,
-/// fractions of the frame): the anchor with lead room ahead of the motion, lowered for
-/// headroom, centered where that would cut the subject. The planner aims there, and every
-/// shot, planned or not, is judged against it.
+/// ([`crate::plan::follow::lateral_motion`]), and the screen point it puts the aim point
+/// at (x right, y down, fractions of the frame): the anchor with lead room ahead of the
+/// motion, lowered for headroom, centered where that would cut the subject. The planner
+/// aims there, and every shot, planned or not, is judged against it.
 pub fn framed_aim(projection: &FrameProjection, position: Vec3, state: &SubjectState, aim_point: Vec3, lateral: f32, rules: &FramingRules) -> (Pose5, [f32; 2]) {
     let x = match rules.anchor {
         FramingAnchor::Center => 0.5 - rules.lead_room * lateral,

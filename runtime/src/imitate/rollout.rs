@@ -26,10 +26,10 @@ use std::time::Instant;
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 
-use crate::aesthetics::framing::{framed_aim, lateral_motion, visible_fraction, FrameProjection};
+use crate::aesthetics::framing::{framed_aim, visible_fraction, FrameProjection};
 use crate::camera::Pose5;
 use crate::collide::CollisionWorld;
-use crate::plan::follow::gaussian;
+use crate::plan::follow::{gaussian, lateral_motion};
 use crate::plan::{judge_path, plan_follow, FollowError, FollowRequest, FollowShot};
 use crate::render::{RenderError, Renderer};
 use crate::subject::Subject;

@@ -35,7 +35,7 @@ use std::time::Instant;
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 
-use crate::aesthetics::framing::{framed_aim, judge_frame, lateral_motion, visible_fraction, FrameFraming, FrameProjection, FramingRules};
+use crate::aesthetics::framing::{framed_aim, judge_frame, visible_fraction, FrameFraming, FrameProjection, FramingRules};
 use crate::camera::Pose5;
 use crate::collide::CollisionWorld;
 use crate::subject::{Subject, SubjectState};
@@ -677,6 +677,25 @@ pub fn plan_follow(world: &CollisionWorld, subject: &Subject, request: &FollowRe
     let mut metrics = measure(world, &frames, &framing, &track.states[..n], fps, revealed_at.unwrap_or(0));
     metrics.planning_s = started.elapsed().as_secs_f64();
     Ok(FollowShot { request: request.clone(), subject: subject.name.clone(), frames, times_s: times[..n].to_vec(), framing, revealed_at, metrics })
+}
+
+/// The subject's sideways motion across the view from each camera position, −1..1 of
+/// [`FramingRules::lead_speed_mps`] (positive: toward the frame's right), smoothed over
+/// a quarter second: what sets the lead room. `centers` are the subject's centers at the
+/// frames of `positions`, `fps` apart.
+pub fn lateral_motion(centers: &[Vec3], positions: &[Vec3], fps: f32, rules: &FramingRules) -> Vec<f32> {
+    let n = centers.len().min(positions.len());
+    let lateral: Vec<f32> = (0..n)
+        .map(|i| {
+            let (a, b) = (centers[i.saturating_sub(1)], centers[(i + 1).min(n - 1)]);
+            let dt = ((i + 1).min(n - 1) - i.saturating_sub(1)) as f32 / fps;
+            let v = if dt > 0.0 { (b - a) / dt } else { Vec3::ZERO };
+            let to = (centers[i] - positions[i]).normalize_or_zero();
+            let right = to.cross(Vec3::Y).normalize_or_zero();
+            (v.dot(right) / rules.lead_speed_mps).clamp(-1.0, 1.0)
+        })
+        .collect();
+    gaussian(&lateral, 0.5 * fps / 2.0, 0.0)
 }
 
 /// A shot of `subject` along a given camera path (`frames` at subject clock `times_s`,
