@@ -2,6 +2,8 @@
 
     gait-train train --config cpu_small --out runs/room
     gait-train train --out runs/room --resume
+    gait-train demos --scene builtin:room --episodes 400 --out demos.npz
+    gait-train train --config cpu_small --set demos="demos.npz" --set demo_pretrain_updates=3000 --out runs/room
     gait-train train --config cpu_small --out runs/ray --workers 2 [--ray-address auto]
     gait-train export runs/room --out policies/room
     gait-train evaluate runs/room --baselines
@@ -58,6 +60,18 @@ def cmd_train(args) -> dict:
     from .train import train
 
     return train(config, args.out, resume=args.resume, progress=not args.no_progress)
+
+
+def cmd_demos(args) -> dict:
+    """Plans greedy CMA-ES tours from fixed training starts and records them as the
+    environment sees them (`demos.py`)."""
+    from .demos import DemoSpec, collect
+
+    if args.episodes <= 0 or args.popsize < 2 or args.generations <= 0 or args.chunk <= 0 or args.workers <= 0:
+        raise ValueError(f"--episodes, --generations, --chunk and --workers must be positive and --popsize at least 2, got {args.episodes}, {args.generations}, {args.chunk}, {args.workers} and {args.popsize}")
+    spec = DemoSpec(scene=args.scene, episodes=args.episodes, popsize=args.popsize, generations=args.generations, observation_size=args.observation_size, aesthetic_size=args.aesthetic_size, seed=args.seed)
+    report = None if args.no_progress else (lambda line: print(line, file=sys.stderr, flush=True))
+    return collect(spec, args.out, chunk=args.chunk, workers=args.workers, progress=report)
 
 
 def cmd_export(args) -> dict:
@@ -288,6 +302,20 @@ def main(argv: list[str] | None = None) -> int:
     t.add_argument("--weights-every", type=int, default=50, help="updates between weight pulls by the workers")
     t.add_argument("--no-progress", action="store_true")
     t.set_defaults(func=cmd_train)
+
+    d = sub.add_parser("demos", help="record greedy CMA-ES tours as demonstrations for training (continues a file it finds)")
+    d.add_argument("--scene", default="builtin:room", help="the scene (the training run's)")
+    d.add_argument("--episodes", type=int, required=True, help="demonstrated episodes in the file when done")
+    d.add_argument("--out", type=Path, required=True, help="the demonstration file (.npz), rewritten after every chunk")
+    d.add_argument("--popsize", type=int, default=32, help="greedy CMA-ES population per step (default 32)")
+    d.add_argument("--generations", type=int, default=10, help="CMA-ES generations per step (default 10)")
+    d.add_argument("--observation-size", type=int, default=64, help="observation side, pixels: the training run's (default 64, cpu_small's)")
+    d.add_argument("--aesthetic-size", type=int, default=240, help="aesthetic view side, pixels: the training run's (default 240)")
+    d.add_argument("--seed", type=int, default=0, help="planner seed (episode i plans with seed + i)")
+    d.add_argument("--chunk", type=int, default=8, help="episodes planned and saved together (default 8)")
+    d.add_argument("--workers", type=int, default=2, help="tours planned at once, in threads (default 2)")
+    d.add_argument("--no-progress", action="store_true")
+    d.set_defaults(func=cmd_demos)
 
     e = sub.add_parser("export", help="write policy.onnx + policy.json and check them through the runtime")
     e.add_argument("checkpoint", type=Path, help="a run folder (its best.pt) or a .pt checkpoint")

@@ -132,6 +132,25 @@ class TrainConfig:
     max_minutes: float = 0.0
     #: Torch intra-op threads (0: torch's default).
     threads: int = 0
+    #: Demonstrations (`gait-train demos`, docs/architecture.md § Training from
+    #: demonstrations): a file of planner episodes on `scene` at this run's sizes, kept
+    #: in a buffer of their own. Empty: none, plain DrQ-v2. DrQ-v2 only.
+    demos: str = ""
+    #: Share of every update's batch drawn from the demonstrations.
+    demo_fraction: float = 0.25
+    #: Weight of the behaviour-cloning term on demonstrated samples, against the actor's
+    #: Q term scaled to mean |Q| = 1 (as TD3+BC): the mean squared action error counts
+    #: only where the critic rates the demonstrated action above the actor's (the Q
+    #: filter of Nair et al. 2018), so the actor may outgrow its teacher.
+    bc_weight: float = 1.0
+    #: The Q filter on the cloning term during training (pretraining never filters).
+    #: Off: every demonstrated sample is cloned (TD3+BC's form), which holds the actor
+    #: near its teacher while a critic that knows only the demonstrations rates
+    #: unexplored actions too high.
+    bc_q_filter: bool = True
+    #: Updates on demonstrations alone (critic and actor, no Q filter) before the first
+    #: environment step, so the first exploring episodes already follow the teacher.
+    demo_pretrain_updates: int = 0
     drqv2: DrQv2Config = field(default_factory=DrQv2Config)
     curl: CurlConfig = field(default_factory=CurlConfig)
     sac_ae: SacAeConfig = field(default_factory=SacAeConfig)
@@ -154,6 +173,12 @@ class TrainConfig:
             from .scenes import check_disjoint, unseen_scenes
 
             check_disjoint(self.scenes, [*self.eval_scenes, *unseen_scenes(seeds_per_kind=100)])
+        if self.demos and self.algorithm != "drqv2":
+            raise ValueError(f"demos: only drqv2 learns from demonstrations, not {self.algorithm}")
+        if not 0 <= self.demo_fraction < 1:
+            raise ValueError(f"demo_fraction must be in [0, 1), got {self.demo_fraction}")
+        if self.bc_weight < 0 or self.demo_pretrain_updates < 0:
+            raise ValueError(f"bc_weight and demo_pretrain_updates must be at least 0, got {self.bc_weight} and {self.demo_pretrain_updates}")
         if self.algorithm == "curl" and self.curl.render_size < self.observation_size:
             raise ValueError(f"curl.render_size {self.curl.render_size} must be at least observation_size {self.observation_size}")
 

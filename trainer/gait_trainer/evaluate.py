@@ -30,9 +30,11 @@ class EvalSet:
     exclusion_world: list[list[tuple[tuple, float]]]
 
 
-def eval_set(scene: gait.Scene, episodes: int) -> EvalSet:
-    starts = [tuple(scene.sample_pose(START_SEED_BASE + i)) for i in range(episodes)]
-    rng = np.random.default_rng(0)
+def eval_set(scene: gait.Scene, episodes: int, *, start_seed_base: int = START_SEED_BASE, exclusion_seed: int = 0) -> EvalSet:
+    """The evaluation set; other seeds give another set drawn the same way (the
+    demonstrations' starts, `demos.py`)."""
+    starts = [tuple(scene.sample_pose(start_seed_base + i)) for i in range(episodes)]
+    rng = np.random.default_rng(exclusion_seed)
     exclusions, world = [], []
     for i in range(episodes):
         others = [starts[(i + j) % episodes] for j in range(1, i % 5 + 1)] if episodes > 1 else []

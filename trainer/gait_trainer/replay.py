@@ -10,6 +10,7 @@ and the bootstrap discount gamma^n' (0 when the episode ended within the n steps
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Optional
 
 import numpy as np
 
@@ -25,6 +26,16 @@ class Batch:
     discount: np.ndarray
     next_image: np.ndarray
     next_vector: np.ndarray
+    #: (B, 1) 1.0 where the sample is a demonstration, or None for a batch without any.
+    demo: Optional[np.ndarray] = None
+
+    @staticmethod
+    def mixed(agent: "Batch", demos: "Batch") -> "Batch":
+        """The agent's samples followed by demonstrated ones, marked in `demo`."""
+        fields = ("image", "vector", "action", "reward", "discount", "next_image", "next_vector")
+        out = {f: np.concatenate([getattr(agent, f), getattr(demos, f)]) for f in fields}
+        mask = np.concatenate([np.zeros((len(agent.action), 1), np.float32), np.ones((len(demos.action), 1), np.float32)])
+        return Batch(**out, demo=mask)
 
 
 class EpisodeReplay:

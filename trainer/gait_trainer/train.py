@@ -24,7 +24,7 @@ from .env import Collector, Episodes, random_policy
 from .evaluate import Evaluator
 from .logs import Logger, plot_curve
 from .networks import VECTOR_DIM
-from .replay import EpisodeReplay
+from .replay import Batch, EpisodeReplay
 from . import scenes
 
 CHECKPOINT = "checkpoint.pt"
@@ -34,6 +34,8 @@ AGENT = "agent.pt"
 #: One line per scene a run loaded for training.
 SCENE_LOG = "scenes.txt"
 REPLAY = "replay.npz"
+#: What pretraining on demonstrations did: its updates, losses and the evaluation after.
+PRETRAIN = "pretrain.json"
 BEST = "best.pt"
 
 
@@ -64,6 +66,7 @@ class Learner:
         r = config.render_size
         self.evaluator = Evaluator(self.eval_scenes, config.eval_episodes, observation_size=r, aesthetic_size=config.aesthetic_size)
         self.replay = EpisodeReplay(config.replay_capacity, self.evaluator.collector.steps, (3, r, r), VECTOR_DIM)
+        self.demos = load_demos(config, self.evaluator.collector.steps) if config.demos else None
         self.rng = np.random.default_rng(config.seed)
         self.step = 0
         self.episodes = 0
@@ -102,12 +105,36 @@ class Learner:
             return 0
         return (self.step - c.seed_steps) // c.env_steps_per_update + 1 - self.updates
 
+    def sample(self) -> Batch:
+        """An update's batch: the agent's replay, with `demo_fraction` of it drawn from
+        the demonstrations when the run has them."""
+        c = self.config
+        if self.demos is None:
+            return self.replay.sample(c.batch_size, c.nstep, c.discount, self.rng)
+        k = int(round(c.batch_size * c.demo_fraction))
+        return Batch.mixed(self.replay.sample(c.batch_size - k, c.nstep, c.discount, self.rng), self.demos.sample(k, c.nstep, c.discount, self.rng))
+
     def update(self) -> None:
+        options = {"q_filter": self.config.bc_q_filter} if self.demos is not None else {}
         for _ in range(max(0, self.updates_owed())):
-            batch = self.replay.sample(self.config.batch_size, self.config.nstep, self.config.discount, self.rng)
-            for k, v in self.agent.update(batch, self.step).items():
+            for k, v in self.agent.update(self.sample(), self.step, **options).items():
                 self.metrics.setdefault(k, []).append(v)
             self.updates += 1
+
+    def pretrain(self) -> None:
+        """`demo_pretrain_updates` updates on demonstrations alone (no Q filter), then
+        an evaluation of where training starts from. Not counted in `updates` (the
+        data:update ratio is about the agent's own data)."""
+        c = self.config
+        for _ in range(c.demo_pretrain_updates):
+            batch = self.demos.sample(c.batch_size, c.nstep, c.discount, self.rng)
+            batch.demo = np.ones((c.batch_size, 1), np.float32)
+            for k, v in self.agent.update(batch, self.step, q_filter=False).items():
+                self.metrics.setdefault(k, []).append(v)
+        summary = {"updates": c.demo_pretrain_updates, "demo_episodes": len(self.demos), **{k: float(np.mean(v)) for k, v in self.metrics.items()}}
+        self.metrics.clear()
+        summary["eval_return"] = self.evaluate()
+        (self.run_dir / PRETRAIN).write_text(json.dumps(summary, indent=2) + "\n")
 
     def add(self, eps: Episodes) -> None:
         self.replay.add(eps.image, eps.vector, eps.action, eps.reward)
@@ -131,8 +158,8 @@ class Learner:
         self.logger.log("eval", {"step": self.step, "episodes": self.episodes, "updates": self.updates, **s, "elapsed_s": self.elapsed()})
         self.last_eval_episodes = self.episodes
         # best.pt: the best evaluation of a trained policy (not of fresh initial weights;
-        # loaded ones, fine-tuning's start, count).
-        if (self.updates > 0 or self.config.init_from) and s["return"] > self.best_return:
+        # loaded or pretrained ones, where training starts, count).
+        if (self.updates > 0 or self.config.init_from or self.config.demo_pretrain_updates) and s["return"] > self.best_return:
             self.best_return = s["return"]
             torch.save({"agent": self.agent.state_dict(), "config": self.config.to_dict(), "step": self.step, "evaluation_return": s["return"]}, self.run_dir / BEST)
         return s["return"]
@@ -182,6 +209,23 @@ class Learner:
         plot_curve(self.run_dir, self.run_dir / "learning_curve.png")
         self.logger.close()
         return {"steps": self.step, "episodes": self.episodes, "updates": self.updates, "final_eval_return": final, "best_eval_return": self.best_return, "elapsed_s": self.elapsed(), "steps_per_s": self.steps_per_second()}
+
+
+def load_demos(config: TrainConfig, steps: int) -> EpisodeReplay:
+    """The run's demonstrations in a buffer of their own; they must be of the run's
+    scene and sizes."""
+    from . import demos
+
+    d = demos.load(config.demos)
+    want = {"scene": config.scene, "observation_size": config.render_size, "aesthetic_size": config.aesthetic_size}
+    have = {k: getattr(d.spec, k) for k in want}
+    if config.scenes or have != want:
+        raise ValueError(f"demos {config.demos}: demonstrations of {have}, but this run trains on {want}" + (" across scenes" if config.scenes else ""))
+    if d.action.shape[1] != steps:
+        raise ValueError(f"demos {config.demos}: episodes of {d.action.shape[1]} steps, the environment has {steps}")
+    buffer = EpisodeReplay(len(d) * steps, steps, d.image.shape[2:], d.vector.shape[2])
+    buffer.add(d.image, d.vector, d.action, d.reward)
+    return buffer
 
 
 def init_agent(agent: Agent, path: str | Path) -> None:
@@ -251,7 +295,9 @@ def train(config: Optional[TrainConfig], run_dir: Path, *, resume: bool = False,
     rotation = learner.rotation()
     collector = Collector(rotation.initial(), c.num_envs, observation_size=c.render_size, aesthetic_size=c.aesthetic_size, training_exclusions=True, seed=c.seed + 1)
     bar = _bar(learner, progress)
-    if c.init_from and learner.step == 0:
+    if learner.demos is not None and c.demo_pretrain_updates and learner.step == 0 and learner.updates == 0:
+        learner.pretrain()
+    elif c.init_from and learner.step == 0:
         learner.evaluate()  # where fine-tuning starts from
 
     def on_step():

@@ -113,6 +113,45 @@ def test_cli_reports_bad_input(tmp_path, capsys):
     assert main(["export", str(tmp_path / "missing"), "--out", str(tmp_path / "p")]) == 2
 
 
+def test_demonstrations_replay_the_planner_and_train_the_agent(tmp_path, capsys):
+    """`gait-train demos` records greedy CMA-ES tours that replay to the planner's
+    returns, continues a file it finds, refuses another source's; a run pretrains on
+    them and mixes them into its batches."""
+    from gait_trainer import demos
+
+    out = tmp_path / "demos.npz"
+    args = ["demos", "--scene", "builtin:room", "--popsize", "4", "--generations", "2", "--observation-size", "48", "--aesthetic-size", "64", "--chunk", "2", "--out", str(out), "--no-progress"]
+    assert main([*args, "--episodes", "2"]) == 0
+    first = demos.load(out)
+    assert len(first) == 2 and first.image.shape == (2, 16, 3, 48, 48)
+    # The planner's own tours: each step is the planner's action, and its returns are the
+    # planner's (collect checks them to 1e-3; here against a fresh plan).
+    scene = gait.Scene.load("builtin:room", aesthetic_size=64)
+    es = demos.eval_set(scene, 2, start_seed_base=demos.DEMO_SEED_BASE, exclusion_seed=demos.DEMO_EXCLUSION_SEED)
+    actions, planned = demos.plan_actions(scene, es.starts[1], es.exclusion_world[1], first.spec, 1)
+    assert np.array_equal(first.action[1], actions)
+    assert first.returns[1] == pytest.approx(planned, abs=1e-3)
+    assert np.all(first.valid) and first.returns.min() > 0.0
+    capsys.readouterr()
+    assert main([*args, "--episodes", "3"]) == 0
+    more = demos.load(out)
+    assert len(more) == 3 and np.array_equal(more.image[:2], first.image) and np.array_equal(more.reward[:2], first.reward)
+    assert json.loads(capsys.readouterr().out)["planned_this_run"] == 1
+    assert main([*args[:-3], "--popsize", "6", "--out", str(out), "--episodes", "3"]) == 2
+    assert "another --out" in capsys.readouterr().err
+
+    config = load_config("ci_smoke", {"total_steps": 720, "seed_steps": 480, "eval_every_episodes": 1000, "demos": str(out), "demo_pretrain_updates": 20, "random_steps": 0})
+    summary = train(config, tmp_path / "run", progress=False)
+    assert summary["updates"] > 0 and np.isfinite(summary["final_eval_return"])
+    pretrain = json.loads((tmp_path / "run" / "pretrain.json").read_text())
+    assert pretrain["updates"] == 20 and pretrain["demo_episodes"] == 3 and np.isfinite(pretrain["bc_loss"])
+    rows = read_csv(tmp_path / "run" / "train.csv")
+    assert any(np.isfinite(r.get("bc_kept", np.nan)) for r in rows)
+    # Demonstrations of other sizes do not fit the run.
+    with pytest.raises(ValueError, match="observation_size"):
+        train(load_config("ci_smoke", {"demos": str(out), "observation_size": 32}), tmp_path / "other", progress=False)
+
+
 @pytest.mark.parametrize("algorithm", ["curl", "sac_ae"])
 def test_other_algorithms_train_and_export(algorithm, tmp_path):
     config = load_config("ci_smoke", {"algorithm": algorithm, "total_steps": 1440, "eval_every_episodes": 1000})

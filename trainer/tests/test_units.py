@@ -11,7 +11,7 @@ from gait_trainer.augment import center_crop, random_crop, random_shift
 from gait_trainer.agents.sac import quantize
 from gait_trainer.config import load_config
 from gait_trainer.networks import GaussianActor, action_distances
-from gait_trainer.replay import EpisodeReplay
+from gait_trainer.replay import Batch, EpisodeReplay
 
 T = 15
 
@@ -151,13 +151,72 @@ def test_drqv2_actor_loss_leaves_encoder_and_critic_alone():
     image, vec, *_ = agent.to_tensors(b)
     h = agent.encoder(image).detach()
     critic_before = [p.clone() for p in agent.critic.parameters()]
-    loss = agent.actor_loss(h, vec, 0)
+    loss, _ = agent.actor_loss(h, vec, 0)
     agent.actor_opt.zero_grad()
     loss.backward()
     assert all(p.grad is None or p.grad.abs().sum() == 0 for p in agent.encoder.parameters())
     assert any(p.grad is not None and p.grad.abs().sum() > 0 for p in agent.actor.parameters())
     agent.actor_opt.step()
     assert all(torch.equal(a, b) for a, b in zip(critic_before, agent.critic.parameters()))
+
+
+def test_drqv2_behaviour_cloning_counts_only_demonstrations_the_q_filter_keeps():
+    torch.manual_seed(0)
+    agent = make_agent(small("drqv2", bc_weight=2.0))
+    b = batch_of(agent)
+    image, vec, action, *_ = agent.to_tensors(b)
+    h = agent.encoder(image).detach()
+    n = action.shape[0]
+    demo = torch.zeros(n, 1)
+    demo[: n // 2] = 1.0
+    torch.manual_seed(1)
+    loss, m = agent.actor_loss(h, vec, 0, demo_action=action, demo=demo, q_filter=False)
+    with torch.no_grad():
+        mu = agent.actor(h, vec)
+        error = ((mu - action) ** 2).mean(dim=1)
+    # Without the filter: every demonstrated sample and none of the others.
+    assert m["bc_loss"] == pytest.approx(error[: n // 2].mean().item(), rel=1e-5)
+    assert m["bc_kept"] == 1.0
+    torch.manual_seed(1)
+    rl, _ = agent.actor_loss(h, vec, 0)
+    # The Q term is scaled to mean |Q| = 1 beside the cloning term.
+    with torch.no_grad():
+        torch.manual_seed(1)
+        q = torch.min(*agent.critic(h, vec, agent.noisy(agent.actor(h, vec), 0)))
+    assert loss.item() == pytest.approx((-q.mean() / q.abs().mean()).item() + 2.0 * m["bc_loss"], rel=1e-4)
+    assert rl.item() == pytest.approx(-q.mean().item(), rel=1e-5)
+    # With the filter: only where the critic rates the demonstrated action higher.
+    with torch.no_grad():
+        better = (torch.min(*agent.critic(h, vec, action)) > torch.min(*agent.critic(h, vec, mu))).float()[: n // 2]
+    _, m = agent.actor_loss(h, vec, 0, demo_action=action, demo=demo, q_filter=True)
+    assert m["bc_kept"] == pytest.approx(better.mean().item())
+    assert m["bc_loss"] == pytest.approx((better[:, 0] * error[: n // 2]).sum().item() / (n // 2), rel=1e-5, abs=1e-7)
+
+
+def test_drqv2_cloning_updates_bring_the_actor_to_the_demonstrated_actions():
+    torch.manual_seed(0)
+    agent = make_agent(small("drqv2", bc_weight=10.0))
+    b = batch_of(agent)
+    b.demo = np.ones((b.action.shape[0], 1), np.float32)
+    image, vec, action, *_ = agent.to_tensors(b)
+
+    def error():
+        with torch.no_grad():
+            return ((agent.policy_forward(image, vec) - action) ** 2).mean().item()
+
+    before = error()
+    for _ in range(300):
+        m = agent.update(b, 0, q_filter=False)
+    assert "bc_loss" in m
+    assert error() < 0.25 * before, (before, error())
+
+
+def test_mixed_batch_marks_the_demonstrations():
+    rep, *_ = filled_replay()
+    rng = np.random.default_rng(0)
+    mixed = Batch.mixed(rep.sample(5, 3, 0.99, rng), rep.sample(3, 3, 0.99, rng))
+    assert mixed.image.shape[0] == mixed.demo.shape[0] == 8
+    assert mixed.demo[:, 0].tolist() == [0.0] * 5 + [1.0] * 3
 
 
 def test_curl_loss_is_infonce_with_bilinear_logits():

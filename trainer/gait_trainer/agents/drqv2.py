@@ -82,30 +82,51 @@ class DrQv2Agent(Agent):
         noise = (torch.randn_like(mu) * self.stddev(step)).clamp(-clip, clip)
         return (mu + noise).clamp(-1.0, 1.0)
 
-    def update(self, batch, step):
-        image, vec, action, reward, discount, next_image, next_vec = self.to_tensors(batch)
+    def update(self, batch, step, *, q_filter: bool = True):
+        """One update. Demonstrated samples (`batch.demo`) also pull the actor towards
+        their actions (`actor_loss`); `q_filter` off clones them everywhere (pretraining,
+        when the critic knows nothing yet)."""
+        image, vec, action, reward, discount, next_image, next_vector = self.to_tensors(batch)
         pad = self.config.drqv2.shift_pad
         image, next_image = random_shift(image, pad), random_shift(next_image, pad)
         h = self.encoder(image)
         with torch.no_grad():
             next_h = self.encoder(next_image)
-            next_action = self.noisy(self.actor(next_h, next_vec), step)
-            tq1, tq2 = self.critic_target(next_h, next_vec, next_action)
+            next_action = self.noisy(self.actor(next_h, next_vector), step)
+            tq1, tq2 = self.critic_target(next_h, next_vector, next_action)
             target = reward + discount * torch.min(tq1, tq2)
         q1, q2 = self.critic(h, vec, action)
         critic_loss = F.mse_loss(q1, target) + F.mse_loss(q2, target)
         optimize(critic_loss, self.encoder_opt, self.critic_opt)
-        actor_loss = self.actor_loss(h.detach(), vec, step)
+        demo = None if batch.demo is None else torch.as_tensor(batch.demo, device=self.device)
+        actor_loss, bc = self.actor_loss(h.detach(), vec, step, demo_action=action if demo is not None else None, demo=demo, q_filter=q_filter)
         if step >= self.config.drqv2.actor_warmup_steps:
             optimize(actor_loss, self.actor_opt)
         soft_update(self.critic_target, self.critic, self.config.critic_tau)
-        return {"critic_loss": critic_loss.item(), "actor_loss": actor_loss.item(), "q": q1.mean().item(), "target_q": target.mean().item(), "stddev": self.stddev(step)}
+        out = {"critic_loss": critic_loss.item(), "actor_loss": actor_loss.item(), "q": q1.mean().item(), "target_q": target.mean().item(), "stddev": self.stddev(step)}
+        return out | bc
 
-    def actor_loss(self, h, vec, step):
-        """−min(Q1, Q2) of the noisy policy action (critic gradients stay out)."""
-        action = self.noisy(self.actor(h, vec), step)
-        q1, q2 = self.critic(h, vec, action)
-        return -torch.min(q1, q2).mean()
+    def actor_loss(self, h, vec, step, *, demo_action=None, demo=None, q_filter=True):
+        """−min(Q1, Q2) of the noisy policy action (critic gradients stay out), and its
+        metrics. With demonstrated samples (`demo` (B, 1) marks them, `demo_action` their
+        actions): −Q / mean|Q| + `bc_weight` × the mean squared error to the demonstrated
+        action over the demonstrated samples the Q filter keeps (TD3+BC's scaling; the
+        filter of Nair et al., "Overcoming Exploration in Reinforcement Learning with
+        Demonstrations", 2018)."""
+        mu = self.actor(h, vec)
+        q = torch.min(*self.critic(h, vec, self.noisy(mu, step)))
+        if demo is None:
+            return -q.mean(), {}
+        keep = demo
+        if q_filter:
+            with torch.no_grad():
+                q_demo = torch.min(*self.critic(h, vec, demo_action))
+                q_actor = torch.min(*self.critic(h, vec, mu))
+                keep = demo * (q_demo > q_actor).float()
+        error = ((mu - demo_action) ** 2).mean(dim=1, keepdim=True)
+        bc = (keep * error).sum() / demo.sum().clamp_min(1.0)
+        loss = -q.mean() / q.abs().mean().detach().clamp_min(1e-6) + self.config.bc_weight * bc
+        return loss, {"bc_loss": bc.item(), "bc_kept": (keep.sum() / demo.sum().clamp_min(1.0)).item()}
 
     def policy_modules(self):
         return {"encoder": self.encoder, "actor": self.actor}
