@@ -148,6 +148,10 @@ class TrainConfig:
     #: near its teacher while a critic that knows only the demonstrations rates
     #: unexplored actions too high.
     bc_q_filter: bool = True
+    #: The cloning term also trains the encoder (DrQ-v2 trains it by the critic alone).
+    #: Without it the critic's updates on the agent's first data reshape the features
+    #: under an actor that cloned on top of them.
+    bc_encoder: bool = False
     #: Updates on demonstrations alone (critic and actor, no Q filter) before the first
     #: environment step, so the first exploring episodes already follow the teacher.
     demo_pretrain_updates: int = 0

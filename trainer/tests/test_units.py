@@ -211,6 +211,20 @@ def test_drqv2_cloning_updates_bring_the_actor_to_the_demonstrated_actions():
     assert error() < 0.25 * before, (before, error())
 
 
+def test_drqv2_cloning_reaches_the_encoder_only_with_bc_encoder():
+    torch.manual_seed(0)
+    agent = make_agent(small("drqv2"))
+    b = batch_of(agent)
+    image, vec, action, *_ = agent.to_tensors(b)
+    demo = torch.ones(action.shape[0], 1)
+    for h_bc in (None, agent.encoder(image)):
+        agent.encoder.zero_grad(set_to_none=True)
+        loss, _ = agent.actor_loss(agent.encoder(image).detach(), vec, 0, demo_action=action, demo=demo, q_filter=False, h_bc=h_bc)
+        loss.backward()
+        reached = any(p.grad is not None and p.grad.abs().sum() > 0 for p in agent.encoder.parameters())
+        assert reached == (h_bc is not None)
+
+
 def test_mixed_batch_marks_the_demonstrations():
     rep, *_ = filled_replay()
     rng = np.random.default_rng(0)

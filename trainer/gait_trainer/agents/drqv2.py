@@ -99,20 +99,25 @@ class DrQv2Agent(Agent):
         critic_loss = F.mse_loss(q1, target) + F.mse_loss(q2, target)
         optimize(critic_loss, self.encoder_opt, self.critic_opt)
         demo = None if batch.demo is None else torch.as_tensor(batch.demo, device=self.device)
-        actor_loss, bc = self.actor_loss(h.detach(), vec, step, demo_action=action if demo is not None else None, demo=demo, q_filter=q_filter)
+        # With `bc_encoder`, the cloning term also trains the encoder (fresh features
+        # with gradients), so the features keep what the demonstrated actions depend on.
+        shape_encoder = demo is not None and self.config.bc_encoder
+        h_bc = self.encoder(image) if shape_encoder else None
+        actor_loss, bc = self.actor_loss(h.detach(), vec, step, demo_action=action if demo is not None else None, demo=demo, q_filter=q_filter, h_bc=h_bc)
         if step >= self.config.drqv2.actor_warmup_steps:
-            optimize(actor_loss, self.actor_opt)
+            optimize(actor_loss, self.actor_opt, *([self.encoder_opt] if shape_encoder else []))
         soft_update(self.critic_target, self.critic, self.config.critic_tau)
         out = {"critic_loss": critic_loss.item(), "actor_loss": actor_loss.item(), "q": q1.mean().item(), "target_q": target.mean().item(), "stddev": self.stddev(step)}
         return out | bc
 
-    def actor_loss(self, h, vec, step, *, demo_action=None, demo=None, q_filter=True):
+    def actor_loss(self, h, vec, step, *, demo_action=None, demo=None, q_filter=True, h_bc=None):
         """−min(Q1, Q2) of the noisy policy action (critic gradients stay out), and its
         metrics. With demonstrated samples (`demo` (B, 1) marks them, `demo_action` their
         actions): −Q / mean|Q| + `bc_weight` × the mean squared error to the demonstrated
         action over the demonstrated samples the Q filter keeps (TD3+BC's scaling; the
         filter of Nair et al., "Overcoming Exploration in Reinforcement Learning with
-        Demonstrations", 2018)."""
+        Demonstrations", 2018). `h_bc`: the features the cloning term reads (default
+        `h`)."""
         mu = self.actor(h, vec)
         q = torch.min(*self.critic(h, vec, self.noisy(mu, step)))
         if demo is None:
@@ -123,7 +128,8 @@ class DrQv2Agent(Agent):
                 q_demo = torch.min(*self.critic(h, vec, demo_action))
                 q_actor = torch.min(*self.critic(h, vec, mu))
                 keep = demo * (q_demo > q_actor).float()
-        error = ((mu - demo_action) ** 2).mean(dim=1, keepdim=True)
+        cloned = mu if h_bc is None else self.actor(h_bc, vec)
+        error = ((cloned - demo_action) ** 2).mean(dim=1, keepdim=True)
         bc = (keep * error).sum() / demo.sum().clamp_min(1.0)
         loss = -q.mean() / q.abs().mean().detach().clamp_min(1e-6) + self.config.bc_weight * bc
         return loss, {"bc_loss": bc.item(), "bc_kept": (keep.sum() / demo.sum().clamp_min(1.0)).item()}
