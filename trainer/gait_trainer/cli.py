@@ -3,7 +3,7 @@
     gait-train train --config cpu_small --out runs/room
     gait-train train --out runs/room --resume
     gait-train demos --scene builtin:room --episodes 400 --out demos.npz
-    gait-train train --config cpu_small --set demos="demos.npz" --set demo_pretrain_updates=3000 --out runs/room
+    gait-train train --config cpu_small --set demos="demos.npz" --set demo_pretrain_updates=2000 --set bc_encoder=true --out runs/room
     gait-train train --config cpu_small --out runs/ray --workers 2 [--ray-address auto]
     gait-train export runs/room --out policies/room
     gait-train evaluate runs/room --baselines
