@@ -10,8 +10,7 @@ environment at the run's observation size, which records the observations and th
 rewards the agent learns from (the replay must give the planner's returns: the
 environment is deterministic).
 
-The file (`demos.npz`) holds the episodes' arrays (`image`, `vector`, `action`,
-`reward`, `aesthetic`, `valid`) and `meta`, a JSON string of what made them. It is
+The file (`demos.npz`) holds the episodes' arrays (those of `env.Episodes`) and `meta`, a JSON string of what made them. It is
 rewritten atomically after every chunk, so a cut-off run loses at most one chunk and
 `collect` continues a file it finds.
 """
@@ -21,7 +20,7 @@ from __future__ import annotations
 import json
 import time
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 from typing import Callable, Optional
 
@@ -29,7 +28,7 @@ import numpy as np
 
 import gait
 
-from .env import Collector
+from .env import Collector, Episodes
 from .evaluate import eval_set
 
 #: First start seed of the demonstrations (the evaluation set starts at 100,000).
@@ -39,7 +38,8 @@ DEMO_EXCLUSION_SEED = 1
 #: Largest |replayed − planned| return tolerated per episode: the two run the same
 #: deterministic environment, so only float noise of the recorded actions separates them.
 REPLAY_TOLERANCE = 1e-3
-ARRAYS = ("image", "vector", "action", "reward", "aesthetic", "valid")
+#: The arrays of a demonstration file: every field of `env.Episodes`.
+ARRAYS = tuple(f.name for f in fields(Episodes))
 
 
 @dataclass
@@ -62,23 +62,13 @@ class DemoSpec:
 
 
 @dataclass
-class Demos:
-    """E demonstrated episodes of T steps (arrays as `env.Episodes`)."""
+class Demos(Episodes):
+    """E demonstrated episodes of T steps and what made them."""
 
-    spec: DemoSpec
-    image: np.ndarray  # (E, T+1, 3, S, S) uint8
-    vector: np.ndarray  # (E, T+1, 49) float32
-    action: np.ndarray  # (E, T, 5) float32
-    reward: np.ndarray  # (E, T) float32
-    aesthetic: np.ndarray  # (E, T) float32
-    valid: np.ndarray  # (E, T) bool
+    spec: Optional[DemoSpec] = None
 
     def __len__(self) -> int:
         return self.image.shape[0]
-
-    @property
-    def returns(self) -> np.ndarray:
-        return self.reward.sum(axis=1)
 
 
 def load(path: str | Path) -> Demos:
@@ -92,7 +82,7 @@ def load(path: str | Path) -> Demos:
             arrays = {k: z[k] for k in ARRAYS}
     except (KeyError, TypeError, ValueError) as e:
         raise ValueError(f"demos {path}: not a demonstration file ({e})") from None
-    return Demos(spec, **arrays)
+    return Demos(**arrays, spec=spec)
 
 
 def _save(path: Path, demos: Demos) -> None:
@@ -129,7 +119,7 @@ def collect(spec: DemoSpec, out: str | Path, *, chunk: int = 8, workers: int = 2
     scenes = [gait.Scene.load(spec.scene, aesthetic_size=spec.aesthetic_size) for _ in range(max(1, workers))]
     es = eval_set(scenes[0], spec.episodes, start_seed_base=DEMO_SEED_BASE, exclusion_seed=DEMO_EXCLUSION_SEED)
     started = time.perf_counter()
-    planned_returns: list[float] = []
+    planned_this_run = 0
     worst = 0.0
     with ThreadPoolExecutor(max_workers=len(scenes)) as pool:
         while done < spec.episodes:
@@ -138,24 +128,18 @@ def collect(spec: DemoSpec, out: str | Path, *, chunk: int = 8, workers: int = 2
             planned = [job.result() for job in jobs]
             actions = np.stack([a for a, _ in planned])
             collector = Collector(scenes[0], len(ids), observation_size=spec.observation_size, aesthetic_size=spec.aesthetic_size, training_exclusions=False, seed=0)
-            step = {"t": 0}
-
-            def replay(image, vector):
-                a = actions[:, step["t"]]
-                step["t"] += 1
-                return a
-
-            eps = collector.run(replay, starts=[es.starts[i] for i in ids], exclusions=[es.exclusions[i] for i in ids])
+            steps = iter(actions.transpose(1, 0, 2))  # one (episodes, 5) block per step
+            eps = collector.run(lambda image, vector: next(steps), starts=[es.starts[i] for i in ids], exclusions=[es.exclusions[i] for i in ids])
             gap = np.abs(eps.returns - np.array([r for _, r in planned]))
             worst = max(worst, float(gap.max()))
             if gap.max() > REPLAY_TOLERANCE:
                 raise RuntimeError(f"demos: episode {ids[int(gap.argmax())]} replayed to a return {gap.max():.4g} away from the planner's; the environment and the planner disagree")
-            planned_returns += [r for _, r in planned]
+            planned_this_run += len(ids)
             fresh = {k: getattr(eps, k) for k in ARRAYS}
             arrays = fresh if have is None else {k: np.concatenate([getattr(have, k), fresh[k]]) for k in ARRAYS}
-            have = Demos(spec, **arrays)
+            have = Demos(**arrays, spec=spec)
             _save(out, have)
             done = len(have)
             if progress is not None:
                 progress(f"demos: {done}/{spec.episodes} episodes, mean return {have.returns.mean():.3f}, {time.perf_counter() - started:.0f} s")
-    return {"demos": str(out), "episodes": len(have), "mean_return": float(have.returns.mean()), "planned_this_run": len(planned_returns), "seconds": time.perf_counter() - started, "max_replay_gap": worst}
+    return {"demos": str(out), "episodes": len(have), "mean_return": float(have.returns.mean()), "planned_this_run": planned_this_run, "seconds": time.perf_counter() - started, "max_replay_gap": worst}
