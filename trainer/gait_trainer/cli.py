@@ -5,6 +5,7 @@
     gait-train demos --scene builtin:room --episodes 400 --out demos.npz
     gait-train train --config cpu_small --set demos="demos.npz" --set demo_pretrain_updates=2000 --set bc_encoder=true --out runs/room
     gait-train train --config cpu_small --out runs/ray --workers 2 [--ray-address auto]
+    gait-train model-based --config cpu_small --set init_from="runs/room" --out runs/room-mb
     gait-train export runs/room --out policies/room
     gait-train evaluate runs/room --baselines
     gait-train evaluate --policy policies/interior --unseen --baselines
@@ -72,6 +73,19 @@ def cmd_demos(args) -> dict:
     spec = DemoSpec(scene=args.scene, episodes=args.episodes, popsize=args.popsize, generations=args.generations, observation_size=args.observation_size, aesthetic_size=args.aesthetic_size, seed=args.seed)
     report = None if args.no_progress else (lambda line: print(line, file=sys.stderr, flush=True))
     return collect(spec, args.out, chunk=args.chunk, workers=args.workers, progress=report)
+
+
+def cmd_model_based(args) -> dict:
+    from .config import load_config
+    from .model_based import run_config, train_model_based
+
+    if args.resume:
+        if args.config is not None:
+            raise ValueError("--resume continues the run's own config; change it with --set, not --config")
+        config = run_config(args.out, _overrides(args.set))
+    else:
+        config = load_config(args.config, _overrides(args.set))
+    return train_model_based(config, args.out, resume=args.resume, progress=not args.no_progress)
 
 
 def cmd_export(args) -> dict:
@@ -316,6 +330,14 @@ def main(argv: list[str] | None = None) -> int:
     d.add_argument("--workers", type=int, default=2, help="tours planned at once, in threads (default 2)")
     d.add_argument("--no-progress", action="store_true")
     d.set_defaults(func=cmd_demos)
+
+    mb = sub.add_parser("model-based", help="train DrQ-v2's actor by the gradient of the return through the camera's kinematics and fitted judge and validity models ([model_based])")
+    mb.add_argument("--config", help="a TOML file or a shipped config name (as `train`); start weights with --set init_from=…")
+    mb.add_argument("--out", type=Path, required=True, help="run folder (checkpoint.pt, best.pt, fields.pt, poses.npz, train.csv, eval.csv)")
+    mb.add_argument("--resume", action="store_true", help="continue the run saved in --out (its config, updated by --set)")
+    mb.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a config value (TOML syntax; dotted for tables, e.g. model_based.step=0.01)")
+    mb.add_argument("--no-progress", action="store_true", help="no per-iteration JSON lines")
+    mb.set_defaults(func=cmd_model_based)
 
     e = sub.add_parser("export", help="write policy.onnx + policy.json and check them through the runtime")
     e.add_argument("checkpoint", type=Path, help="a run folder (its best.pt) or a .pt checkpoint")

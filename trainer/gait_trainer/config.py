@@ -1,7 +1,8 @@
 """Training configuration: one TOML file per run, GAIT's published settings by default.
 
 A config file holds any subset of the fields below (top-level keys, and the tables
-`[drqv2]`, `[curl]`, `[sac_ae]` for algorithm-specific settings); what it leaves out
+`[drqv2]`, `[curl]`, `[sac_ae]` for algorithm-specific settings, `[model_based]` for
+`gait-train model-based`); what it leaves out
 keeps the default. `gait-train train --config cpu_small` names a file shipped in
 `gait_trainer/configs/`, or a path. Unknown keys are refused, so a typo is an error.
 """
@@ -82,6 +83,44 @@ class SacAeConfig(SacConfig):
 
 
 @dataclass
+class ModelBasedConfig:
+    """The model-based actor (`gait-train model-based`, docs/architecture.md
+    § Model-based actor): DrQ-v2's encoder and actor trained by the gradient of the
+    return through the camera's kinematics and fitted models of the judge and of
+    validity."""
+
+    #: Iterations: each plays `episodes` episodes and takes one gradient step.
+    iterations: int = 400
+    episodes: int = 32
+    #: Length (L2 norm over all parameters) of each step along the normalized gradient.
+    #: Adam's per-parameter steps of even 3e-5 moved this actor so far in one update
+    #: that the next episodes no longer resembled those the gradient was taken on.
+    step: float = 0.01
+    #: Std of the Gaussian noise added to the played actions (white; small, because S
+    #: scores every step against the last ones, and the gradient is pathwise anyway).
+    noise: float = 0.03
+    #: Side of the views the judge scores for the aesthetic model's labels, pixels (the
+    #: run's `aesthetic_size` evaluates; 120 scores within 0.002 of 240 here, 3x faster).
+    label_size: int = 120
+    #: Judge-scored random valid poses the aesthetic model first learns from.
+    random_poses: int = 80_000
+    #: Aesthetic model: Fourier features (count, scale) and an MLP (width, depth).
+    frequencies: int = 128
+    frequency_scale: float = 0.5
+    hidden: int = 512
+    layers: int = 4
+    #: Adam steps (batch 1024, lr 1e-3) of the first fit, and per iteration the refit
+    #: steps (batch 512, lr 3e-4; half of each batch from the last four iterations' poses).
+    fit_steps: int = 6000
+    refit_steps: int = 20
+    #: Uniform poses of the camera domain checked for validity, and the fit's steps.
+    validity_poses: int = 200_000
+    validity_fit_steps: int = 3000
+    #: Deterministic evaluation (and checkpoint) every this many iterations.
+    eval_every: int = 5
+
+
+@dataclass
 class TrainConfig:
     """One training run. Steps count environment steps (frames after the first)."""
 
@@ -158,6 +197,7 @@ class TrainConfig:
     drqv2: DrQv2Config = field(default_factory=DrQv2Config)
     curl: CurlConfig = field(default_factory=CurlConfig)
     sac_ae: SacAeConfig = field(default_factory=SacAeConfig)
+    model_based: ModelBasedConfig = field(default_factory=ModelBasedConfig)
 
     def validate(self) -> None:
         if self.algorithm not in ALGORITHMS:
@@ -183,6 +223,12 @@ class TrainConfig:
             raise ValueError(f"demo_fraction must be in [0, 1), got {self.demo_fraction}")
         if self.bc_weight < 0 or self.demo_pretrain_updates < 0:
             raise ValueError(f"bc_weight and demo_pretrain_updates must be at least 0, got {self.bc_weight} and {self.demo_pretrain_updates}")
+        m = self.model_based
+        for name in ("iterations", "episodes", "label_size", "random_poses", "frequencies", "hidden", "layers", "validity_poses", "eval_every"):
+            if getattr(m, name) <= 0:
+                raise ValueError(f"model_based.{name} must be positive, got {getattr(m, name)}")
+        if m.step <= 0 or m.noise < 0 or m.fit_steps < 0 or m.refit_steps < 0 or m.validity_fit_steps < 0:
+            raise ValueError(f"model_based: step must be positive and noise, fit_steps, refit_steps, validity_fit_steps at least 0 (got {m.step}, {m.noise}, {m.fit_steps}, {m.refit_steps}, {m.validity_fit_steps})")
         if self.algorithm == "curl" and self.curl.render_size < self.observation_size:
             raise ValueError(f"curl.render_size {self.curl.render_size} must be at least observation_size {self.observation_size}")
 
