@@ -296,7 +296,7 @@ class ModelBasedLearner:
         error = self.refit_aesthetic(eps)
         ret, norm, tried = self.improve(eps)
         self.refit_validity(eps, tried)
-        row = {"iteration": self.iteration, "return": float(eps.returns.mean()), "model_return": ret, "aesthetic": float(eps.aesthetic.mean()), "valid": float(eps.valid.mean()), "model_error": error, "gradient_norm": norm, "seconds": time.time() - t0}
+        row = {"iteration": self.iteration, "step": self.env_steps(), "return": float(eps.returns.mean()), "model_return": ret, "aesthetic": float(eps.aesthetic.mean()), "valid": float(eps.valid.mean()), "model_error": error, "gradient_norm": norm, "seconds": time.time() - t0}
         self.train_log.write(row)
         if self.iteration % m.eval_every == 0:
             row["eval"] = self.evaluate()
@@ -358,7 +358,7 @@ class ModelBasedLearner:
 
     def evaluate(self) -> float:
         s = self.evaluator.run(self.policy(0.0)).summary()
-        self.eval_log.write({"iteration": self.iteration, **s})
+        self.eval_log.write({"iteration": self.iteration, "step": self.env_steps(), **s})
         if s["return"] > self.best:
             self.best = s["return"]
             self._save_agent(self.run_dir / BEST, evaluation_return=self.best)
@@ -366,10 +366,13 @@ class ModelBasedLearner:
 
     def _save_agent(self, path: Path, **extra) -> None:
         tmp = path.with_suffix(".tmp")
-        # `step` counts environment steps, as the other algorithms' checkpoints.
-        steps = self.iteration * self.config.model_based.episodes * self.collector.steps
-        torch.save({"agent": self.agent.state_dict(), "config": self.config.to_dict(), "step": steps, "iteration": self.iteration, **extra}, tmp)
+        torch.save({"agent": self.agent.state_dict(), "config": self.config.to_dict(), "step": self.env_steps(), "iteration": self.iteration, **extra}, tmp)
         tmp.replace(path)
+
+    def env_steps(self) -> int:
+        """Environment steps this run has played (`step` in its logs and checkpoints, as
+        the other algorithms'; evaluations not counted)."""
+        return self.iteration * self.config.model_based.episodes * self.collector.steps
 
     def elapsed(self) -> float:
         return self.elapsed_before + time.time() - self.started

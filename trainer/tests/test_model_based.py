@@ -83,6 +83,8 @@ def test_cli_trains_resumes_and_exports(tmp_path, capsys):
     with (run / "train.csv").open() as f:
         rows = list(csv.DictReader(f))
     assert [int(r["iteration"]) for r in rows] == [1, 2, 3]
+    assert [int(r["step"]) for r in rows] == [60, 120, 180]  # 4 episodes of 15 steps each
+    assert main(["plot", str(run)]) == 0 and (run / "learning_curve.png").exists()
     with (run / "eval.csv").open() as f:
         assert [int(r["iteration"]) for r in csv.DictReader(f)] == [0, 1, 2, 3]
     out = tmp_path / "policy"
