@@ -141,10 +141,10 @@ def evaluate_scene(scene: gait.Scene, args, agent, policy, size: int, aesthetic:
         randoms = [ev.random(seed).summary() for seed in range(args.random_seeds)]
         out["random"] = {k: float(np.mean([r[k] for r in randoms])) for k in randoms[0]} | {"seeds": args.random_seeds, "returns": [round(r["return"], 4) for r in randoms]}
         out["stand_still"] = ev.stand_still().summary()
-        cm, seconds = ev.tours(popsize=args.popsize, generations=args.generations, greedy=False)
+        cm, seconds = ev.cmaes(popsize=args.popsize, generations=args.generations, greedy=False)
         out["cmaes"] = {"return": float(cm.mean()), "popsize": args.popsize, "generations": args.generations, "seconds": seconds, "returns": [round(float(v), 4) for v in cm]}
         if args.greedy_popsize:
-            cm, seconds = ev.tours(popsize=args.greedy_popsize, generations=args.generations, greedy=True)
+            cm, seconds = ev.cmaes(popsize=args.greedy_popsize, generations=args.generations, greedy=True)
             out["cmaes_greedy"] = {"return": float(cm.mean()), "popsize": args.greedy_popsize, "generations": args.generations, "seconds": seconds, "returns": [round(float(v), 4) for v in cm]}
     if policy is not None:
         # The product's policy tour: the same policy through suggest_tour, whose score

@@ -105,7 +105,9 @@ class Evaluator:
             scene.clear_exclusions()
         return np.array(out, np.float64), float(np.mean(seconds))
 
-    def cmaes(self, *, popsize: int, generations: int, seed: int = 0, greedy: bool = False) -> np.ndarray:
-        """Returns of the runtime's CMA-ES planner on the same episodes: GAIT's sequence
-        mode, or greedy (one step at a time)."""
-        return self.tours(seed=seed, popsize=popsize, generations=generations, greedy=greedy)[0]
+    def cmaes(self, *, popsize: int, generations: int, seed: int = 0, greedy: bool = False) -> tuple[np.ndarray, float]:
+        """Returns of the runtime's CMA-ES planner on the same episodes (GAIT's sequence
+        mode, or greedy: one step at a time) and its mean planning seconds per tour.
+        Never a policy: `suggest_tour` would otherwise roll out a scene's built-in one
+        (builtin:room's) and call that the baseline."""
+        return self.tours(seed=seed, popsize=popsize, generations=generations, greedy=greedy, no_policy=True)

@@ -229,3 +229,16 @@ def test_a_distribution_that_reaches_held_out_scenes_is_refused():
         load_config("ci_smoke", {"scenes": [str(SHARED / "scenes/living-room/furnished_living_room.gltf")]})
     with pytest.raises(ValueError, match="unknown built-in kind"):
         load_config("ci_smoke", {"scenes": ["builtin:castle?seed=1..5"]})
+
+
+def test_cmaes_baseline_plans_with_cmaes_not_the_built_in_policy():
+    """On builtin:room `suggest_tour` rolls out the built-in policy unless told not to;
+    the CMA-ES baseline must be CMA-ES's own tour."""
+    scene = gait.Scene.load("builtin:room", aesthetic_size=64)
+    ev = Evaluator(scene, 1, observation_size=32, aesthetic_size=64)
+    returns, _ = ev.cmaes(popsize=4, generations=1, greedy=True)
+    scene.clear_exclusions()
+    planned = gait.suggest_tour(scene, start=ev.set.starts[0], seed=0, no_policy=True, greedy=True, popsize=4, generations=1)
+    rolled = gait.suggest_tour(scene, start=ev.set.starts[0], seed=0)
+    assert planned["policy"] is None and rolled["policy"] is not None
+    assert returns[0] == pytest.approx(planned["total_return"], abs=1e-6)
