@@ -76,7 +76,7 @@ def test_a_step_raises_the_model_return_of_its_episodes(tmp_path):
 
 def test_cli_trains_resumes_and_exports(tmp_path, capsys):
     run = tmp_path / "mb"
-    sets = ["model_based.episodes=4", "model_based.random_poses=512", "model_based.fit_steps=30", "model_based.refit_steps=5", "model_based.validity_poses=4000", "model_based.validity_fit_steps=30", "model_based.frequencies=16", "model_based.hidden=32", "model_based.layers=2", "model_based.eval_every=1", "model_based.iterations=2", "eval_episodes=2"]
+    sets = [f"model_based.{k}={v}" for k, v in TINY["model_based"].items()] + [f"eval_episodes={TINY['eval_episodes']}"]
     args = ["model-based", "--config", "ci_smoke", "--out", str(run), "--no-progress"] + [x for s in sets for x in ("--set", s)]
     assert main(args) == 0
     assert main(["model-based", "--out", str(run), "--resume", "--no-progress", "--set", "model_based.iterations=3"]) == 0
