@@ -7,8 +7,10 @@
 /// Version of the reward's definition: the built-in judge's terms and default weights,
 /// S, D and B. A policy's manifest records the version it was trained on, and a policy
 /// trained on another one is refused. 1: the first reward (no motion term, a judge
-/// blind to roles); 2: the motion term and the role-aware judge.
-pub const REWARD_VERSION: u32 = 2;
+/// blind to roles); 2: the motion term and the role-aware judge; 3: the motion term
+/// scores the motion the camera made ([`realized_action`]), not the one it was told to
+/// make, so pushing against the domain's side no longer counts as moving.
+pub const REWARD_VERSION: u32 = 3;
 
 /// Default [`motion`] threshold: an action of norm at least 0.2 (in action units, each
 /// component in [−1, 1]) counts as moving.
@@ -53,12 +55,27 @@ fn smoothness_part(action: &[f32], previous: &[&[f32]], width_scale: f32) -> f32
 /// `min_motion`. GAIT's smoothness "will penalize the agent when a_t is close to zero",
 /// but its kernel gives repeated zero actions S = 1; this factor makes that intent hold.
 /// A pure pan or a pure dolly is motion: only translation *and* rotation both near zero
-/// are penalized. `min_motion` ≤ 0 turns the term off (M = 1).
+/// are penalized. `min_motion` ≤ 0 turns the term off (M = 1). The environment passes
+/// the [`realized_action`] of the step, not the commanded one: a camera parked in a
+/// corner of the domain and pushing into it stands still.
 pub fn motion(action: &[f32; 5], min_motion: f32) -> f32 {
     if min_motion <= 0.0 {
         return 1.0;
     }
     (norm(action) / min_motion).min(1.0)
+}
+
+/// The action that would have moved the camera from `from` to `to` (normalized poses)
+/// with no clamp: (to − from) / `action_scale`, the yaw difference wrapped. Equal to the
+/// commanded action unless the domain's sides, the pitch limit or a rig cut the move
+/// short; what [`motion`] scores since reward version 3.
+pub fn realized_action(from: &[f32; 5], to: &[f32; 5], action_scale: &[f32; 5]) -> [f32; 5] {
+    let mut a = [0.0f32; 5];
+    for k in 0..5 {
+        let d = if k == 3 { wrap_unit(to[k] - from[k]) } else { to[k] - from[k] };
+        a[k] = d / action_scale[k].max(f32::EPSILON);
+    }
+    a
 }
 
 /// Temporal smoothness S_t ∈ [0, 1] of `action` given up to [`SMOOTHNESS_HISTORY`]
@@ -243,6 +260,18 @@ mod tests {
         // Repeated zero actions have perfect kernel smoothness; the motion term is what
         // keeps that from paying.
         assert_eq!(smoothness(&[0.0; 5], &[[0.0; 5]; 3]), 1.0);
+    }
+
+    #[test]
+    fn realized_action_is_the_move_made_with_yaw_wrapped() {
+        let scale = [0.25; 5];
+        let a = realized_action(&[0.0, 0.5, -0.2, 0.9, 0.1], &[0.1, 0.5, -0.2, -0.95, 0.1], &scale);
+        let want = [0.4, 0.0, 0.0, 0.6, 0.0];
+        for k in 0..5 {
+            assert!((a[k] - want[k]).abs() < 1e-5, "{a:?}");
+        }
+        // Pushed against the side at x = 1: no translation was made, so no motion.
+        assert_eq!(motion(&realized_action(&[1.0, 0.0, 0.0, 0.0, 0.0], &[1.0, 0.0, 0.0, 0.0, 0.0], &scale), DEFAULT_MIN_MOTION), 0.0);
     }
 
     #[test]

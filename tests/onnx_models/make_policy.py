@@ -136,7 +136,7 @@ def manifest():
         "exclusion_slots": SLOTS,
         "renderer": {"observation_size": SIZE, "vertical_fov": math.pi / 3.0, "shading_version": 1},
         "scene_fingerprint": "any",
-        "reward_version": 2,
+        "reward_version": 3,
         "training": {"steps": 0, "evaluation_return": 0.0, "date": "2026-12-12"},
     }
 

@@ -280,3 +280,24 @@ fn a_still_camera_returns_less_than_a_slow_pan() {
         assert!(pan > still, "{spec}: pan {pan} vs still {still}");
     }
 }
+
+/// Reward version 3: the motion term scores the move the camera made. A camera that keeps
+/// pushing into the domain's ceiling is told to move but stands still once it gets there,
+/// and earns nothing for it; the steps that did climb earned their view.
+#[test]
+fn pushing_against_the_domain_side_is_not_motion() {
+    let scene = room_with_cabinet();
+    let mut env = TourEnv::new(&scene, EnvConfig::default(), None).unwrap();
+    let start = Pose5::new(Vec3::new(-2.0, 1.0, -2.0), -2.4, -0.3);
+    env.reset(ResetOptions { start: Some(start), exclusions: Some(vec![]), seed: Some(0) }).unwrap();
+    let steps: Vec<_> = (0..8).map(|_| env.step([0.0, 1.0, 0.0, 0.0, 0.0]).unwrap()).collect();
+    assert!(steps.iter().all(|r| r.parts.valid), "{:?}", steps.iter().map(|r| r.invalid).collect::<Vec<_>>());
+    assert!(steps[0].reward > 0.0 && steps[0].pose.position.y > start.position.y, "the first step climbs and scores: {:?}", steps[0].parts);
+    let top = steps.iter().position(|r| r.observation.pose[1] == 1.0).expect("the camera reaches the domain's top");
+    for r in &steps[top + 1..] {
+        assert_eq!(r.observation.pose, steps[top].observation.pose, "parked at the top");
+        assert_eq!((r.parts.smoothness, r.reward), (0.0, 0.0), "commanded but not made: no motion");
+    }
+    assert!(top + 1 < steps.len());
+}
+

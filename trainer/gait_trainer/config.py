@@ -118,6 +118,11 @@ class ModelBasedConfig:
     validity_fit_steps: int = 3000
     #: Deterministic evaluation (and checkpoint) every this many iterations.
     eval_every: int = 5
+    #: A model-based run folder on the same scene whose fitted models and their data
+    #: (`fields.pt`, `poses.npz`) start this run in place of the first fits. They model
+    #: the judge and validity, not the reward, so they stay right across a reward change
+    #: that leaves the judge alone. Empty: fit from scratch.
+    fields_from: str = ""
 
 
 @dataclass

@@ -65,8 +65,17 @@ def smoothness(action: torch.Tensor, previous: torch.Tensor) -> torch.Tensor:
 
 
 def motion(action: torch.Tensor, min_motion: float = DEFAULT_MIN_MOTION) -> torch.Tensor:
-    """M(a) = min(1, ‖a‖ / min_motion) (B,), as `reward::motion`."""
+    """M(a) = min(1, ‖a‖ / min_motion) (B,), as `reward::motion`; the environment gives it
+    the move made (`realized_action`)."""
     return (action.norm(dim=-1) / min_motion).clamp(max=1.0)
+
+
+def realized_action(before: torch.Tensor, after: torch.Tensor, scale: torch.Tensor) -> torch.Tensor:
+    """(after − before) / scale with the yaw difference wrapped (B, 5), as
+    `reward::realized_action`: the action as the clamp let it happen."""
+    d = after - before
+    d = torch.cat([d[:, :3], wrap_unit(d[:, 3:4]), d[:, 4:5]], dim=1)
+    return d / scale
 
 
 def pose_distance(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
@@ -221,7 +230,8 @@ class ModelReturn:
             else:
                 p, A = torch.sigmoid(self.validity(moved)), torch.sigmoid(self.aesthetic(moved))
             S = smoothness(a, torch.stack(history[::-1][:3], dim=1)) if history else torch.ones(E)
-            ret = ret + p * A * S * motion(a) * diversity(moved, exclusions) + (1.0 - p) * INVALID_REWARD
+            M = motion(realized_action(n, moved, self.scale))
+            ret = ret + p * A * S * M * diversity(moved, exclusions) + (1.0 - p) * INVALID_REWARD
             n = torch.where(valid[:, t : t + 1], moved, n)
             history.append(a)
         return ret, n, torch.stack(tried, dim=1)
@@ -264,7 +274,10 @@ class ModelBasedLearner:
                 from .train import init_agent
 
                 init_agent(self.agent, config.init_from)
-            self.fit_fields()
+            if m.fields_from:
+                self.load_fields(Path(m.fields_from))
+            else:
+                self.fit_fields()
             (self.run_dir / "config.json").write_text(json.dumps(config.to_dict(), indent=2))
 
     def fit_fields(self) -> None:
@@ -395,13 +408,23 @@ class ModelBasedLearner:
         self.agent.load_state_dict(state["agent"])
         self.iteration, self.best, self.elapsed_before = state["iteration"], state["best"], state["elapsed"]
         self.rng.bit_generator.state = state["rng"]
-        fields = torch.load(self.run_dir / FIELDS, weights_only=False)
+        self.load_fields(self.run_dir)
+
+    def load_fields(self, run_dir: Path) -> None:
+        """Â, p, their optimizers and data from the model-based run in `run_dir`."""
+        missing = [n for n in (FIELDS, POSES) if not (run_dir / n).exists()]
+        if missing:
+            raise FileNotFoundError(f"model_based.fields_from {run_dir}: not a model-based run (missing {', '.join(missing)})")
+        saved = json.loads((run_dir / "config.json").read_text()) if (run_dir / "config.json").exists() else {}
+        if run_dir != self.run_dir and saved.get("scene") != self.config.scene:
+            raise ValueError(f"model_based.fields_from {run_dir}: its models are of scene {saved.get('scene')!r}, this run's is {self.config.scene!r}")
+        fields = torch.load(run_dir / FIELDS, weights_only=False)
         self.aesthetic.load_state_dict(fields["aesthetic"])
         self.validity.load_state_dict(fields["validity"])
         self.aesthetic_opt.load_state_dict(fields["aesthetic_opt"])
         self.validity_opt.load_state_dict(fields["validity_opt"])
         self.validity.requires_grad_(False)
-        with np.load(self.run_dir / POSES) as z:
+        with np.load(run_dir / POSES) as z:
             self.poses = PoseData(z["x"], z["y"])
             self.checked = PoseData(z["checked_x"], z["checked_y"])
 

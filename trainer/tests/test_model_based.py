@@ -3,6 +3,7 @@
 import csv
 
 import numpy as np
+import pytest
 import torch
 
 import gait
@@ -27,9 +28,19 @@ def test_the_replay_with_the_judge_is_the_environments_reward():
     collector = Collector(scene, n, observation_size=32, aesthetic_size=64, training_exclusions=False, seed=0)
     starts = eval_set(scene, n, start_seed_base=5_000, exclusion_seed=3)
     rng = np.random.default_rng(0)
-    eps = collector.run(lambda image, vector: rng.uniform(-1, 1, (image.shape[0], 5)).astype(np.float32), starts=starts.starts, exclusions=starts.exclusions)
+
+    def act(image, vector):
+        a = rng.uniform(-1, 1, (image.shape[0], 5)).astype(np.float32)
+        # Half the episodes climb into the ceiling and turn slowly: commanded motion the
+        # domain's clamp cancels, which M must not count (reward version 3).
+        a[n // 2 :] = [0.0, 1.0, 0.0, 0.05, 0.0]
+        return a
+
+    eps = collector.run(act, starts=starts.starts, exclusions=starts.exclusions)
     assert (~eps.valid).any() and eps.valid.any(), "the episodes must hold valid and invalid steps"
     assert (eps.vector[:, 0, 6:34].reshape(n, 4, 7)[..., 6] > 0).any(), "and exclusions"
+    moved = np.diff(eps.vector[:, :, 1], axis=1)
+    assert (eps.valid & (np.abs(moved) < 1e-6) & (eps.action[..., 1] == 1.0)).any(), "and steps pushed against the domain's side"
     replay = ModelReturn(PoseField(8, 1.0, 8, 1), PoseField(8, 1.0, 8, 1), collector.cores[0].action_scale)
     ret, end, tried = replay(torch.from_numpy(eps.action), eps, judge=True)
     np.testing.assert_allclose(ret.numpy(), eps.returns, atol=1e-4)
@@ -93,3 +104,13 @@ def test_cli_trains_resumes_and_exports(tmp_path, capsys):
     # Resuming a folder without a run is an error that names what is missing.
     assert main(["model-based", "--out", str(tmp_path / "none"), "--resume"]) == 2
     assert "nothing to resume" in capsys.readouterr().err
+    # A new run on the same scene starts from this run's fitted models and their data.
+    config = load_config("ci_smoke", TINY | {"model_based": TINY["model_based"] | {"fields_from": str(run)}})
+    learner = ModelBasedLearner(config, tmp_path / "next")
+    saved = torch.load(run / "fields.pt", weights_only=False)["aesthetic"]
+    assert all(torch.equal(v, learner.aesthetic.state_dict()[k]) for k, v in saved.items())
+    with np.load(run / "poses.npz") as z:
+        assert len(learner.poses.x) == len(z["x"])
+    other = load_config("ci_smoke", TINY | {"scene": "builtin:office", "model_based": TINY["model_based"] | {"fields_from": str(run)}})
+    with pytest.raises(ValueError, match="its models are of scene 'builtin:room', this run's is 'builtin:office'"):
+        ModelBasedLearner(other, tmp_path / "office")

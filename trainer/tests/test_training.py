@@ -37,7 +37,7 @@ def test_smoke_training_beats_random_on_the_same_starts(smoke_run):
     # of episodes without a refused move (only those make a return negative). Not means:
     # a deterministic policy that walks into an invalid pose repeats the refused move (its
     # observation does not change), and one such episode (-150) would swamp the mean. Not
-    # medians: under the motion term (reward version 2) a smoke-sized policy that barely
+    # medians: under the motion term (since reward version 2) a smoke-sized policy that barely
     # moves earns about 0, as does the median random episode.
     scene = gait.Scene.load(config.scene, aesthetic_size=config.aesthetic_size)
     ev = Evaluator(scene, config.eval_episodes, observation_size=config.observation_size, aesthetic_size=config.aesthetic_size)

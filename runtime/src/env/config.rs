@@ -32,8 +32,8 @@ pub struct EnvConfig {
     /// Radius range (normalized units) of training exclusions. Default [0.3, 1.3].
     pub exclusion_radius: [f32; 2],
     /// Threshold of the reward's motion term ([`reward::motion`]) in action units: S_t is
-    /// multiplied by min(1, ‖a_t‖ / `min_motion`), so a camera that stands still earns
-    /// nothing. Default [`reward::DEFAULT_MIN_MOTION`] (0.2); 0 turns the term off.
+    /// multiplied by min(1, ‖ã_t‖ / `min_motion`), ã_t the move the camera made
+    /// ([`reward::realized_action`]), so a camera that stands still earns nothing. Default [`reward::DEFAULT_MIN_MOTION`] (0.2); 0 turns the term off.
     #[serde(default = "default_min_motion")]
     pub min_motion: f32,
     /// Level-of-detail error bound of observation renders in pixels

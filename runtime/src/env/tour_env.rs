@@ -306,6 +306,7 @@ impl VecTourEnv {
         let started = Instant::now();
         let mut collision_s = 0.0;
         let mut invalid = Vec::with_capacity(actions.len());
+        let before: Vec<NormalizedPose> = self.episodes.iter().map(|ep| ep.norm).collect();
         for (ep, a) in self.episodes.iter_mut().zip(actions) {
             let a = clamp_action(*a);
             let mut n = ep.norm;
@@ -373,7 +374,10 @@ impl VecTourEnv {
         for (i, (ep, a)) in self.episodes.iter_mut().zip(actions).enumerate() {
             let a = clamp_action(*a);
             let previous: Vec<[f32; 5]> = ep.history.iter().copied().collect();
-            let p = RewardParts { aesthetic: aesthetic[i], smoothness: reward::smoothness(&a, &previous) * reward::motion(&a, self.config.min_motion), diversity: reward::diversity(&ep.norm, &ep.exclusions), valid: invalid[i].is_none() };
+            // The kernel judges the commanded actions (GAIT's S); the motion term the move
+            // made (reward version 3).
+            let made = reward::realized_action(&before[i], &ep.norm, &self.config.action_scale);
+            let p = RewardParts { aesthetic: aesthetic[i], smoothness: reward::smoothness(&a, &previous) * reward::motion(&made, self.config.min_motion), diversity: reward::diversity(&ep.norm, &ep.exclusions), valid: invalid[i].is_none() };
             parts.push(p);
             ep.history.push_front(a);
             ep.history.truncate(ACTION_HISTORY);

@@ -19,7 +19,7 @@
 //!   "renderer": { "observation_size": 84, "vertical_fov": 1.0471975511965976, "shading_version": 1 },
 //!   "scene_fingerprint": "any",
 //!   "scene_kind": "interior",
-//!   "reward_version": 2,
+//!   "reward_version": 3,
 //!   "training": { "steps": 3000000, "evaluation_return": 9.1, "date": "2026-12-12" }
 //! }
 //! ```
