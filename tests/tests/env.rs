@@ -294,10 +294,10 @@ fn pushing_against_the_domain_side_is_not_motion() {
     assert!(steps.iter().all(|r| r.parts.valid), "{:?}", steps.iter().map(|r| r.invalid).collect::<Vec<_>>());
     assert!(steps[0].reward > 0.0 && steps[0].pose.position.y > start.position.y, "the first step climbs and scores: {:?}", steps[0].parts);
     let top = steps.iter().position(|r| r.observation.pose[1] == 1.0).expect("the camera reaches the domain's top");
+    assert!(top + 1 < steps.len(), "steps remain after the top is reached");
     for r in &steps[top + 1..] {
         assert_eq!(r.observation.pose, steps[top].observation.pose, "parked at the top");
         assert_eq!((r.parts.smoothness, r.reward), (0.0, 0.0), "commanded but not made: no motion");
     }
-    assert!(top + 1 < steps.len());
 }
 
