@@ -72,6 +72,15 @@ const REFERENCE_SIZE: u64 = 128;
 /// LZ4 expands one input byte to at most 255 output bytes (plus a small constant).
 const LZ4_MAX_RATIO: u64 = 255;
 
+/// What the output size of a compressed block states.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Decoded {
+    /// The block decodes to exactly this many bytes.
+    Exact,
+    /// The buffer openusd allocates; the block decodes to at most this many bytes.
+    AtMost,
+}
+
 /// The oldest and newest crate versions openusd reads without a `todo!()`.
 const MIN_VERSION: (u8, u8) = (0, 4);
 const MAX_MINOR: u8 = 12;
@@ -161,14 +170,19 @@ impl<'a> Crate<'a> {
     /// openusd's `read_compressed`: a u64 compressed size, then an LZ4 block (a chunk-count
     /// byte first) decoded into a buffer of `output_size` bytes allocated up front. Returns
     /// the decoded bytes and the offset after the block.
-    fn compressed(&mut self, what: &str, at: u64, output_size: u64) -> Check<(Vec<u8>, u64)> {
+    ///
+    /// `output_size` is the exact decoded size a section states ([`Decoded::Exact`]), or
+    /// the worst case of the integer coding, which openusd allocates although a regular
+    /// array decodes to far less ([`Decoded::AtMost`]: an all-quad mesh's 196,388-byte
+    /// `faceVertexCounts` buffer holds 64 compressed bytes). Only an exact size is held to
+    /// what LZ4 can expand the input to; both are charged to the budget, which is what
+    /// bounds the allocation.
+    fn compressed(&mut self, what: &str, at: u64, output_size: u64, decoded: Decoded) -> Check<(Vec<u8>, u64)> {
         let compressed_size = self.u64_at(at)?;
         let input = self.slice(at + 8, compressed_size).map_err(|_| {
             CrateProblem::Corrupt(format!("{what}: compressed size {compressed_size} at offset {at} runs past the end of the {}-byte file", self.len()))
         })?;
-        // The output buffer is allocated before decompressing, so its size must be one the
-        // input can fill.
-        if output_size > compressed_size.saturating_mul(LZ4_MAX_RATIO).saturating_add(64) {
+        if decoded == Decoded::Exact && output_size > compressed_size.saturating_mul(LZ4_MAX_RATIO).saturating_add(64) {
             return corrupt(format!("{what}: {output_size} bytes cannot come from {compressed_size} compressed bytes"));
         }
         self.charge(compressed_size.saturating_add(output_size))?;
@@ -192,7 +206,7 @@ impl<'a> Crate<'a> {
         if count > decodable {
             return corrupt(format!("{what}: {count} integers cannot come from {compressed_size} compressed bytes at offset {at}"));
         }
-        let (buffer, next) = self.compressed(what, at, estimated)?;
+        let (buffer, next) = self.compressed(what, at, estimated, Decoded::AtMost)?;
         self.charge(count.saturating_mul(8))?;
         let ints = decode_ints(&buffer, count as usize, wide).map_err(|e| CrateProblem::Corrupt(format!("{what}: {e}")))?;
         Ok((ints, next))
@@ -363,7 +377,7 @@ pub fn check_crate(bytes: &[u8], limits: CrateLimits) -> Result<(), CrateProblem
         let n = c.u64_at(at)?;
         let (indices, next) = c.encoded_ints("FIELDS token indices", at + 8, n, false)?;
         let estimated = n.checked_mul(8).ok_or_else(|| CrateProblem::Corrupt(format!("FIELDS: {n} fields overflow")))?;
-        let (raw, _) = c.compressed("FIELDS value reps", next, estimated)?;
+        let (raw, _) = c.compressed("FIELDS value reps", next, estimated, Decoded::Exact)?;
         if raw.len() as u64 != estimated {
             return corrupt(format!("FIELDS: {} bytes of value reps for {n} fields", raw.len()));
         }
@@ -400,7 +414,7 @@ pub fn check_crate(bytes: &[u8], limits: CrateLimits) -> Result<(), CrateProblem
 fn tokens(c: &mut Crate, at: u64) -> Check<()> {
     let count = c.u64_at(at)?;
     let size = c.u64_at(at + 8)?;
-    let (buffer, _) = c.compressed("TOKENS", at + 16, size)?;
+    let (buffer, _) = c.compressed("TOKENS", at + 16, size, Decoded::Exact)?;
     if buffer.len() as u64 != size {
         return corrupt(format!("TOKENS: {} bytes decoded, {size} stated", buffer.len()));
     }
