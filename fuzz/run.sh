@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
-# Runs every fuzz target (or those named) for SECONDS each, from the committed seeds,
-# the seeds derived from the USD working group's assets, and the corpus earlier runs
-# kept. Fails when a target finds a crash (saved under fuzz/artifacts/TARGET/).
+# Runs every fuzz target (or those named) under libFuzzer, coverage-guided and with
+# AddressSanitizer, for SECONDS each, from the committed seeds, the seeds derived from
+# the USD working group's assets, and the corpus earlier runs kept. Fails when a target
+# finds a crash (saved under fuzz/artifacts/TARGET/). The instrumented build is a build
+# of the whole tree of its own (in ~/.cache/gait/fuzz-target); .ci/run does not make it
+# and runs the smoke test (fuzz/tests/smoke.rs) in the test profile instead.
 #
-#   fuzz/run.sh 20                 # what .ci/run does
+#   fuzz/run.sh 20                 # every target for 20 s
 #   fuzz/run.sh 3600 usda_import   # one target for an hour (fuzz/run-long.sh: all)
 #
 # Needs cargo-fuzz (installed under ~/.cache/gait/tools when missing). RUSTC_BOOTSTRAP=1
@@ -32,7 +35,8 @@ if [ ! -d "$seeds/policy_manifest" ]; then
   "${GAIT_PYTHON:-python3}" make_seeds.py "$seeds" "$shared/usd-wg" 2>/dev/null
 fi
 
-# Seed folders of each target: committed, derived, and from the shared data.
+# Seed folders of each target: committed, derived, and from the shared data (the smoke
+# test reads the same: gait_fuzz::smoke::shared_seed_dirs).
 seed_dirs() {
   local t="$1"
   [ -d "seeds/$t" ] && echo "seeds/$t"
@@ -45,7 +49,7 @@ seed_dirs() {
 }
 
 echo "== building the fuzz targets"
-cargo fuzz build -O --debug-assertions
+cargo fuzz build -O --debug-assertions --features libfuzzer
 
 status=0
 for t in "${targets[@]}"; do
@@ -54,7 +58,7 @@ for t in "${targets[@]}"; do
   mapfile -t extra < <(seed_dirs "$t")
   log="$cache/fuzz/$t.log"
   echo "== fuzzing $t for ${seconds}s"
-  if cargo fuzz run -O --debug-assertions "$t" "$corpus" "${extra[@]}" -- \
+  if cargo fuzz run -O --debug-assertions --features libfuzzer "$t" "$corpus" "${extra[@]}" -- \
       -max_total_time="$seconds" -rss_limit_mb=3072 -malloc_limit_mb=2048 -timeout=60 \
       -print_final_stats=1 >"$log" 2>&1; then
     result=ok

@@ -3,11 +3,14 @@
  * as a PNG.
  *
  *   cc -std=c99 gait_host.c -I plugin-api/include -L target/release -lgait -o gait_host
- *   ./gait_host [--quick] [--policy DIR] OUT_DIR SCENE...   (SCENE: a .gltf/.usd path or builtin:NAME)
+ *   ./gait_host [--quick | --tiny] [--policy DIR] OUT_DIR SCENE...   (SCENE: a .gltf/.usd path or builtin:NAME)
  *
  * --quick plans with a small CMA-ES budget, few shot samples and 64-pixel aesthetic views
  * (for tests); without it GAIT's popsize 100 and 240-pixel views. --policy rolls out a trained policy (policy.onnx + policy.json in
- * DIR, used on any scene) instead of planning with CMA-ES.
+ * DIR, used on any scene) instead of planning with CMA-ES. --tiny is the least work that
+ * still makes every call (for memcheck, which runs the renderer and the networks some 80
+ * times slower): a CMA-ES tour of 4 views a step (the policy, if given, is loaded and freed
+ * but not rolled out), one keyframe rendered, two shots from 8 samples.
  * Exit status 0 on success; on any failure the library's message goes to stderr. */
 
 #include <stdint.h>
@@ -105,7 +108,10 @@ static void print_pose(const GaitPose *p) {
     printf("(%.3f, %.3f, %.3f) m, yaw %.1f deg, pitch %.1f deg", p->x, p->y, p->z, p->yaw * 57.29578f, p->pitch * 57.29578f);
 }
 
-static void run_scene(GaitRuntime *rt, const char *spec, const char *out_dir, int scene_index, int quick, const GaitPolicy *policy) {
+/* How much work a run does: GAIT's budgets, --quick's, or --tiny's. */
+enum Budget { BUDGET_FULL, BUDGET_QUICK, BUDGET_TINY };
+
+static void run_scene(GaitRuntime *rt, const char *spec, const char *out_dir, int scene_index, enum Budget budget, const GaitPolicy *policy) {
     GaitScene *scene = NULL;
     CHECK(gait_scene_load(rt, spec, &scene));
     GaitSceneInfo info;
@@ -119,8 +125,9 @@ static void run_scene(GaitRuntime *rt, const char *spec, const char *out_dir, in
     req.struct_size = sizeof req;
     req.seed = 7;
     req.planner_mode = GAIT_PLANNER_MODE_DEFAULT; /* greedy CMA-ES */
-    if (quick) { req.popsize = 8; req.generations = 2; req.start_candidates = 8; }
-    req.policy = policy; /* NULL: CMA-ES */
+    if (budget == BUDGET_QUICK) { req.popsize = 8; req.generations = 2; req.start_candidates = 8; }
+    if (budget == BUDGET_TINY) { req.popsize = 4; req.generations = 1; req.start_candidates = 2; req.no_policy = 1; }
+    req.policy = budget == BUDGET_TINY ? NULL : policy; /* NULL: the built-in policy, or CMA-ES */
     req.remember = 1; /* the next tour on this scene will keep away from this one's end */
     GaitTour *tour = NULL;
     CHECK(gait_suggest_tour(rt, scene, &req, &tour));
@@ -133,6 +140,7 @@ static void run_scene(GaitRuntime *rt, const char *spec, const char *out_dir, in
     enum { W = 160, H = 120 };
     uint8_t *rgba = malloc(W * H * 4);
     if (!rgba) exit(1);
+    uint32_t rendered = budget == BUDGET_TINY ? 1 : tinfo.keyframe_count;
     for (uint32_t i = 0; i < tinfo.keyframe_count; i++) {
         GaitKeyframe k;
         memset(&k, 0, sizeof k);
@@ -141,6 +149,7 @@ static void run_scene(GaitRuntime *rt, const char *spec, const char *out_dir, in
         printf("keyframe %2u t=%.2fs A=%.3f S=%.3f D=%.3f r=%+.3f ", i, k.time_s, k.aesthetic, k.smoothness, k.diversity, k.reward);
         print_pose(&k.pose);
         printf("\n");
+        if (i >= rendered) continue;
         CHECK(gait_render_view(scene, &k.pose, W, H, 0.0f, rgba, W * H * 4));
         char path[4096];
         snprintf(path, sizeof path, "%s/scene%d_keyframe%02u.png", out_dir, scene_index, i);
@@ -161,9 +170,10 @@ static void run_scene(GaitRuntime *rt, const char *spec, const char *out_dir, in
     GaitShotsRequest sreq;
     memset(&sreq, 0, sizeof sreq);
     sreq.struct_size = sizeof sreq;
-    sreq.k = 5;
+    sreq.k = budget == BUDGET_TINY ? 2 : 5;
     sreq.seed = 7;
-    if (quick) sreq.samples = policy ? 16 : 64;
+    if (budget == BUDGET_QUICK) sreq.samples = policy ? 16 : 64;
+    if (budget == BUDGET_TINY) sreq.samples = 8;
     GaitShots *shots = NULL;
     CHECK(gait_suggest_shots(rt, scene, &sreq, &shots));
     uint32_t count = 0;
@@ -183,15 +193,17 @@ static void run_scene(GaitRuntime *rt, const char *spec, const char *out_dir, in
 }
 
 int main(int argc, char **argv) {
-    int quick = 0, first = 1;
+    enum Budget budget = BUDGET_FULL;
+    int first = 1;
     const char *policy_dir = NULL;
     for (;;) {
-        if (first < argc && strcmp(argv[first], "--quick") == 0) { quick = 1; first += 1; }
+        if (first < argc && strcmp(argv[first], "--quick") == 0) { budget = BUDGET_QUICK; first += 1; }
+        else if (first < argc && strcmp(argv[first], "--tiny") == 0) { budget = BUDGET_TINY; first += 1; }
         else if (first + 1 < argc && strcmp(argv[first], "--policy") == 0) { policy_dir = argv[first + 1]; first += 2; }
         else break;
     }
     if (argc - first < 2) {
-        fprintf(stderr, "usage: %s [--quick] [--policy DIR] OUT_DIR SCENE...\n", argv[0]);
+        fprintf(stderr, "usage: %s [--quick | --tiny] [--policy DIR] OUT_DIR SCENE...\n", argv[0]);
         return 2;
     }
     crc_init();
@@ -200,12 +212,12 @@ int main(int argc, char **argv) {
     memset(&config, 0, sizeof config);
     config.struct_size = sizeof config;
     config.abi_version = GAIT_ABI_VERSION;
-    if (quick) config.aesthetic_size = 64;
+    if (budget != BUDGET_FULL) config.aesthetic_size = 64;
     GaitRuntime *rt = NULL;
     CHECK(gait_runtime_create(&config, &rt));
     GaitPolicy *policy = NULL;
     if (policy_dir) CHECK(gait_policy_load(rt, policy_dir, 1, &policy));
-    for (int i = first + 1; i < argc; i++) run_scene(rt, argv[i], argv[first], i - first - 1, quick, policy);
+    for (int i = first + 1; i < argc; i++) run_scene(rt, argv[i], argv[first], i - first - 1, budget, policy);
     if (policy) CHECK(gait_policy_free(policy));
     CHECK(gait_runtime_destroy(rt));
     return 0;

@@ -1,22 +1,32 @@
-//! What the fuzz targets share: a scratch folder per process and the load options they
-//! load under (docs/architecture.md § Hardening, CONTRIBUTING.md § Fuzzing).
+//! The fuzz targets ([`targets`]), what they share (a scratch folder, the load options
+//! they load under) and the smoke run that replays their corpora in the test profile
+//! ([`smoke`]); docs/architecture.md § Hardening, CONTRIBUTING.md § Fuzz.
 
-use std::path::{Path, PathBuf};
-use std::sync::OnceLock;
+mod c_abi_structs;
+pub mod smoke;
+pub mod targets;
+
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use gait_importers::{AssetAccess, LoadLimits, LoadOptions};
 
-/// A folder of this process's own under the system temp folder, made once. Targets that
-/// need files (the USD reader opens paths) write their input there.
-pub fn scratch_dir() -> &'static Path {
-    static DIR: OnceLock<PathBuf> = OnceLock::new();
-    DIR.get_or_init(|| {
-        let dir = std::env::temp_dir().join(format!("gait-fuzz-{}", std::process::id()));
-        std::fs::create_dir_all(dir.join("scene")).expect("scratch folder");
-        // A file outside the scene's folder: assets that reach it must be refused.
-        std::fs::write(dir.join("outside.bin"), [0u8; 64]).expect("scratch file");
-        dir
-    })
+/// A folder of this thread's own under the system temp folder, made on first use.
+/// Targets that need files (the USD reader opens paths) write their input there; one per
+/// thread, so the smoke test's targets, run side by side, never read each other's files.
+pub fn scratch_dir() -> PathBuf {
+    thread_local! {
+        static DIR: PathBuf = {
+            static NEXT: AtomicUsize = AtomicUsize::new(0);
+            let n = NEXT.fetch_add(1, Ordering::Relaxed);
+            let dir = std::env::temp_dir().join(format!("gait-fuzz-{}-{n}", std::process::id()));
+            std::fs::create_dir_all(dir.join("scene")).expect("scratch folder");
+            // A file outside the scene's folder: assets that reach it must be refused.
+            std::fs::write(dir.join("outside.bin"), [0u8; 64]).expect("scratch file");
+            dir
+        };
+    }
+    DIR.with(PathBuf::clone)
 }
 
 /// Writes `bytes` as `scene/NAME` in the scratch folder and returns its path.

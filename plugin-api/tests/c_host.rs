@@ -112,7 +112,10 @@ fn memcheck(work: &Path, exe: &Path, args: &[std::ffi::OsString], dir: &Path) ->
 }
 
 /// No invalid read or write and no definite leak in memcheck's view, except the
-/// third-party findings listed (with their reasons) in tests/valgrind.supp.
+/// third-party findings listed (with their reasons) in tests/valgrind.supp: a policy
+/// loaded and freed, a tour, a keyframe rendered and a shots call, each at the least work
+/// that makes the call (`--tiny`: memcheck runs lavapipe and the networks some 80 times
+/// slower, and the rollout of a policy alone took 4 minutes under it).
 #[test]
 fn the_c_host_runs_clean_under_valgrind() {
     if !have_valgrind() {
@@ -120,9 +123,10 @@ fn the_c_host_runs_clean_under_valgrind() {
     }
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let (work, exe) = build_host("c-host-valgrind");
-    let args = ["--quick".into(), "--policy".into(), root.join("runtime/tests/data/policy").into_os_string(), work.clone().into_os_string(), "builtin:room".into()];
+    let args = ["--tiny".into(), "--policy".into(), root.join("runtime/tests/data/policy").into_os_string(), work.clone().into_os_string(), "builtin:room".into()];
     let stdout = memcheck(&work, &exe, &args, &root);
-    assert!(stdout.contains("tour: 16 keyframes") && stdout.lines().filter(|l| l.starts_with("shot ")).count() == 5, "{stdout}");
+    assert!(stdout.contains("tour: 16 keyframes") && stdout.lines().filter(|l| l.starts_with("shot ")).count() == 2, "{stdout}");
+    assert!(work.join("scene0_keyframe00.png").is_file(), "the first keyframe's view was not written");
     std::fs::remove_dir_all(&work).ok();
 }
 
@@ -145,8 +149,11 @@ fn the_c_rig_test_tours_builtin_room_on_the_ur3e_and_reads_its_joints() {
 }
 
 /// The rig test under memcheck: the rig desc read, the rig tour's readback into C
-/// buffers, the refusals, with no invalid access and no definite leak.
+/// buffers, the refusals, with no invalid access and no definite leak. Not in the default
+/// run: CI's memcheck subset is one tour, one shots call and one follow (above and below),
+/// and this one takes 3 minutes more; `cargo test --workspace --test c_host -- --ignored`.
 #[test]
+#[ignore = "memcheck subset: run with --ignored (3 minutes on 2 cores)"]
 fn the_c_rig_test_runs_clean_under_valgrind() {
     if !have_valgrind() {
         return;
