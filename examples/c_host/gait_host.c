@@ -8,8 +8,8 @@
  * --quick plans with a small CMA-ES budget, few shot samples and 64-pixel aesthetic views
  * (for tests); without it GAIT's popsize 100 and 240-pixel views. --policy rolls out a trained policy (policy.onnx + policy.json in
  * DIR, used on any scene) instead of planning with CMA-ES. --tiny is the least work that
- * still makes every call (for memcheck, which runs the renderer and the networks some 80
- * times slower): a CMA-ES tour of 4 views a step (the policy, if given, is loaded and freed
+ * still makes every call (for memcheck, under which the renderer and the networks run 70
+ * to 120 times slower): a CMA-ES tour of 4 views a step (the policy, if given, is loaded and freed
  * but not rolled out), one keyframe rendered, two shots from 8 samples.
  * Exit status 0 on success; on any failure the library's message goes to stderr. */
 

@@ -114,8 +114,8 @@ fn memcheck(work: &Path, exe: &Path, args: &[std::ffi::OsString], dir: &Path) ->
 /// No invalid read or write and no definite leak in memcheck's view, except the
 /// third-party findings listed (with their reasons) in tests/valgrind.supp: a policy
 /// loaded and freed, a tour, a keyframe rendered and a shots call, each at the least work
-/// that makes the call (`--tiny`: memcheck runs lavapipe and the networks some 80 times
-/// slower, and the rollout of a policy alone took 4 minutes under it).
+/// that makes the call (`--tiny`: under valgrind lavapipe and the networks run 70 to 120
+/// times slower, and the `--quick` policy tour alone took 220 s).
 #[test]
 fn the_c_host_runs_clean_under_valgrind() {
     if !have_valgrind() {
