@@ -1,8 +1,8 @@
 //! Loading the scene a command names: its load limits and asset access (`--max-*`,
-//! `--allow-outside-assets`), its kind (`--scene-kind`) and the host's role overrides
+//! `--asset-root`, `--allow-outside-assets`), its kind (`--scene-kind`) and the host's role overrides
 //! (`--roles FILE`).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use clap::Args;
@@ -15,10 +15,16 @@ fn parse_kind(s: &str) -> Result<SceneKind, String> {
 }
 
 /// How a scene file is read (docs/architecture.md § Hardening); every default is
-/// [`LoadLimits::default`] and assets only under the scene's folder.
+/// [`LoadLimits::default`] and assets only under the asset root
+/// ([`gait_importers::root_folder`]).
 #[derive(Args, Clone, Debug)]
 pub struct LoadArgs {
-    /// Let the scene read files outside its own folder (absolute paths, `file://`, `..`).
+    /// The folder the scene's assets must lie in (an asset library's root; it must hold
+    /// the scene). Default: the working directory when the scene lies under it (not `/`
+    /// or the home directory), else the scene's folder.
+    #[arg(long, value_name = "DIR")]
+    asset_root: Option<PathBuf>,
+    /// Let the scene read files outside the asset root (absolute paths, `file://`, `..`).
     #[arg(long)]
     allow_outside_assets: bool,
     /// Most bytes of the scene file or of any file it references.
@@ -30,9 +36,12 @@ pub struct LoadArgs {
     /// Most meshes in the scene, instances included.
     #[arg(long, default_value_t = LoadLimits::default().max_instances)]
     max_instances: u64,
-    /// Most bytes of decoded textures (RGBA8) in the scene.
+    /// Most bytes of decoded textures (RGBA8) in the scene, at their kept size.
     #[arg(long, default_value_t = LoadLimits::default().max_texture_bytes)]
     max_texture_bytes: u64,
+    /// Longest side in pixels a texture is kept at (larger ones are filtered down).
+    #[arg(long, default_value_t = LoadLimits::default().max_texture_side)]
+    max_texture_side: u32,
     /// Deepest nesting followed (hierarchies, instancers, references, text).
     #[arg(long, default_value_t = LoadLimits::default().max_nesting_depth)]
     max_nesting_depth: u32,
@@ -51,9 +60,11 @@ impl LoadArgs {
                 max_triangles: self.max_triangles,
                 max_instances: self.max_instances,
                 max_texture_bytes: self.max_texture_bytes,
+                max_texture_side: self.max_texture_side,
                 max_nesting_depth: self.max_nesting_depth,
             },
             assets: if self.allow_outside_assets { AssetAccess::Anywhere } else { AssetAccess::InsideRoot },
+            asset_root: self.asset_root.clone(),
         }
     }
 }

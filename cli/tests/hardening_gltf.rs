@@ -140,7 +140,7 @@ fn buffers_outside_the_scene_folder_are_refused() {
     for (name, uri) in [("passwd", "/etc/passwd"), ("passwd_uri", "file:///etc/passwd"), ("dotdot", "../outside.bin"), ("zero", "/dev/zero")] {
         let scene = scene_dir.join(format!("{name}.gltf"));
         triangle_gltf(&scene, uri);
-        assert_refused(&scene, "is outside the scene's folder");
+        assert_refused(&scene, "is outside the asset root");
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
@@ -233,4 +233,75 @@ fn a_scene_path_that_is_not_a_regular_file_is_refused() {
         assert_refused(&fifo, "not a regular file");
     }
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Eight 11000 × 11000 textures (3.9 GB decoded at full size, under the 4 GiB texture
+/// budget) in a process limited to 6 GB of address space, as an engine may run: each is
+/// decoded in turn and kept filtered down to 1024 a side, so the load ends well, never in
+/// an abort (`memory allocation of … bytes failed`).
+#[test]
+fn eight_huge_textures_load_downscaled_under_a_6_gb_address_space() {
+    let dir = temp_dir("huge_textures");
+    // Stripes, so the PNG is small but every row decodes.
+    let side = 11_000;
+    let stripes = image::RgbImage::from_fn(side, side, |x, _| image::Rgb([(x % 251) as u8, 90, 160]));
+    let mut png = Vec::new();
+    let encoder = image::codecs::png::PngEncoder::new_with_quality(&mut png, image::codecs::png::CompressionType::Fast, image::codecs::png::FilterType::Sub);
+    image::ImageEncoder::write_image(encoder, stripes.as_raw(), side, side, image::ExtendedColorType::Rgb8).unwrap();
+    drop(stripes);
+    let mut images = Vec::new();
+    let mut materials = Vec::new();
+    let mut primitives = Vec::new();
+    for i in 0..8 {
+        std::fs::write(dir.join(format!("t{i}.png")), &png).unwrap();
+        images.push(json!({ "uri": format!("t{i}.png") }));
+        materials.push(json!({ "pbrMetallicRoughness": { "baseColorTexture": { "index": i } } }));
+        primitives.push(json!({ "attributes": { "POSITION": 0, "TEXCOORD_0": 1 }, "material": i }));
+    }
+    let quad = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, -1.0];
+    let uvs = [0.0f32, 1.0, 1.0, 1.0, 1.0, 0.0];
+    let mut bin = le_bytes(&quad);
+    bin.extend_from_slice(&le_bytes(&uvs));
+    std::fs::write(dir.join("t.bin"), &bin).unwrap();
+    let textures: Vec<Value> = (0..8).map(|i| json!({ "source": i })).collect();
+    let scene = dir.join("huge_textures.gltf");
+    write_json(&scene, &json!({
+        "asset": { "version": "2.0" },
+        "buffers": [{ "byteLength": bin.len(), "uri": "t.bin" }],
+        "bufferViews": [{ "buffer": 0, "byteLength": 36 }, { "buffer": 0, "byteOffset": 36, "byteLength": 24 }],
+        "accessors": [
+            { "bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0.0, 0.0, -1.0], "max": [1.0, 0.0, 0.0] },
+            { "bufferView": 1, "componentType": 5126, "count": 3, "type": "VEC2" }
+        ],
+        "scenes": [{ "nodes": [0] }],
+        "nodes": [{ "mesh": 0 }],
+        "meshes": [{ "primitives": primitives }],
+        "materials": materials,
+        "textures": textures,
+        "images": images
+    }));
+    let out = Command::new("sh")
+        .arg("-c")
+        .arg(r#"ulimit -v 6000000; exec "$0" "$@""#)
+        .arg(env!("CARGO_BIN_EXE_gait"))
+        .args(["info", "--json", "--scene"])
+        .arg(&scene)
+        .output()
+        .expect("sh runs");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "killed or failed under 6 GB: {stderr}");
+    let info: Value = serde_json::from_slice(&out.stdout).unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(&out.stdout)));
+    assert_eq!(info["textures"], 8, "{info}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Run from a folder above the scene (the working directory is then the asset root), a
+/// glTF's relative buffers and images are still taken from its own folder.
+#[test]
+fn a_scene_below_the_working_directory_reads_files_beside_it() {
+    let shared = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/scenes");
+    let out = Command::new(env!("CARGO_BIN_EXE_gait")).current_dir(&shared).args(["info", "--json", "--scene", "living-room/furnished_living_room.gltf"]).output().expect("gait runs");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let info: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!((info["triangles"].as_u64(), info["textures"].as_u64().is_some_and(|t| t > 0)), (Some(35_447), true), "{info}");
 }

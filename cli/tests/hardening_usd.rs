@@ -145,7 +145,7 @@ fn hostile_usd_files_exit_1_with_a_clear_error() {
     refused(&bomb, &[], "compressed (zip method 8)");
 
     let zero = write("zero.usda", b"#usda 1.0\ndef Xform \"W\" (references = @/dev/zero@</A>) {}\n");
-    refused(&zero, &[], "outside the scene's folder");
+    refused(&zero, &[], "outside the asset root");
     // Allowed outside the folder, /dev/zero is still not read.
     refused(&zero, &["--allow-outside-assets"], "is not a regular file");
 
@@ -159,4 +159,53 @@ fn hostile_usd_files_exit_1_with_a_clear_error() {
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("/Wrap: mesh skipped: faceVertexCounts sum to more than 2^64"), "{out}");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `gait info --scene SCENE [extra]` run in `dir`: (exit code, stdout, stderr).
+fn gait_info_in(dir: &Path, scene: &str, extra: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_gait")).current_dir(dir).args(["info", "--scene", scene]).args(extra).output().expect("gait runs");
+    (out.status.code().expect("gait exits"), String::from_utf8_lossy(&out.stdout).into_owned(), String::from_utf8_lossy(&out.stderr).into_owned())
+}
+
+/// An asset library in the standard layout (tests/usd_reference/asset_library.py, written
+/// with usd-core): run from the library's root folder, a shot that references
+/// `../../assets/` and components that reference `../geo/` load with the default options;
+/// run from the shot's folder they are refused, unless `--asset-root` names the library;
+/// a layer outside the library stays refused from its root.
+#[test]
+fn an_asset_library_loads_from_its_root_folder() {
+    let python = match std::env::var("GAIT_PYTHON") {
+        Ok(p) if !p.is_empty() => p,
+        _ => {
+            assert!(std::env::var_os("CI").is_none(), "GAIT_PYTHON is not set: this test needs a Python with usd-core");
+            eprintln!("skipped: GAIT_PYTHON is not set (a Python with usd-core)");
+            return;
+        }
+    };
+    let dir = temp_dir("library");
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/usd_reference/asset_library.py");
+    let status = Command::new(&python).arg(script).arg(&dir).status().expect("running GAIT_PYTHON");
+    assert!(status.success(), "asset_library.py failed: {status}");
+    let library = dir.join("library");
+    // 1 floor, 5 table boxes and 2 chairs of 2 boxes, 12 triangles each.
+    let (code, out, err) = gait_info_in(&library, "shots/s010/s010.usda", &[]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("triangles   120"), "{out}");
+
+    let shot_folder = library.join("shots/s010");
+    let (code, _, err) = gait_info_in(&shot_folder, "s010.usda", &[]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("s010.usda") && err.contains("\"../../assets/") && err.contains("outside the asset root") && err.contains("--asset-root"), "{err}");
+    let (code, out, err) = gait_info_in(&shot_folder, "s010.usda", &["--asset-root", "../.."]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("triangles   120"), "{out}");
+
+    let (code, _, err) = gait_info_in(&library, "shots/s010/escape.usda", &[]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("escape.usda") && err.contains("\"../../../outside.usda\"") && err.contains("outside the asset root"), "{err}");
+    // A named root must hold the scene.
+    let (code, _, err) = gait_info_in(&library, "shots/s010/s010.usda", &["--asset-root", "assets"]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("s010.usda") && err.contains("not under the asset root"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
 }

@@ -18,11 +18,9 @@ files inside a ``.usdz`` are the package's own. ``--pattern GLOB`` (repeatable) 
 the roots explicitly instead: exactly the files matching a pattern are planned, whatever
 depends on them, and no dependencies are read.
 
-An asset may use any file of the library: when every layer and texture it uses (pxr's
-UsdUtils.ComputeAllDependencies) lies under FOLDER, it is loaded with gait's
-``allow_outside_assets``, so ``../common/materials.usda`` next to its folder is fine; an
-asset using a file outside FOLDER is loaded with gait's default guard, which refuses it
-(the failure names the file).
+An asset may use any file of the library: FOLDER is gait's ``asset_root``, so
+``../common/materials.usda`` next to its folder is fine, and an asset using a file
+outside FOLDER is refused by gait's load guard (the failure names the file).
 
 A root without geometry (pxr finds no Mesh with points and no implicit UsdGeom shape:
 Cube, Sphere, Cylinder, Cone, Capsule, Plane; payloads loaded, instances expanded) is
@@ -451,10 +449,9 @@ def author_asset(job):
 
     options = job["options"]
     load_options = dict(options["scene"])
-    if job.get("library") and inside_library(job["path"], job["library"]):
-        # Its layers and textures lie in the library, some outside the asset's own folder
-        # (../shared/materials.usda): what gait's load guard refuses by default.
-        load_options["allow_outside_assets"] = True
+    if job.get("library"):
+        # Its layers and textures may lie anywhere in the library (../shared/materials.usda).
+        load_options["asset_root"] = job["library"]
     try:
         scene = gait.Scene.load(job["path"], **load_options)
     except gait.GaitError as e:
@@ -508,28 +505,6 @@ def author_asset(job):
         except Exception as e:  # noqa: BLE001 -- the layer is written; the sheet's failure is reported
             result["reason"] = "contact sheet failed: " + one_line(e)
     return result
-
-
-def inside_library(path, library):
-    """Whether every file the asset at `path` uses (layers and other assets, e.g.
-    textures, as pxr's UsdUtils.ComputeAllDependencies resolves them) lies under
-    `library`. False when pxr cannot tell."""
-    from pxr import UsdUtils
-
-    try:
-        layers, assets, _unresolved = UsdUtils.ComputeAllDependencies(path)
-    except Exception:  # noqa: BLE001 -- then gait's default guard applies
-        return False
-    root = os.path.normcase(os.path.realpath(library))
-    for used in [layer.realPath or layer.identifier for layer in layers] + list(assets):
-        if "[" in used and used.endswith("]"):
-            used = used[: used.index("[")]
-        if not used or not os.path.isabs(used):
-            return False
-        real = os.path.normcase(os.path.realpath(used))
-        if os.path.commonpath([root, real]) != root:
-            return False
-    return True
 
 
 def has_geometry(path):

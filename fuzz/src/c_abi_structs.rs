@@ -80,7 +80,11 @@ pub fn c_abi_structs(data: &[u8]) {
     let fix_str = |p: *const c_char| if p.is_null() { p } else { strings.strings[0].as_ptr() };
     let status = match kind % 9 {
         0 => {
-            let storage = as_struct::<GaitRuntimeConfig>(bytes);
+            let mut storage = as_struct::<GaitRuntimeConfig>(bytes);
+            // `asset_root` is NULL or a C string, as the header requires of a caller.
+            let config = storage.as_mut_ptr().cast::<GaitRuntimeConfig>();
+            // SAFETY: `storage` is 8-aligned and holds at least a whole config.
+            unsafe { (*config).asset_root = fix_str((*config).asset_root) };
             let mut runtime: *mut GaitRuntime = std::ptr::null_mut();
             // SAFETY: `storage` holds `struct_size` readable bytes.
             let status = unsafe { gait::gait_runtime_create(storage.as_ptr().cast(), &mut runtime) };

@@ -21,7 +21,7 @@ pub fn scratch_dir() -> PathBuf {
             let n = NEXT.fetch_add(1, Ordering::Relaxed);
             let dir = std::env::temp_dir().join(format!("gait-fuzz-{}-{n}", std::process::id()));
             std::fs::create_dir_all(dir.join("scene")).expect("scratch folder");
-            // A file outside the scene's folder: assets that reach it must be refused.
+            // A file outside the scene's folder (the asset root): assets that reach it must be refused.
             std::fs::write(dir.join("outside.bin"), [0u8; 64]).expect("scratch file");
             dir
         };
@@ -45,9 +45,11 @@ pub fn options() -> LoadOptions {
             max_triangles: 2_000_000,
             max_instances: 20_000,
             max_texture_bytes: 64 << 20,
+            max_texture_side: 256,
             max_nesting_depth: 64,
         },
         assets: AssetAccess::InsideRoot,
+        asset_root: None,
     }
 }
 

@@ -19,18 +19,53 @@ use crate::{options, sample_subjects, scene_file, small_room, split_files};
 pub type Target = (&'static str, fn(&[u8]));
 
 /// Every target, by the name of its libFuzzer binary.
-pub const TARGETS: [Target; 10] = [
+pub const TARGETS: [Target; 14] = [
     ("c_abi_structs", c_abi_structs),
+    ("dae_import", dae_import),
     ("follow_reference", follow_reference),
     ("gltf_external", gltf_external),
     ("gltf_import", gltf_import),
+    ("obj_import", obj_import),
+    ("ply_import", ply_import),
     ("policy_manifest", policy_manifest),
+    ("stl_import", stl_import),
     ("subject_path", subject_path),
     ("urdf_rig", urdf_rig),
     ("usda_import", usda_import),
     ("usdc_import", usdc_import),
     ("usdz_import", usdz_import),
 ];
+
+/// Bytes as a mesh file named `name` in the scratch scene folder, loaded as a scene.
+fn mesh_file(name: &str, data: &[u8]) {
+    let _ = gait_importers::mesh_file::load_with_options(&scene_file(name, data), &options());
+}
+
+/// Bytes as an STL file (binary or ASCII).
+pub fn stl_import(data: &[u8]) {
+    mesh_file("fuzz.stl", data);
+}
+
+/// Bytes as a PLY file (ASCII or binary).
+pub fn ply_import(data: &[u8]) {
+    mesh_file("fuzz.ply", data);
+}
+
+/// Bytes as a COLLADA file.
+pub fn dae_import(data: &[u8]) {
+    mesh_file("fuzz.dae", data);
+}
+
+/// An OBJ with its MTL and a texture: the input split at each [`crate::FILE_SEPARATOR`]
+/// into `fuzz.obj`, `fuzz.mtl` and `t.png` beside it, so `mtllib` and `map_Kd` lines
+/// reach the files (and `../outside.bin` the asset root).
+pub fn obj_import(data: &[u8]) {
+    let mut parts = split_files(data).into_iter();
+    let obj = parts.next().unwrap_or_default();
+    scene_file("fuzz.mtl", parts.next().unwrap_or_default());
+    scene_file("t.png", parts.next().unwrap_or_default());
+    mesh_file("fuzz.obj", obj);
+}
 
 /// Bytes as a glTF / GLB (JSON, or GLB when they start with the `glTF` magic) and wrapped
 /// as the JSON chunk of a well-formed GLB container. Animated nodes become moving

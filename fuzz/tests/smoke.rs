@@ -73,4 +73,4 @@ macro_rules! smoke_tests {
     };
 }
 
-smoke_tests!(c_abi_structs, follow_reference, gltf_external, gltf_import, policy_manifest, subject_path, urdf_rig, usda_import, usdc_import, usdz_import);
+smoke_tests!(c_abi_structs, dae_import, follow_reference, gltf_external, gltf_import, obj_import, ply_import, policy_manifest, stl_import, subject_path, urdf_rig, usda_import, usdc_import, usdz_import);

@@ -41,7 +41,7 @@ pub struct SceneOptions {
     pub scene_kind: Option<SceneKind>,
     /// Load limits and which files the scene may read (files only; a built-in or
     /// host-built scene ignores it). Default: [`gait_importers::LoadOptions::default`],
-    /// assets only under the scene's folder.
+    /// assets only under the asset root ([`gait_importers::root_folder`]).
     pub load: gait_importers::LoadOptions,
     /// Moving subjects to add (the built-in figure, instances on a path), after those the
     /// file animates. Default none.

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use gait_host::prelude::*;
 use gait_runtime::plan::RigTrack;
-use gait_runtime::rig::{Rig, RigConstraint, RigConstraintOptions};
+use gait_runtime::rig::{LinkShape, Rig, RigConstraint, RigConstraintOptions};
 use glam::Vec3;
 
 fn shared(name: &str) -> PathBuf {
@@ -125,4 +125,115 @@ fn a_rig_that_reaches_nothing_or_cannot_be_read_is_refused_by_name() {
     assert!(e.contains("rig_base") && e.contains("not finite"), "{e}");
     let e = quick(RigSpec { camera_link: Some("lens".into()), ..ur3e([2.6, 0.8, 2.5], 0.0) }).unwrap_err().to_string();
     assert!(e.contains("\"lens\" is not a link"), "{e}");
+}
+
+/// The 8 corners and 12 outward triangles of the box `lo`..`hi`.
+fn box_mesh(lo: Vec3, hi: Vec3) -> (Vec<Vec3>, Vec<[u32; 3]>) {
+    let corners = (0..8).map(|i| Vec3::new(if i & 1 == 0 { lo.x } else { hi.x }, if i & 2 == 0 { lo.y } else { hi.y }, if i & 4 == 0 { lo.z } else { hi.z })).collect();
+    let quads = [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]];
+    (corners, quads.iter().flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]]).collect())
+}
+
+fn binary_stl((corners, triangles): &(Vec<Vec3>, Vec<[u32; 3]>)) -> Vec<u8> {
+    let mut out = vec![0u8; 80];
+    out.extend((triangles.len() as u32).to_le_bytes());
+    for t in triangles {
+        out.extend([0f32; 3].iter().flat_map(|v| v.to_le_bytes()));
+        out.extend(t.iter().flat_map(|&i| corners[i as usize].to_array()).flat_map(f32::to_le_bytes));
+        out.extend([0u8; 2]);
+    }
+    out
+}
+
+fn obj((corners, triangles): &(Vec<Vec3>, Vec<[u32; 3]>)) -> String {
+    let v: String = corners.iter().map(|p| format!("v {} {} {}\n", p.x, p.y, p.z)).collect();
+    let f: String = triangles.iter().map(|t| format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1)).collect();
+    format!("o column\n{v}{f}")
+}
+
+/// A COLLADA file of one box, in centimeters with +Z up, under a node that moves it
+/// by `offset_cm`.
+fn dae_z_up_cm((corners, triangles): &(Vec<Vec3>, Vec<[u32; 3]>), offset_cm: Vec3) -> String {
+    let floats: Vec<String> = corners.iter().flat_map(|p| p.to_array()).map(|v| v.to_string()).collect();
+    let p: Vec<String> = triangles.iter().flatten().map(u32::to_string).collect();
+    format!(
+        r##"<?xml version="1.0" encoding="utf-8"?>
+<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+  <asset><unit name="centimeter" meter="0.01"/><up_axis>Z_UP</up_axis></asset>
+  <library_geometries>
+    <geometry id="head-mesh" name="head">
+      <mesh>
+        <source id="head-positions">
+          <float_array id="head-positions-array" count="{}">{}</float_array>
+          <technique_common><accessor source="#head-positions-array" count="8" stride="3"><param name="X" type="float"/><param name="Y" type="float"/><param name="Z" type="float"/></accessor></technique_common>
+        </source>
+        <vertices id="head-vertices"><input semantic="POSITION" source="#head-positions"/></vertices>
+        <triangles count="{}"><input semantic="VERTEX" source="#head-vertices" offset="0"/><p>{}</p></triangles>
+      </mesh>
+    </geometry>
+  </library_geometries>
+  <library_visual_scenes>
+    <visual_scene id="scene">
+      <node id="head" name="head"><translate>{} {} {}</translate><instance_geometry url="#head-mesh"/></node>
+    </visual_scene>
+  </library_visual_scenes>
+  <scene><instance_visual_scene url="#scene"/></scene>
+</COLLADA>
+"##,
+        floats.len(),
+        floats.join(" "),
+        triangles.len(),
+        p.join(" "),
+        offset_cm.x,
+        offset_cm.y,
+        offset_cm.z
+    )
+}
+
+/// The crane with three of its collision shapes as mesh files of the same size: the dolly
+/// a binary STL, the column an OBJ, the camera head a COLLADA file in centimeters with +Z
+/// up. Its link boxes are the meshes' extents in meters (in the link's +Z-up frame, and
+/// in the +Y-up world once the rig stands there), and it tours builtin:apartment with
+/// every check of the crane made of boxes.
+#[test]
+fn a_crane_with_stl_obj_and_dae_link_meshes_tours_within_its_limits() {
+    let dir = std::env::temp_dir().join(format!("gait-rig-meshes-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("dolly.stl"), binary_stl(&box_mesh(Vec3::new(-0.25, -0.25, 0.0), Vec3::new(0.25, 0.25, 0.2)))).unwrap();
+    std::fs::write(dir.join("column.obj"), obj(&box_mesh(Vec3::new(-0.06, -0.06, 0.0), Vec3::new(0.06, 0.06, 1.0)))).unwrap();
+    // 16 x 9 x 8 cm centred on the origin, moved 5 cm forward by its node.
+    std::fs::write(dir.join("head.dae"), dae_z_up_cm(&box_mesh(Vec3::new(-8.0, -4.5, -4.0), Vec3::new(8.0, 4.5, 4.0)), Vec3::new(5.0, 0.0, 0.0))).unwrap();
+    let urdf = std::fs::read_to_string(own("crane.urdf")).unwrap();
+    let mesh = |file: &str| format!(r#"<origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="{file}"/></geometry>"#);
+    let urdf = urdf
+        .replacen("<origin xyz=\"0 0 0.1\" rpy=\"0 0 0\"/>\n      <geometry><box size=\"0.5 0.5 0.2\"/></geometry>", &mesh("dolly.stl"), 1)
+        .replacen("<origin xyz=\"0 0 0.5\" rpy=\"0 0 0\"/>\n      <geometry><cylinder radius=\"0.06\" length=\"1.0\"/></geometry>", &mesh("column.obj"), 1)
+        .replacen("<origin xyz=\"0.05 0 0\" rpy=\"0 0 0\"/>\n      <geometry><box size=\"0.16 0.09 0.08\"/></geometry>", &mesh("head.dae"), 1);
+    assert_eq!(urdf.matches("<mesh filename").count(), 3, "the crane's shapes were replaced");
+    std::fs::write(dir.join("crane_meshes.urdf"), urdf).unwrap();
+
+    let spec = RigSpec { base_position: [1.0, 0.0, 1.5], ..RigSpec::new(dir.join("crane_meshes.urdf")) };
+    let rig = spec.load().unwrap_or_else(|e| panic!("{e}"));
+    let q0 = vec![0.0; rig.dof_count()];
+    let world = rig.link_transforms(&q0);
+    let expected = [
+        ("dolly_link", Vec3::new(-0.25, -0.25, 0.0), Vec3::new(0.25, 0.25, 0.2)),
+        ("column_link", Vec3::new(-0.06, -0.06, 0.0), Vec3::new(0.06, 0.06, 1.0)),
+        ("head_tilt_link", Vec3::new(-0.03, -0.045, -0.04), Vec3::new(0.13, 0.045, 0.04)),
+    ];
+    for (name, lo, hi) in expected {
+        let i = rig.links.iter().position(|l| l.name == name).unwrap();
+        let [LinkShape::Mesh { origin, positions, .. }] = &rig.links[i].shapes[..] else { panic!("{name}: {:?}", rig.links[i].shapes) };
+        let local: Vec<Vec3> = positions.iter().map(|&p| origin.transform_point3(p)).collect();
+        let (min, max) = local.iter().fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(a, b), &p| (a.min(p), b.max(p)));
+        assert!((min - lo).abs().max_element() < 1e-5 && (max - hi).abs().max_element() < 1e-5, "{name}: {min} .. {max} in the link frame, expected {lo} .. {hi}");
+        // In the world, +Y up: the link's +Z extent is the world's height.
+        let (wmin, wmax) = local.iter().map(|&p| world[i].transform_point3(p)).fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(a, b), p| (a.min(p), b.max(p)));
+        assert!(((wmax.y - wmin.y) - (hi.z - lo.z)).abs() < 1e-4, "{name}: world height {} .. {}", wmin.y, wmax.y);
+    }
+    let host = HostScene::load("builtin:apartment", &SceneOptions::default()).unwrap();
+    let tour = rig_tour(&host, &spec, 2);
+    assert_rig_tour(&host, &spec, &tour);
+    std::fs::remove_dir_all(&dir).ok();
 }

@@ -4,7 +4,7 @@
 //! here produces a [`gait_runtime::Scene`] in +Y-up meters.
 //!
 //! [`load_scene`] is the one entry point most hosts need: it takes a path (`.gltf`,
-//! `.glb`, `.usd`, `.usda`, `.usdc`, `.usdz`) or a built-in name (`builtin:apartment`,
+//! `.glb`, `.usd`, `.usda`, `.usdc`, `.usdz`, `.obj`, `.stl`, `.ply`, `.dae`) or a built-in name (`builtin:apartment`,
 //! `builtin:room?seed=7`).
 
 use std::path::{Path, PathBuf};
@@ -15,20 +15,27 @@ pub mod assets;
 pub mod builtin;
 pub mod gltf;
 pub mod limits;
+pub mod mesh_file;
+mod texture;
 pub mod urdf;
 pub mod usd;
 
-pub use assets::{AssetAccess, AssetError, AssetRoot};
+pub use assets::{root_folder, AssetAccess, AssetError, AssetRoot};
 pub use limits::{Limit, LimitError, LoadBudget, LoadLimits};
+pub use mesh_file::{MeshFileError, MeshFormat};
 
 /// How one scene load may read and how much it may build: the one options object every
 /// host (CLI, C ABI, Python) fills in (docs/architecture.md § Hardening).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct LoadOptions {
     /// Size budgets, checked as the scene grows.
     pub limits: LoadLimits,
     /// Which files besides the scene file it may read.
     pub assets: AssetAccess,
+    /// The folder its assets must lie in (an asset library's root), which must hold the
+    /// scene file. Default none: the working directory when the scene lies under it,
+    /// else the scene file's folder ([`root_folder`]).
+    pub asset_root: Option<PathBuf>,
 }
 
 /// Why a scene could not be loaded. Every variant names the file (or builtin name) and
@@ -41,11 +48,14 @@ pub enum ImportError {
     /// A USD layer or package failed to load.
     #[error(transparent)]
     Usd(#[from] usd::UsdError),
+    /// An STL, OBJ, PLY or COLLADA file failed to load.
+    #[error(transparent)]
+    MeshFile(#[from] mesh_file::MeshFileError),
     /// A `builtin:` name was not understood.
     #[error(transparent)]
     Builtin(#[from] builtin::BuiltinError),
     /// The extension is none we read.
-    #[error("{}: unknown scene format (expected .gltf, .glb, .usd, .usda, .usdc, .usdz or builtin:NAME)", path.display())]
+    #[error("{}: unknown scene format (expected .gltf, .glb, .usd, .usda, .usdc, .usdz, .obj, .stl, .ply, .dae or builtin:NAME)", path.display())]
     UnknownFormat {
         /// The path as given.
         path: PathBuf,
@@ -86,6 +96,7 @@ pub fn load_scene_with(spec: &str, options: &LoadOptions) -> Result<Scene, Impor
     let mut scene = match ext.as_deref() {
         Some("gltf" | "glb") => gltf::load_with_options(path, options)?,
         Some("usd" | "usda" | "usdc" | "usdz") => usd::load_with_options(path, options)?,
+        Some("obj" | "stl" | "ply" | "dae") => mesh_file::load_with_options(path, options)?,
         _ => return Err(ImportError::UnknownFormat { path: path.to_path_buf() }),
     };
     // Roles the asset's author wrote down beat what the runtime infers.

@@ -19,8 +19,14 @@ pub struct LoadLimits {
     pub max_triangles: u64,
     /// Meshes (instances included) in the whole scene. Default 1 million.
     pub max_instances: u64,
-    /// Decoded texture bytes (RGBA8) in the whole scene. Default 4 GiB.
+    /// Decoded texture bytes (RGBA8) in the whole scene, counted at the size each texture
+    /// is kept at (after [`max_texture_side`](Self::max_texture_side)). Default 4 GiB.
     pub max_texture_bytes: u64,
+    /// Longest side, in pixels, a texture is kept at: a larger image is decoded, then
+    /// box-filtered down to fit (aspect ratio kept), one image at a time per decoder
+    /// thread. Default 1024: the renderer draws views a few hundred pixels a side, so
+    /// more texels are never seen, and eight 11000² textures would need 3.9 GB.
+    pub max_texture_side: u32,
     /// Depth of any nesting the loaders follow: prim and node hierarchies, instancer and
     /// reference chains, text nesting. Default 256.
     pub max_nesting_depth: u32,
@@ -33,6 +39,7 @@ impl Default for LoadLimits {
             max_triangles: 50_000_000,
             max_instances: 1_000_000,
             max_texture_bytes: 4 << 30,
+            max_texture_side: 1024,
             max_nesting_depth: 256,
         }
     }
@@ -111,6 +118,13 @@ impl LoadBudget {
     pub fn add_texture_bytes(&mut self, file: &Path, bytes: u64) -> Result<(), LimitError> {
         self.texture_bytes = charge(file, Limit::TextureBytes, self.texture_bytes, bytes, self.limits.max_texture_bytes)?;
         Ok(())
+    }
+
+    /// Checks that one image of `bytes` decoded at full size (RGBA8) fits
+    /// `max_texture_bytes`: the decode is transient (the texture is kept smaller, and
+    /// charged at that size), but it must fit all the same.
+    pub fn check_texture_decode(&self, file: &Path, bytes: u64) -> Result<(), LimitError> {
+        check(file, Limit::TextureBytes, bytes, self.limits.max_texture_bytes)
     }
 
     /// Checks that a file or entry of `bytes` may be read.

@@ -1,8 +1,8 @@
 //! URDF camera rigs in, through `urdf-rs`, as a runtime [`Rig`] (docs/architecture.md
 //! § Rigs): links, revolute / continuous / prismatic / fixed joints with their limits,
-//! collision geometry (box, cylinder, sphere, and meshes in the formats this crate
-//! reads), several descriptions composed (a camera's URDF mounted on an arm's flange),
-//! `package://NAME/…` URIs resolved through a package map as ROS and Drake resolve them.
+//! collision geometry (box, cylinder, sphere, and meshes in the formats this crate reads:
+//! glTF, USD, STL, OBJ, PLY, COLLADA), several descriptions composed (a camera's URDF
+//! mounted on an arm's flange), `package://NAME/…` URIs resolved through a package map as ROS and Drake resolve them.
 //!
 //! URDF is +Z up in meters and radians, as a [`Rig`]'s own frame; [`RigBase`] stands it
 //! in the world.
@@ -11,7 +11,11 @@ use std::collections::BTreeMap;
 use std::path::{Component, Path, PathBuf};
 
 use gait_runtime::rig::{CameraConvention, JointKind, LinkShape, Rig, RigBase, RigError, RigJoint, RigLink};
+use gait_runtime::{SourceFrame, UpAxis};
 use glam::{Affine3A, EulerRot, Quat, Vec3};
+
+/// The frame of a link's coordinates, in which frameless mesh files are read.
+const LINK_FRAME: SourceFrame = SourceFrame { up_axis: UpAxis::Z, meters_per_unit: 1.0 };
 
 /// How to read a rig.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -219,7 +223,13 @@ fn shape(path: &Path, link: &str, c: &urdf_rs::Collision, options: &RigOptions) 
         urdf_rs::Geometry::Mesh { filename, scale } => {
             let fail = |reason: String| UrdfError::Mesh { path: path.to_path_buf(), link: link.into(), uri: filename.clone(), reason };
             let file = resolve_uri(path, filename, &options.packages).map_err(fail)?;
-            let scene = crate::load_scene(&file.display().to_string()).map_err(|e| fail(format!("{}: {e}", file.display())))?;
+            // STL, OBJ and PLY carry no frame: their coordinates are the link's own (+Z up,
+            // meters), as ROS reads them; COLLADA's <unit> and <up_axis> still apply.
+            let loaded = match crate::MeshFormat::of_path(&file) {
+                Some(_) => crate::mesh_file::load_in_frame(&file, &crate::LoadOptions::default(), LINK_FRAME).map_err(crate::ImportError::from),
+                None => crate::load_scene(&file.display().to_string()),
+            };
+            let scene = loaded.map_err(|e| fail(format!("{}: {e}", file.display())))?;
             let scale = Vec3::from(scale.as_ref().map_or([1.0; 3], |s| s.0).map(|v| v as f32));
             // Our importers return +Y-up meters; the link frame is URDF's +Z up.
             let y_up_to_z_up = glam::Mat3::from_cols(Vec3::X, Vec3::Z, Vec3::NEG_Y);

@@ -1,5 +1,5 @@
 //! Hostile glTF files are refused with a clear error before they exhaust memory or read
-//! outside the scene's folder (docs/architecture.md § Hardening). Every probe file is
+//! outside the asset root (docs/architecture.md § Hardening). Every probe file is
 //! written by the test itself.
 
 mod gltf_support;
@@ -20,7 +20,7 @@ fn temp_dir(test: &str) -> PathBuf {
 }
 
 fn options(limits: LoadLimits, assets: AssetAccess) -> LoadOptions {
-    LoadOptions { limits, assets }
+    LoadOptions { limits, assets, asset_root: None }
 }
 
 fn anywhere() -> LoadOptions {
@@ -214,7 +214,7 @@ fn buffers_outside_the_scene_folder_are_refused_by_default() {
         let path = scene_dir.join(format!("{name}.gltf"));
         triangle_gltf(&path, &uri);
         match asset_err(&path, &LoadOptions::default()) {
-            e @ AssetError::OutsideRoot { .. } => assert!(e.to_string().contains("outside the scene's folder"), "{e}"),
+            e @ AssetError::OutsideRoot { .. } => assert!(e.to_string().contains("outside the asset root"), "{e}"),
             e => panic!("{name}: {e}"),
         }
         // The host may trust the scene: then the same regular file is read.
@@ -448,6 +448,18 @@ fn a_png_claiming_huge_dimensions_is_refused_before_decoding() {
     assert_eq!((scene.textures[0].width, scene.textures[0].height), (64, 64));
     let e = limit_err(&small, &tex(64 * 64 * 4 - 1));
     assert_eq!((e.limit, e.needed), (Limit::TextureBytes, 64 * 64 * 4));
+
+    // A texture larger than max_texture_side is kept filtered down to it, aspect kept;
+    // its full-size decode must fit max_texture_bytes all the same.
+    std::fs::write(dir.join("wide.png"), png(2000, 500, noise)).unwrap();
+    let wide = dir.join("wide.gltf");
+    textured_gltf(&wide, json!({ "uri": "wide.png" }));
+    assert_eq!(limit_err(&wide, &tex(2000 * 500 * 4 - 1)).needed, 2000 * 500 * 4);
+    let scene = gltf::load_with_options(&wide, &tex(2000 * 500 * 4)).unwrap();
+    assert_eq!((scene.textures[0].width, scene.textures[0].height, scene.textures[0].rgba8.len()), (1024, 256, 1024 * 256 * 4));
+    let side = |max_texture_side| options(LoadLimits { max_texture_side, ..LoadLimits::default() }, AssetAccess::InsideRoot);
+    let scene = gltf::load_with_options(&wide, &side(64)).unwrap();
+    assert_eq!((scene.textures[0].width, scene.textures[0].height), (64, 16));
 
     // An image file above max_file_bytes is not read.
     let size = std::fs::metadata(dir.join("small.png")).unwrap().len();

@@ -471,7 +471,7 @@ fn assets_outside_the_root_are_refused_unless_allowed() {
         let path = write(&dir, name, text);
         let (e, msg) = load_err(&path, &LoadOptions::default());
         assert!(matches!(e, UsdError::Asset(AssetError::OutsideRoot { .. })), "{name}: {e:?}");
-        assert!(msg.contains("is outside the scene's folder") && msg.contains(asset), "{name}: {msg}");
+        assert!(msg.contains("is outside the asset root") && msg.contains(asset), "{name}: {msg}");
     }
     // Allowed: the outside layer is read; /dev/zero is still refused, as not a regular file.
     assert_eq!(usd::load_with_options(&dir.join("sublayer.usda"), &anywhere).unwrap().meshes.len(), 1);
@@ -486,7 +486,7 @@ fn assets_outside_the_root_are_refused_unless_allowed() {
     );
     let path = write(&dir, "texture.usda", tex);
     let (_, msg) = load_err(&path, &LoadOptions::default());
-    assert!(msg.contains("\"../tex.png\"") && msg.contains("outside the scene's folder"), "{msg}");
+    assert!(msg.contains("\"../tex.png\"") && msg.contains("outside the asset root"), "{msg}");
 
     // A symlink inside the root that points outside it.
     #[cfg(unix)]

@@ -17,7 +17,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use gait_importers::{usd, AssetAccess, LoadOptions};
+use gait_importers::{usd, LoadOptions};
 use glam::Vec3;
 use serde_json::Value;
 
@@ -82,6 +82,11 @@ fn triangles_match_pxr() {
     let json: Value = serde_json::from_str(&std::fs::read_to_string(out.join("reference.json")).unwrap()).unwrap();
     let authored: Vec<String> = json["authored"].as_array().unwrap().iter().map(|v| v.as_str().unwrap().to_string()).collect();
 
+    // Files of the working group's library load under its root; the stages authored here
+    // under their output folder (the texture they read lies beside them).
+    let wg_root = wg.parent().unwrap().canonicalize().unwrap();
+    let library_root = LoadOptions { asset_root: Some(wg_root.clone()), ..LoadOptions::default() };
+    let authored_root = LoadOptions { asset_root: Some(out.clone()), ..LoadOptions::default() };
     let mut passed = Vec::new();
     let mut errored = Vec::new();
     let mut failures = Vec::new();
@@ -89,9 +94,10 @@ fn triangles_match_pxr() {
     for entry in json["entries"].as_array().unwrap() {
         let file = entry["file"].as_str().unwrap();
         let short = file.rsplit('/').take(2).collect::<Vec<_>>().into_iter().rev().collect::<Vec<_>>().join("/");
-        // pxr reads assets anywhere; so does this comparison (the working group's
-        // `*_parent_folder` cases reach `..` on purpose; the default refuses them).
-        let loaded = usd::load_with_options(Path::new(file), &LoadOptions { assets: AssetAccess::Anywhere, ..LoadOptions::default() });
+        // Loaded as a user would from the library's root folder: the library is the asset
+        // root (the working group's `*_parent_folder` cases reach `..` inside it).
+        let in_wg = Path::new(file).canonicalize().is_ok_and(|f| f.starts_with(&wg_root));
+        let loaded = usd::load_with_options(Path::new(file), if in_wg { &library_root } else { &authored_root });
         if let Some(err) = entry["error"].as_str() {
             match loaded {
                 Err(e) => {

@@ -41,9 +41,9 @@
 // shots in a learned style: style models (`gait_style_model_load`,
 // `gait_style_model_info`, `gait_style_model_style_name`, `gait_style_model_free`),
 // `gait_imitate` (a follow handle) and `gait_follow_imitation_info`. 9: `path_assist`
-// in `GaitImitateRequest`. Existing functions are unchanged and a struct only grows
+// in `GaitImitateRequest`. 10: `asset_root` in `GaitRuntimeConfig`. Existing functions are unchanged and a struct only grows
 // at its end, so older callers are served as before.
-#define GAIT_ABI_VERSION 9
+#define GAIT_ABI_VERSION 10
 
 // The oldest ABI whose callers this library serves: their smaller structs are read
 // with the newer fields at their defaults.
@@ -773,12 +773,20 @@ typedef struct GaitRuntimeConfig {
   // ≥ 1); 0: 256. (ABI 4)
   uint32_t max_nesting_depth;
   // Nonzero: a scene file may read assets anywhere the process can; zero: only regular
-  // files under the scene file's folder. (ABI 4)
+  // files under the asset root (`asset_root`). (ABI 4)
   uint32_t allow_outside_assets;
   // The kind of every scene this runtime loads or builds (a `GaitSceneKind`): its
   // camera domain, judge and built-in policy; `GAIT_SCENE_KIND_AUTO` (0): detected
   // from each scene's geometry. (ABI 5)
   uint32_t scene_kind;
+  // The folder every scene file's assets must lie in (an asset library's root, UTF-8,
+  // relative to the working directory; it must hold the scene file), copied at
+  // creation; NULL: the working directory when the scene lies under it (not `/` or the
+  // home directory), else the scene file's folder. (ABI 10)
+  const char *asset_root;
+  // Longest side in pixels a texture is kept at, larger ones filtered down (≥ 1); 0:
+  // 1024. (ABI 10)
+  uint32_t max_texture_side;
 } GaitRuntimeConfig;
 
 // How `gait_scene_begin` interprets the meshes that follow.
@@ -1305,7 +1313,8 @@ uint32_t gait_abi_version(void);
 // new handle; the caller owns it and frees it with `gait_runtime_destroy`.
 //
 // # Safety
-// `config` is NULL or points to a `GaitRuntimeConfig`; `out` points to writable storage.
+// `config` is NULL or points to a `GaitRuntimeConfig` whose `asset_root` is NULL or a
+// NUL-terminated string; `out` points to writable storage.
 enum GaitStatus gait_runtime_create(const struct GaitRuntimeConfig *config, struct GaitRuntime **out);
 
 // Frees a runtime and everything created from it (scenes, builders, policies, tours,

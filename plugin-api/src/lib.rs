@@ -69,9 +69,9 @@ pub use subject::{gait_scene_add_figure, gait_scene_add_path_subject, GaitFigure
 /// shots in a learned style: style models (`gait_style_model_load`,
 /// `gait_style_model_info`, `gait_style_model_style_name`, `gait_style_model_free`),
 /// `gait_imitate` (a follow handle) and `gait_follow_imitation_info`. 9: `path_assist`
-/// in `GaitImitateRequest`. Existing functions are unchanged and a struct only grows
+/// in `GaitImitateRequest`. 10: `asset_root` in `GaitRuntimeConfig`. Existing functions are unchanged and a struct only grows
 /// at its end, so older callers are served as before.
-pub const GAIT_ABI_VERSION: u32 = 9;
+pub const GAIT_ABI_VERSION: u32 = 10;
 
 /// The oldest ABI whose callers this library serves: their smaller structs are read
 /// with the newer fields at their defaults.

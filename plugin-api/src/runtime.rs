@@ -1,13 +1,14 @@
 //! The runtime handle: settings shared by everything created from it.
 
 use std::ffi::c_char;
+use std::path::PathBuf;
 
 use gait_host::SceneOptions;
 use gait_runtime::SceneKind;
 use gait_importers::{AssetAccess, LoadLimits, LoadOptions};
 
-use crate::abi::{read_struct, Versioned};
-use crate::error::{guard, out_ptr, FfiError, FfiResult, GaitStatus};
+use crate::abi::{holds, read_struct, Versioned};
+use crate::error::{guard, out_ptr, string_arg, FfiError, FfiResult, GaitStatus};
 use crate::handle::{self, Call, Object};
 
 /// Opaque runtime handle. Create with `gait_runtime_create`, free with
@@ -47,15 +48,23 @@ pub struct GaitRuntimeConfig {
     /// ≥ 1); 0: 256. (ABI 4)
     pub max_nesting_depth: u32,
     /// Nonzero: a scene file may read assets anywhere the process can; zero: only regular
-    /// files under the scene file's folder. (ABI 4)
+    /// files under the asset root (`asset_root`). (ABI 4)
     pub allow_outside_assets: u32,
     /// The kind of every scene this runtime loads or builds (a `GaitSceneKind`): its
     /// camera domain, judge and built-in policy; `GAIT_SCENE_KIND_AUTO` (0): detected
     /// from each scene's geometry. (ABI 5)
     pub scene_kind: u32,
+    /// The folder every scene file's assets must lie in (an asset library's root, UTF-8,
+    /// relative to the working directory; it must hold the scene file), copied at
+    /// creation; NULL: the working directory when the scene lies under it (not `/` or the
+    /// home directory), else the scene file's folder. (ABI 10)
+    pub asset_root: *const c_char,
+    /// Longest side in pixels a texture is kept at, larger ones filtered down (≥ 1); 0:
+    /// 1024. (ABI 10)
+    pub max_texture_side: u32,
 }
 
-// SAFETY: repr(C), struct_size first, plain integers and floats.
+// SAFETY: repr(C), struct_size first, plain integers, floats and a raw pointer.
 unsafe impl Versioned for GaitRuntimeConfig {
     const NAME: &'static str = "GaitRuntimeConfig";
     const MIN_SIZE: usize = std::mem::offset_of!(GaitRuntimeConfig, max_file_bytes);
@@ -130,19 +139,30 @@ fn or_default<T: PartialEq + Default>(value: T, default: T) -> T {
 }
 
 /// The load options of `c`: the importers' default for every limit left at 0.
-fn load_options(c: &GaitRuntimeConfig) -> LoadOptions {
+///
+/// # Safety
+/// `c.asset_root`, where `c` covers it, is NULL or a NUL-terminated string.
+unsafe fn load_options(c: &GaitRuntimeConfig) -> FfiResult<LoadOptions> {
     let d = LoadLimits::default();
     let limits = LoadLimits {
         max_file_bytes: or_default(c.max_file_bytes, d.max_file_bytes),
         max_triangles: or_default(c.max_triangles, d.max_triangles),
         max_instances: or_default(c.max_instances, d.max_instances),
         max_texture_bytes: or_default(c.max_texture_bytes, d.max_texture_bytes),
+        max_texture_side: or_default(c.max_texture_side, d.max_texture_side),
         max_nesting_depth: or_default(c.max_nesting_depth, d.max_nesting_depth),
     };
-    LoadOptions { limits, assets: if c.allow_outside_assets != 0 { AssetAccess::Anywhere } else { AssetAccess::InsideRoot } }
+    let root = if holds(c, std::mem::offset_of!(GaitRuntimeConfig, asset_root) + std::mem::size_of::<*const c_char>()) { c.asset_root } else { std::ptr::null() };
+    // SAFETY: NULL or NUL-terminated by the caller's contract.
+    let asset_root = if root.is_null() { None } else { Some(PathBuf::from(unsafe { string_arg(root, "config->asset_root") }?)) };
+    Ok(LoadOptions { limits, assets: if c.allow_outside_assets != 0 { AssetAccess::Anywhere } else { AssetAccess::InsideRoot }, asset_root })
 }
 
-fn create(config: Option<GaitRuntimeConfig>) -> FfiResult<RuntimeState> {
+/// The runtime `config` describes.
+///
+/// # Safety
+/// As [`load_options`].
+unsafe fn create(config: Option<GaitRuntimeConfig>) -> FfiResult<RuntimeState> {
     let mut options = SceneOptions::default();
     if let Some(c) = config {
         let (oldest, current) = (crate::GAIT_ABI_VERSION_MIN, crate::GAIT_ABI_VERSION);
@@ -151,7 +171,8 @@ fn create(config: Option<GaitRuntimeConfig>) -> FfiResult<RuntimeState> {
         }
         options.aesthetic_size = or_default(c.aesthetic_size, options.aesthetic_size);
         options.clearance_m = or_default(c.clearance_m, options.clearance_m);
-        options.load = load_options(&c);
+        // SAFETY: forwarded contract.
+        options.load = unsafe { load_options(&c) }?;
         options.scene_kind = scene_kind_arg(c.scene_kind, "config->scene_kind")?;
     }
     // The host layer checks the ranges, as for every front end.
@@ -163,14 +184,16 @@ fn create(config: Option<GaitRuntimeConfig>) -> FfiResult<RuntimeState> {
 /// new handle; the caller owns it and frees it with `gait_runtime_destroy`.
 ///
 /// # Safety
-/// `config` is NULL or points to a `GaitRuntimeConfig`; `out` points to writable storage.
+/// `config` is NULL or points to a `GaitRuntimeConfig` whose `asset_root` is NULL or a
+/// NUL-terminated string; `out` points to writable storage.
 #[no_mangle]
 pub unsafe extern "C" fn gait_runtime_create(config: *const GaitRuntimeConfig, out: *mut *mut GaitRuntime) -> GaitStatus {
     guard("gait_runtime_create", || {
         // SAFETY (both): valid or NULL by contract.
         let out = unsafe { out_ptr(out) }?;
         let config = if config.is_null() { None } else { Some(unsafe { read_struct(config, "config") }?) };
-        let state = create(config)?;
+        // SAFETY: the config's strings are valid by the contract above.
+        let state = unsafe { create(config) }?;
         let key = Call::new().insert(0, Object::Runtime(std::sync::Arc::new(state)))?;
         // SAFETY: checked non-null and aligned above.
         unsafe { *out = handle::ptr(key) };

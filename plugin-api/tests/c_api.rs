@@ -585,3 +585,21 @@ fn scene_kinds_are_reported_and_set_per_runtime_and_per_built_scene() {
         assert_eq!(gait_runtime_destroy(rt), GaitStatus::Ok);
     }
 }
+
+/// OBJ (with its MTL), STL and PLY files load through `gait_scene_load` like any scene:
+/// the test data under tests/data/meshes, with its triangle counts and object kind.
+#[test]
+fn obj_stl_and_ply_scenes_load_through_the_c_abi() {
+    let rt = new_runtime();
+    let data = concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/data/meshes/");
+    for (file, meshes, triangles) in [("table.obj", 5, 60), ("bracket.stl", 1, 24), ("pyramid.ply", 1, 6)] {
+        let scene = load(rt, &format!("{data}{file}")).unwrap_or_else(|(s, m)| panic!("{file}: {s:?} {m}"));
+        let info = scene_info(scene);
+        assert_eq!((info.mesh_count, info.triangle_count), (meshes, triangles), "{file}");
+        assert_eq!(info.scene_kind, GaitSceneKind::Object as u32, "{file}");
+    }
+    let (status, msg) = load(rt, &format!("{data}absent.stl")).unwrap_err();
+    assert_eq!(status, GaitStatus::Scene, "{msg}");
+    assert!(msg.contains("absent.stl"), "{msg}");
+    assert_eq!(gait_runtime_destroy(rt), GaitStatus::Ok);
+}

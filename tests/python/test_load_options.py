@@ -1,7 +1,9 @@
 """`gait.Scene.load`'s load options (docs/architecture.md § Hardening): the limits and
-the asset root, the same options the CLI's `--max-*` / `--allow-outside-assets` set."""
+the asset root, the same options the CLI's `--max-*` / `--asset-root` /
+`--allow-outside-assets` set."""
 
 import json
+import pathlib
 
 import numpy as np
 import pytest
@@ -74,6 +76,27 @@ def test_allow_outside_assets_loads_it(outside_scene):
     assert scene.render([scene.sample_pose(0)], 16)["rgb"].shape == (1, 16, 16, 3)
 
 
+def test_asset_root_names_the_library_that_holds_the_buffer(outside_scene, tmp_path):
+    # tmp_path is the library: the scene's ../outside.bin lies inside it.
+    for root in (str(tmp_path), tmp_path):
+        assert gait.Scene.load(str(outside_scene), aesthetic_size=32, asset_root=root).triangle_count == TRIANGLES
+    # A root that does not hold the scene is refused, naming the scene.
+    beside = tmp_path / "beside"
+    beside.mkdir()
+    with pytest.raises(gait.GaitError, match="s.gltf.*not under the asset root"):
+        gait.Scene.load(str(outside_scene), aesthetic_size=32, asset_root=beside)
+
+
+def test_the_working_directory_is_the_default_asset_root(outside_scene, tmp_path, monkeypatch):
+    # Run from the library's root folder, its scenes read anything under it by default,
+    # given as a relative path too; nothing above it.
+    monkeypatch.chdir(tmp_path)
+    assert gait.Scene.load("scene/s.gltf", aesthetic_size=32).triangle_count == TRIANGLES
+    monkeypatch.chdir(tmp_path / "scene")
+    with pytest.raises(gait.GaitError, match="outside the asset root"):
+        gait.Scene.load("s.gltf", aesthetic_size=32)
+
+
 def test_max_triangles_refuses_a_bigger_scene(tmp_path):
     # Needs the glTF importer's budget (importers/src/gltf).
     path = write_gltf(tmp_path / "s.gltf", tmp_path / "s.bin", "s.bin")
@@ -106,6 +129,7 @@ def test_none_and_generous_limits_load_as_the_defaults(tmp_path):
         ("max_texture_bytes", "10"),
         ("max_nesting_depth", 2**32),
         ("max_nesting_depth", True),
+        ("max_texture_side", 2**32),
     ],
 )
 def test_a_bad_limit_is_a_gait_error_naming_it(tmp_path, name, value):
@@ -121,3 +145,15 @@ def test_builtin_scenes_take_the_options():
     b = gait.Scene.load("builtin:room", aesthetic_size=32, max_triangles=1, allow_outside_assets=True)
     assert a.fingerprint == b.fingerprint
 
+
+
+MESHES = pathlib.Path(__file__).resolve().parents[1] / "data" / "meshes"
+
+
+@pytest.mark.parametrize("file,meshes,triangles", [("table.obj", 5, 60), ("bracket.stl", 1, 24), ("pyramid.ply", 1, 6)])
+def test_obj_stl_and_ply_scenes_load(file, meshes, triangles):
+    # tests/data/meshes: a table with its MTL, a CAD bracket (+Z up), a coloured scan.
+    scene = gait.Scene.load(str(MESHES / file), aesthetic_size=32)
+    assert (scene.mesh_count, scene.triangle_count) == (meshes, triangles)
+    assert scene.kind == "object"
+    assert scene.render([scene.sample_pose(0)], 16)["rgb"].shape == (1, 16, 16, 3)

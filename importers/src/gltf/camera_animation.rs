@@ -144,7 +144,7 @@ pub fn load_camera_paths(path: &Path) -> Result<Vec<CameraPath>, GltfError> {
     // The same bounded reads and asset root as a scene load, under the default options.
     let budget = LoadBudget::new(LoadLimits::default());
     let bytes = read_scene_file(path, &budget)?;
-    let root = AssetRoot::for_scene(path, AssetAccess::default())?;
+    let root = AssetRoot::for_scene(path, AssetAccess::default(), None)?;
     let (document, blob) = parse(&bytes, path)?;
     let buffers = load_buffers(&document, blob, Files { root: Some(&root) }, path, &budget)?;
     let reader = Reader { path, buffers: &buffers };

@@ -193,7 +193,7 @@ pub enum GltfError {
     /// or levels of node nesting. `file` is the glTF / GLB.
     #[error(transparent)]
     Limit(#[from] LimitError),
-    /// A buffer or image names a file the scene may not read: outside the scene's folder
+    /// A buffer or image names a file the scene may not read: outside the asset root
     /// (unless [`AssetAccess::Anywhere`](crate::AssetAccess::Anywhere)), not a regular
     /// file, or larger than expected.
     #[error(transparent)]
@@ -236,6 +236,7 @@ impl GltfError {
             Self::Limit(e) => &e.file,
             Self::Asset(
                 AssetError::OutsideRoot { scene, .. }
+                | AssetError::SceneOutsideRoot { scene, .. }
                 | AssetError::NotRegularFile { scene, .. }
                 | AssetError::TooLarge { scene, .. }
                 | AssetError::Io { scene, .. },

@@ -75,7 +75,7 @@ pub fn load(path: &Path) -> Result<Scene, GltfError> {
 pub fn load_with_options(path: &Path, options: &LoadOptions) -> Result<Scene, GltfError> {
     let mut budget = LoadBudget::new(options.limits);
     let bytes = read_scene_file(path, &budget)?;
-    let root = AssetRoot::for_scene(path, options.assets)?;
+    let root = AssetRoot::for_scene(path, options.assets, options.asset_root.as_deref())?;
     load_with(&bytes, Files { root: Some(&root) }, path.to_path_buf(), &mut budget)
 }
 
@@ -89,7 +89,7 @@ pub fn load_from_slice(bytes: &[u8], base_dir: Option<&Path>, name: &str) -> Res
     let mut budget = LoadBudget::new(LoadLimits::default());
     budget.check_file_bytes(&path, bytes.len() as u64)?;
     let root = match base_dir {
-        Some(dir) => Some(AssetRoot::for_scene(&dir.join(path.file_name().unwrap_or(path.as_os_str())), AssetAccess::InsideRoot)?),
+        Some(dir) => Some(AssetRoot::for_scene(&dir.join(path.file_name().unwrap_or(path.as_os_str())), AssetAccess::InsideRoot, Some(dir))?),
         None => None,
     };
     load_with(bytes, Files { root: root.as_ref() }, path, &mut budget)

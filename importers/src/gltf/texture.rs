@@ -1,10 +1,12 @@
 //! Base-color textures: only images a material uses as base color are read and decoded,
 //! each distinct source once, in parallel.
 //!
-//! Before any pixel is decoded, every image's header dimensions are read and its decoded
-//! size (width × height × 4 bytes) is charged to the load's [`LoadBudget`]; the decoder
-//! then runs under `image::Limits` of exactly those dimensions, so a small file claiming
-//! 100k × 100k pixels is refused without allocating (docs/architecture.md § Hardening).
+//! Before any pixel is decoded, every image's header dimensions are read and the size it
+//! is kept at ([`crate::texture::kept_size`]: at most `max_texture_side` a side) is
+//! charged to the load's [`LoadBudget`]; the decoder then runs under `image::Limits` of
+//! exactly the header's dimensions, so a small file claiming 100k × 100k pixels is
+//! refused without allocating, and its result is filtered down to the kept size
+//! (docs/architecture.md § Hardening).
 
 use std::collections::HashMap;
 use std::io::{BufReader, Cursor};
@@ -16,9 +18,6 @@ use super::accessor::Buffers;
 use super::uri::{self, Files, ResolveError, UriSource};
 use super::GltfError;
 use crate::{AssetError, LoadBudget};
-
-/// Bytes a decoder may allocate beyond 8 per pixel (16-bit RGBA) for its own buffers.
-const DECODER_SLACK_BYTES: u64 = 64 << 20;
 
 /// Identity of an image's bytes, so that two glTF images with the same file share one
 /// texture.
@@ -112,10 +111,13 @@ impl<'a> TextureSet<'a> {
         let jobs = self.jobs;
         let path = self.path;
         let max_file_bytes = budget.limits().max_file_bytes;
+        let max_side = budget.limits().max_texture_side;
         let mut sized = Vec::with_capacity(jobs.len());
         for job in &jobs {
             let (width, height) = header_dimensions(path, buffers, job, max_file_bytes)?;
-            budget.add_texture_bytes(path, u64::from(width).saturating_mul(u64::from(height)).saturating_mul(4))?;
+            let (w, h) = crate::texture::kept_size(width, height, max_side);
+            budget.check_texture_decode(path, u64::from(width) * u64::from(height) * 4)?;
+            budget.add_texture_bytes(path, u64::from(w) * u64::from(h) * 4)?;
             sized.push((job, width, height));
         }
         let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).min(jobs.len()).max(1);
@@ -128,7 +130,7 @@ impl<'a> TextureSet<'a> {
                         loop {
                             let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                             let Some(&(job, width, height)) = sized.get(i) else { break };
-                            done.push((i, decode_job(path, buffers, job, width, height, max_file_bytes)));
+                            done.push((i, decode_job(path, buffers, job, (width, height), max_side, max_file_bytes)));
                         }
                         done
                     })
@@ -199,8 +201,9 @@ fn header_dimensions(path: &Path, buffers: &Buffers, job: &Job, max_file_bytes: 
     dims.map_err(|e| bad(e.to_string()))
 }
 
-/// Decodes one image, whose header said `width` × `height` (already charged).
-fn decode_job(path: &Path, buffers: &Buffers, job: &Job, width: u32, height: u32, max_file_bytes: u64) -> Result<Texture, GltfError> {
+/// Decodes one image, whose header said `width` × `height`, and keeps it at most
+/// `max_side` a side (that size already charged).
+fn decode_job(path: &Path, buffers: &Buffers, job: &Job, (width, height): (u32, u32), max_side: u32, max_file_bytes: u64) -> Result<Texture, GltfError> {
     let file_bytes;
     let bytes: &[u8] = match job_bytes(path, buffers, job)? {
         Bytes::Embedded(bytes) => bytes,
@@ -220,15 +223,16 @@ fn decode_job(path: &Path, buffers: &Buffers, job: &Job, width: u32, height: u32
     if reader.format().is_none() {
         return Err(bad("neither PNG nor JPEG".into()));
     }
-    // The charged dimensions bound the decoder; the default 512 MiB allocation cap would
-    // refuse large textures the budget allows.
+    // The header's dimensions bound the decoder; the default 512 MiB allocation cap would
+    // refuse large textures that are kept smaller.
     let mut limits = image::Limits::default();
     limits.max_image_width = Some(width);
     limits.max_image_height = Some(height);
-    limits.max_alloc = Some(u64::from(width).saturating_mul(u64::from(height)).saturating_mul(8).saturating_add(DECODER_SLACK_BYTES));
+    limits.max_alloc = Some(crate::texture::decode_bytes(width, height));
     reader.limits(limits);
+    crate::texture::reserve_decode(width, height).map_err(bad)?;
     let decoded = reader.decode().map_err(|e| bad(e.to_string()))?;
-    let rgba = decoded.into_rgba8();
+    let rgba = crate::texture::fit(decoded, max_side);
     let (width, height) = rgba.dimensions();
     Ok(Texture { name: job.name.clone(), width, height, rgba8: rgba.into_raw(), srgb: true })
 }

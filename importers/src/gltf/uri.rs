@@ -61,7 +61,7 @@ impl Files<'_> {
     /// the scene may read. Relative names are taken against the glTF's folder.
     pub fn resolve(&self, named: &str) -> Result<PathBuf, ResolveError> {
         let root = self.root.ok_or(ResolveError::FromMemory)?;
-        root.resolve(root.root(), named).map_err(|e| match e {
+        root.resolve(root.scene_folder(), named).map_err(|e| match e {
             AssetError::Io { asset, source, .. } if source.kind() == std::io::ErrorKind::NotFound => ResolveError::NotFound(asset),
             other => ResolveError::Asset(other),
         })

@@ -3,10 +3,11 @@
 //! openusd reads every layer, package and package entry through an [`ar::Resolver`]
 //! (`StageBuilder::resolver`), so this one sees each asset before a byte of it is read:
 //!
-//! - **Where:** an asset must be a regular file, and by default under the root layer's
-//!   folder (or inside its package). Absolute paths named by a layer, URIs (`file://`...)
-//!   and `..` escapes (checked after canonicalizing, so symlinks count) are refused unless
-//!   the host allows [`AssetAccess::Anywhere`]. A reference to `/dev/zero` is refused at
+//! - **Where:** an asset must be a regular file, and by default under the asset root
+//!   ([`crate::root_folder`]: the host's, else the working directory holding the root
+//!   layer, else the root layer's folder) or inside its package. Absolute paths named by a
+//!   layer, URIs (`file://`...) and `..` escapes (checked after canonicalizing, so
+//!   symlinks count) are refused unless the host allows [`AssetAccess::Anywhere`]. A reference to `/dev/zero` is refused at
 //!   resolve time and never opened.
 //! - **How much:** a file or package entry is read only up to `max_file_bytes`.
 //! - **What:** a crate layer passes [`crate_check`](super::crate_check), a text layer the
@@ -27,18 +28,17 @@ use openusd::ar::{self, Resolver};
 use super::crate_check::{self, CrateLimits, CrateProblem};
 use super::package::{Package, PackageProblem};
 use super::{text_check, UsdError};
-use crate::{AssetAccess, AssetError, LimitError, LoadLimits};
+use crate::{AssetAccess, AssetError, AssetRoot, LimitError, LoadLimits, LoadOptions};
 
 /// What a load may read, and what it found. Shared by the resolver openusd holds and the
 /// walker (textures).
 pub struct Guard {
     /// The root layer as given (errors name it).
     scene: PathBuf,
-    /// The canonical folder assets must lie in.
-    root: PathBuf,
+    /// The canonical folder assets must lie in, and the bounded reads under it.
+    assets: AssetRoot,
     /// The canonical root layer (always readable, even through a symlink).
     root_file: PathBuf,
-    access: AssetAccess,
     limits: LoadLimits,
     state: Mutex<State>,
 }
@@ -66,12 +66,13 @@ fn has_scheme(asset: &str) -> bool {
 }
 
 impl Guard {
-    /// The guard of a load of `scene` (an existing file) under `limits` and `access`.
-    pub fn new(scene: &Path, limits: LoadLimits, access: AssetAccess) -> Result<Arc<Self>, UsdError> {
+    /// The guard of a load of `scene` (an existing file) under `options`' limits, asset
+    /// access and asset root.
+    pub fn new(scene: &Path, options: &LoadOptions) -> Result<Arc<Self>, UsdError> {
         let io = |e: io::Error| UsdError::Io { path: scene.to_path_buf(), cause: e.to_string() };
         let root_file = scene.canonicalize().map_err(io)?;
-        let root = root_file.parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("/"));
-        Ok(Arc::new(Self { scene: scene.to_path_buf(), root, root_file, access, limits, state: Mutex::new(State::default()) }))
+        let assets = AssetRoot::for_scene(scene, options.assets, options.asset_root.as_deref())?;
+        Ok(Arc::new(Self { scene: scene.to_path_buf(), assets, root_file, limits: options.limits, state: Mutex::new(State::default()) }))
     }
 
     fn state(&self) -> MutexGuard<'_, State> {
@@ -94,14 +95,14 @@ impl Guard {
     }
 
     fn outside(&self, asset: &str) -> UsdError {
-        UsdError::Asset(AssetError::OutsideRoot { scene: self.scene.clone(), asset: asset.to_string(), root: self.root.clone() })
+        UsdError::Asset(AssetError::OutsideRoot { scene: self.scene.clone(), asset: asset.to_string(), root: self.assets.root().to_path_buf() })
     }
 
     /// The canonical regular file at identifier `id`, `Ok(None)` when it does not exist.
     fn locate(&self, id: &str) -> Result<Option<PathBuf>, UsdError> {
         let authored = self.state().authored.get(id).cloned();
         let named = authored.as_deref().unwrap_or(id);
-        if self.access == AssetAccess::InsideRoot && (has_scheme(named) || Path::new(named).is_absolute()) && authored.is_some() {
+        if self.assets.access() == AssetAccess::InsideRoot && (has_scheme(named) || Path::new(named).is_absolute()) && authored.is_some() {
             return Err(self.outside(named));
         }
         let path = Path::new(id);
@@ -111,7 +112,7 @@ impl Guard {
             Err(e) => return Err(UsdError::Asset(AssetError::Io { scene: self.scene.clone(), asset: path.to_path_buf(), source: e })),
         };
         // Checked on the canonical path, so `..` and symlinks that leave the root count.
-        if self.access == AssetAccess::InsideRoot && canonical != self.root_file && !canonical.starts_with(&self.root) {
+        if self.assets.access() == AssetAccess::InsideRoot && canonical != self.root_file && !canonical.starts_with(self.assets.root()) {
             return Err(self.outside(named));
         }
         match std::fs::metadata(&canonical) {
@@ -128,8 +129,7 @@ impl Guard {
         if len > max {
             return Err(LimitError { file: path.to_path_buf(), limit: crate::Limit::FileBytes, needed: len, max }.into());
         }
-        let root = crate::AssetRoot::for_scene(&self.scene, self.access)?;
-        Ok(root.read(path, max)?)
+        Ok(self.assets.read(path, max)?)
     }
 
     /// The validated package at canonical `path`.
@@ -302,6 +302,6 @@ impl Resolver for GuardedResolver {
     }
 
     fn identity(&self) -> String {
-        format!("gait-guarded:{}:{:?}", self.guard.root.display(), self.guard.access)
+        format!("gait-guarded:{}:{:?}", self.guard.assets.root().display(), self.guard.assets.access())
     }
 }

@@ -131,33 +131,14 @@ struct TextureContext<'a> {
     file: &'a Path,
 }
 
-/// Reads and decodes the texture at `resolved`. The outer `Err` is a load limit; the inner
-/// one a texture that cannot be read or decoded (a warning). The image's size is read from
-/// its header and charged before it is decoded, so a small file claiming a huge image is
-/// refused before the allocation.
+/// Reads and decodes the texture at `resolved` ([`crate::texture::decode`]). The outer
+/// `Err` is a load limit; the inner one a texture that cannot be read or decoded (a
+/// warning).
 fn read_texture(ctx: &mut TextureContext, resolved: &str) -> Result<Result<Texture, String>, LimitError> {
     let bytes = match ctx.guard.read_texture(resolved) {
         Ok(b) => b,
         Err(e) => return Ok(Err(e)),
     };
-    let reader = || image::ImageReader::new(std::io::Cursor::new(&bytes[..])).with_guessed_format();
-    let (width, height) = match reader().map_err(|e| e.to_string()).and_then(|r| r.into_dimensions().map_err(|e| e.to_string())) {
-        Ok(d) => d,
-        Err(e) => return Ok(Err(e)),
-    };
-    let rgba = u64::from(width) * u64::from(height) * 4;
-    ctx.budget.add_texture_bytes(ctx.file, rgba)?;
-    let decoded = reader().map_err(|e| e.to_string()).and_then(|mut r| {
-        let mut limits = image::Limits::default();
-        // The decoder's own buffers, plus the RGBA8 copy.
-        limits.max_alloc = Some(rgba.saturating_mul(2).max(1 << 20));
-        r.limits(limits);
-        r.decode().map_err(|e| e.to_string())
-    });
-    let img = match decoded {
-        Ok(i) => i.to_rgba8(),
-        Err(e) => return Ok(Err(e)),
-    };
     let name = Path::new(resolved.trim_end_matches(']')).file_name().and_then(|n| n.to_str()).unwrap_or(resolved).to_string();
-    Ok(Ok(Texture { name, width: img.width(), height: img.height(), rgba8: img.into_raw(), srgb: true }))
+    crate::texture::decode(&bytes, name, ctx.file, ctx.budget)
 }

@@ -171,16 +171,14 @@ pub fn load(path: &Path) -> Result<Scene, UsdError> {
 /// nesting, `max_instances` and `max_triangles` for what instancing builds, and the asset
 /// root (docs/architecture.md § Hardening).
 pub fn load_with_options(path: &Path, options: &LoadOptions) -> Result<Scene, UsdError> {
-    let options = *options;
-    sandboxed(path, move || load_unguarded(path, &options))
+    sandboxed(path, move || load_unguarded(path, options))
 }
 
 /// The `upAxis` and `metersPerUnit` of a stage, for writing layers that go over it
 /// ([`camera_layer`]).
 pub fn read_stage_units(path: &Path) -> Result<StageUnits, UsdError> {
     sandboxed(path, || {
-        let options = LoadOptions::default();
-        let guard = Guard::new(path, options.limits, options.assets)?;
+        let guard = Guard::new(path, &LoadOptions::default())?;
         let stage = stage::open(path, &guard);
         if let Some(e) = guard.take_error() {
             return Err(e);
@@ -210,7 +208,7 @@ fn sandboxed<T: Send>(path: &Path, f: impl FnOnce() -> Result<T, UsdError> + Sen
 }
 
 fn load_unguarded(path: &Path, options: &LoadOptions) -> Result<Scene, UsdError> {
-    let guard = Guard::new(path, options.limits, options.assets)?;
+    let guard = Guard::new(path, options)?;
     let stage = stage::open(path, &guard);
     // A refused asset is a missing one to openusd; the refusal is the load's error.
     if let Some(e) = guard.take_error() {

@@ -73,6 +73,7 @@ struct LimitArgs<'a, 'py> {
     max_triangles: Option<&'a Bound<'py, PyAny>>,
     max_instances: Option<&'a Bound<'py, PyAny>>,
     max_texture_bytes: Option<&'a Bound<'py, PyAny>>,
+    max_texture_side: Option<&'a Bound<'py, PyAny>>,
     max_nesting_depth: Option<&'a Bound<'py, PyAny>>,
 }
 
@@ -93,9 +94,10 @@ fn limit_arg(name: &str, value: Option<&Bound<'_, PyAny>>, default: u64, max: u6
 }
 
 /// The importers' [`LoadOptions`] from `Scene.load`'s arguments: each limit left at None
-/// keeps [`LoadLimits::default`]'s value; assets only under the scene file's folder
-/// unless `allow_outside_assets`.
-fn load_options(args: &LimitArgs<'_, '_>, allow_outside_assets: bool) -> PyResult<LoadOptions> {
+/// keeps [`LoadLimits::default`]'s value; assets only under the asset root
+/// (`asset_root`, else [`gait_importers::root_folder`]'s default) unless
+/// `allow_outside_assets`.
+fn load_options(args: &LimitArgs<'_, '_>, allow_outside_assets: bool, asset_root: Option<PathBuf>) -> PyResult<LoadOptions> {
     let d = LoadLimits::default();
     let depth = limit_arg("max_nesting_depth", args.max_nesting_depth, d.max_nesting_depth.into(), u32::MAX.into())?;
     Ok(LoadOptions {
@@ -104,9 +106,11 @@ fn load_options(args: &LimitArgs<'_, '_>, allow_outside_assets: bool) -> PyResul
             max_triangles: limit_arg("max_triangles", args.max_triangles, d.max_triangles, u64::MAX)?,
             max_instances: limit_arg("max_instances", args.max_instances, d.max_instances, u64::MAX)?,
             max_texture_bytes: limit_arg("max_texture_bytes", args.max_texture_bytes, d.max_texture_bytes, u64::MAX)?,
+            max_texture_side: u32::try_from(limit_arg("max_texture_side", args.max_texture_side, d.max_texture_side.into(), u32::MAX.into())?).unwrap_or(u32::MAX),
             max_nesting_depth: u32::try_from(depth).unwrap_or(u32::MAX),
         },
         assets: if allow_outside_assets { AssetAccess::Anywhere } else { AssetAccess::InsideRoot },
+        asset_root,
     })
 }
 
@@ -118,11 +122,12 @@ fn corners(b: gait_runtime::Aabb) -> Corners {
 impl Scene {
     /// Loads a .gltf/.glb/.usd/.usda/.usdc/.usdz path or `builtin:NAME[?seed=N]` under
     /// load limits (None: the host default, [`LoadLimits::default`]) and, unless
-    /// `allow_outside_assets`, reading assets only under the scene file's folder.
+    /// `allow_outside_assets`, reading assets only under `asset_root` (a path; None: the
+    /// working directory when the scene lies under it, else the scene file's folder).
     /// Moving subjects (`figure`, `subject_paths`, [`crate::follow::subject_specs`]) join
     /// the scene before it is prepared.
     #[staticmethod]
-    #[pyo3(signature = (spec, *, aesthetic_size = None, camera_domain = None, roles = None, scene_kind = None, max_file_bytes = None, max_triangles = None, max_instances = None, max_texture_bytes = None, max_nesting_depth = None, allow_outside_assets = false, figure = None, subject_paths = None))]
+    #[pyo3(signature = (spec, *, aesthetic_size = None, camera_domain = None, roles = None, scene_kind = None, max_file_bytes = None, max_triangles = None, max_instances = None, max_texture_bytes = None, max_texture_side = None, max_nesting_depth = None, asset_root = None, allow_outside_assets = false, figure = None, subject_paths = None))]
     #[allow(clippy::too_many_arguments)]
     fn load(
         py: Python<'_>,
@@ -135,13 +140,15 @@ impl Scene {
         max_triangles: Option<&Bound<'_, PyAny>>,
         max_instances: Option<&Bound<'_, PyAny>>,
         max_texture_bytes: Option<&Bound<'_, PyAny>>,
+        max_texture_side: Option<&Bound<'_, PyAny>>,
         max_nesting_depth: Option<&Bound<'_, PyAny>>,
+        asset_root: Option<PathBuf>,
         allow_outside_assets: bool,
         figure: Option<&Bound<'_, PyAny>>,
         subject_paths: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let mut options = scene_options(aesthetic_size, camera_domain, roles, scene_kind)?;
-        options.load = load_options(&LimitArgs { max_file_bytes, max_triangles, max_instances, max_texture_bytes, max_nesting_depth }, allow_outside_assets)?;
+        options.load = load_options(&LimitArgs { max_file_bytes, max_triangles, max_instances, max_texture_bytes, max_texture_side, max_nesting_depth }, allow_outside_assets, asset_root)?;
         options.subjects = crate::follow::subject_specs(py, figure, subject_paths)?;
         crate::prepare_renderer(py)?;
         let host = py.detach(|| HostScene::load(spec, &options)).map_err(crate::follow::python_err)?;

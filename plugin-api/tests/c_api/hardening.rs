@@ -79,7 +79,10 @@ fn later_fields_start_past_the_older_versions_and_old_sizes_are_the_minimum() {
     assert_eq!(offset_of!(GaitRuntimeConfig, max_file_bytes), 16);
     // ABI 4's ended with `allow_outside_assets` (sizeof 56); ABI 5 added `scene_kind`.
     assert_eq!(offset_of!(GaitRuntimeConfig, scene_kind), 56);
-    assert_eq!(size_of::<GaitRuntimeConfig>(), 64);
+    // ABI 5..9's ended with `scene_kind` (sizeof 64); ABI 10 added `asset_root` and
+    // `max_texture_side` past it.
+    assert_eq!(offset_of!(GaitRuntimeConfig, asset_root), 64);
+    assert_eq!(size_of::<GaitRuntimeConfig>(), 80);
     // ABI 5 added `scene_kind` past the camera box and past the role counts.
     assert_eq!(offset_of!(GaitSceneDesc, scene_kind), 52);
     assert_eq!(offset_of!(GaitSceneInfo, scene_kind), 140);
@@ -347,7 +350,7 @@ fn abi_version_zero_is_the_current_one_and_older_served_ones_are_accepted() {
             assert!(last_error().contains("abi_version"), "{}", last_error());
         }
     }
-    assert_eq!(gait_abi_version(), 9);
+    assert_eq!(gait_abi_version(), 10);
 }
 
 /// Every numeric field and parameter: a value past its documented range (NaN and ∞
@@ -544,11 +547,11 @@ fn the_runtime_config_sets_the_load_limits_and_asset_access() {
     use gait_importers::{AssetAccess, LoadLimits};
     let rt = new_runtime();
     assert_eq!(runtime_scene_options(rt).unwrap().load, gait_importers::LoadOptions::default(), "all zero: the defaults");
-    let c = GaitRuntimeConfig { max_triangles: 10, max_nesting_depth: 3, allow_outside_assets: 1, ..config() };
+    let c = GaitRuntimeConfig { max_triangles: 10, max_nesting_depth: 3, max_texture_side: 64, allow_outside_assets: 1, ..config() };
     let mut limited = null_mut();
     assert_eq!(unsafe { gait_runtime_create(&c, &mut limited) }, GaitStatus::Ok, "{}", last_error());
     let load_options = runtime_scene_options(limited).unwrap().load;
-    assert_eq!(load_options.limits, LoadLimits { max_triangles: 10, max_nesting_depth: 3, ..LoadLimits::default() });
+    assert_eq!(load_options.limits, LoadLimits { max_triangles: 10, max_nesting_depth: 3, max_texture_side: 64, ..LoadLimits::default() });
     assert_eq!(load_options.assets, AssetAccess::Anywhere);
     // A real file over the triangle limit is refused by name, and the limit named.
     let (status, msg) = load(limited, super::LIVING_ROOM).unwrap_err();
@@ -557,4 +560,88 @@ fn the_runtime_config_sets_the_load_limits_and_asset_access() {
     assert!(load(rt, super::LIVING_ROOM).is_ok(), "{}", last_error());
     assert_eq!(gait_runtime_destroy(limited), GaitStatus::Ok);
     assert_eq!(gait_runtime_destroy(rt), GaitStatus::Ok);
+}
+
+/// A USD asset library in miniature: a component that references its geometry in the
+/// library's `geo/` folder, two levels up (the standard layout of a USD asset library).
+fn write_asset_library(name: &str) -> std::path::PathBuf {
+    let lib = std::env::temp_dir().join(format!("{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&lib);
+    std::fs::create_dir_all(lib.join("geo")).unwrap();
+    std::fs::create_dir_all(lib.join("components/crate")).unwrap();
+    std::fs::write(
+        lib.join("geo/crate_geo.usda"),
+        r#"#usda 1.0
+(
+    defaultPrim = "Geo"
+    metersPerUnit = 1
+    upAxis = "Y"
+)
+def Xform "Geo"
+{
+    def Mesh "Box"
+    {
+        int[] faceVertexCounts = [4, 4, 4, 4, 4, 4]
+        int[] faceVertexIndices = [0, 1, 3, 2, 4, 6, 7, 5, 0, 4, 5, 1, 2, 3, 7, 6, 0, 2, 6, 4, 1, 5, 7, 3]
+        point3f[] points = [(-0.5, 0, -0.5), (0.5, 0, -0.5), (-0.5, 1, -0.5), (0.5, 1, -0.5), (-0.5, 0, 0.5), (0.5, 0, 0.5), (-0.5, 1, 0.5), (0.5, 1, 0.5)]
+    }
+}
+"#,
+    )
+    .unwrap();
+    std::fs::write(
+        lib.join("components/crate/crate.usda"),
+        "#usda 1.0\n(\n    defaultPrim = \"Crate\"\n    metersPerUnit = 1\n    upAxis = \"Y\"\n)\ndef Xform \"Crate\" (\n    prepend references = @../../geo/crate_geo.usda@\n)\n{\n}\n",
+    )
+    .unwrap();
+    lib
+}
+
+/// `asset_root` (ABI 10): a library component whose geometry lies in `../../geo/` loads
+/// when the runtime names the library's root, and is refused under the default root (the
+/// component's folder: the temp folder is not under the working directory); a root that
+/// does not hold the scene, a string that is not UTF-8 and an ABI 9 caller's struct are
+/// each handled as documented.
+#[test]
+fn the_runtime_config_names_the_asset_root_of_a_library() {
+    let lib = write_asset_library("gait-c-asset-library");
+    let component = lib.join("components/crate/crate.usda");
+    let component = component.to_str().unwrap();
+    let rt = new_runtime();
+    let (status, msg) = load(rt, component).unwrap_err();
+    assert_eq!(status, GaitStatus::Scene, "{msg}");
+    assert!(msg.contains("../../geo/crate_geo.usda") && msg.contains("outside the asset root") && msg.contains("asset_root"), "{msg}");
+
+    let root = CString::new(lib.to_str().unwrap()).unwrap();
+    let mut library = null_mut();
+    assert_eq!(unsafe { gait_runtime_create(&GaitRuntimeConfig { asset_root: root.as_ptr(), ..config() }, &mut library) }, GaitStatus::Ok, "{}", last_error());
+    assert_eq!(runtime_scene_options(library).unwrap().load.asset_root.as_deref(), Some(lib.as_path()));
+    let scene = load(library, component).unwrap_or_else(|(_, m)| panic!("{m}"));
+    assert_eq!((scene_info(scene).mesh_count, scene_info(scene).triangle_count), (1, 12));
+
+    // A root beside the scene, not above it: the load names both.
+    let geo = CString::new(lib.join("geo").to_str().unwrap()).unwrap();
+    let mut beside = null_mut();
+    assert_eq!(unsafe { gait_runtime_create(&GaitRuntimeConfig { asset_root: geo.as_ptr(), ..config() }, &mut beside) }, GaitStatus::Ok, "{}", last_error());
+    let (status, msg) = load(beside, component).unwrap_err();
+    assert_eq!(status, GaitStatus::Scene, "{msg}");
+    assert!(msg.contains("crate.usda") && msg.contains("not under the asset root"), "{msg}");
+
+    let not_utf8 = b"\xff\xfe\0";
+    let mut out = null_mut();
+    assert_eq!(unsafe { gait_runtime_create(&GaitRuntimeConfig { asset_root: not_utf8.as_ptr().cast(), ..config() }, &mut out) }, GaitStatus::InvalidArgument);
+    assert!(last_error().contains("config->asset_root"), "{}", last_error());
+    assert!(out.is_null());
+
+    // An ABI 9 caller's 64 bytes end before `asset_root`: whatever lies past them is not read.
+    assert_eq!((offset_of!(GaitRuntimeConfig, asset_root), offset_of!(GaitRuntimeConfig, max_texture_side), size_of::<GaitRuntimeConfig>()), (64, 72, 80));
+    let v9 = GaitRuntimeConfig { struct_size: 64, abi_version: 9, asset_root: 8 as *const std::ffi::c_char, ..config() };
+    let mut old = null_mut();
+    assert_eq!(unsafe { gait_runtime_create(&v9, &mut old) }, GaitStatus::Ok, "{}", last_error());
+    assert_eq!(runtime_scene_options(old).unwrap().load, gait_importers::LoadOptions::default());
+
+    for handle in [rt, library, beside, old] {
+        assert_eq!(gait_runtime_destroy(handle), GaitStatus::Ok);
+    }
+    std::fs::remove_dir_all(&lib).ok();
 }

@@ -101,7 +101,7 @@ fn the_imitation_structs_have_their_first_layouts() {
         assert_eq!(format!("{c:?}").to_lowercase(), s.name().replace('-', ""));
     }
     assert_eq!((GaitStepMotion::Flow as u32, GaitStepMotion::Regressed as u32), (0, 1));
-    assert_eq!((gait_abi_version(), GAIT_ABI_VERSION, GAIT_ABI_VERSION_MIN), (9, 9, 3));
+    assert_eq!((gait_abi_version(), GAIT_ABI_VERSION, GAIT_ABI_VERSION_MIN), (10, 10, 3));
 }
 
 /// `GaitImitateRequest` is the host layer's `ImitateSpec`: zero fields are `None` (the

@@ -60,7 +60,9 @@ class Scene:
         max_triangles: Optional[int] = None,
         max_instances: Optional[int] = None,
         max_texture_bytes: Optional[int] = None,
+        max_texture_side: Optional[int] = None,
         max_nesting_depth: Optional[int] = None,
+        asset_root: Optional[Union[str, "os.PathLike[str]"]] = None,
         allow_outside_assets: bool = False,
         figure: Optional[Figure] = None,
         subject_paths: Optional[SubjectPaths] = None,
@@ -80,10 +82,14 @@ class Scene:
         the same as the CLI's `--max-*` flags: `max_file_bytes` (the scene file or any
         file it references, one usdz entry; default 2 GiB), `max_triangles` (after
         instancing; 50 million), `max_instances` (meshes, instances included; 1
-        million), `max_texture_bytes` (decoded RGBA8; 4 GiB), `max_nesting_depth`
+        million), `max_texture_bytes` (decoded RGBA8 at the kept size; 4 GiB),
+        `max_texture_side` (the longest side a texture is kept at, larger ones filtered
+        down; 1024), `max_nesting_depth`
         (hierarchies, instancers, references; 256). A file's assets (buffers, images,
-        layers, references, textures) must lie under its own folder unless
-        `allow_outside_assets=True`. A load past a limit or naming an asset outside
+        layers, references, textures) must lie under the asset root unless
+        `allow_outside_assets=True`: `asset_root` (`--asset-root`; an asset library's
+        root folder, which must hold the file), else the working directory when the
+        file lies under it (not / or the home directory), else the file's own folder. A load past a limit or naming an asset outside
         raises GaitError naming the file, the limit or asset and the cause; nothing
         reaches the renderer. Built-in scenes ignore these options.
 

@@ -1,0 +1,4 @@
+//! libFuzzer's `dae_import` target: [`gait_fuzz::targets::dae_import`] under coverage instrumentation.
+#![no_main]
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| gait_fuzz::targets::dae_import(data));
