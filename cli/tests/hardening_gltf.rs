@@ -73,6 +73,33 @@ fn le_bytes(values: &[f32]) -> Vec<u8> {
     values.iter().flat_map(|v| v.to_le_bytes()).collect()
 }
 
+/// `dir/NAME.gltf`: one triangle with texture coordinates, drawn once per image file in
+/// `images` (a primitive, material and texture each), its buffer in `dir/NAME.bin`.
+fn textured_triangle(dir: &Path, name: &str, images: &[&str]) -> PathBuf {
+    let quad = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, -1.0];
+    let uvs = [0.0f32, 1.0, 1.0, 1.0, 1.0, 0.0];
+    let mut bin = le_bytes(&quad);
+    bin.extend_from_slice(&le_bytes(&uvs));
+    std::fs::write(dir.join(format!("{name}.bin")), &bin).unwrap();
+    let scene = dir.join(format!("{name}.gltf"));
+    write_json(&scene, &json!({
+        "asset": { "version": "2.0" },
+        "buffers": [{ "byteLength": bin.len(), "uri": format!("{name}.bin") }],
+        "bufferViews": [{ "buffer": 0, "byteLength": 36 }, { "buffer": 0, "byteOffset": 36, "byteLength": 24 }],
+        "accessors": [
+            { "bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0.0, 0.0, -1.0], "max": [1.0, 0.0, 0.0] },
+            { "bufferView": 1, "componentType": 5126, "count": 3, "type": "VEC2" }
+        ],
+        "scenes": [{ "nodes": [0] }],
+        "nodes": [{ "mesh": 0 }],
+        "meshes": [{ "primitives": (0..images.len()).map(|i| json!({ "attributes": { "POSITION": 0, "TEXCOORD_0": 1 }, "material": i })).collect::<Vec<_>>() }],
+        "materials": (0..images.len()).map(|i| json!({ "pbrMetallicRoughness": { "baseColorTexture": { "index": i } } })).collect::<Vec<_>>(),
+        "textures": (0..images.len()).map(|i| json!({ "source": i })).collect::<Vec<_>>(),
+        "images": images.iter().map(|uri| json!({ "uri": uri })).collect::<Vec<_>>()
+    }));
+    scene
+}
+
 /// One triangle whose buffer (36 bytes declared) is `uri`.
 fn triangle_gltf(path: &Path, uri: &str) {
     write_json(path, &json!({
@@ -197,27 +224,7 @@ fn a_png_claiming_100k_by_100k_pixels_stops_at_the_texture_limit() {
         png.extend_from_slice(&crc32(&body).to_be_bytes());
     }
     std::fs::write(dir.join("huge.png"), &png).unwrap();
-    let quad = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, -1.0];
-    let uvs = [0.0f32, 1.0, 1.0, 1.0, 1.0, 0.0];
-    let mut bin = le_bytes(&quad);
-    bin.extend_from_slice(&le_bytes(&uvs));
-    std::fs::write(dir.join("huge_png.bin"), &bin).unwrap();
-    let scene = dir.join("huge_png.gltf");
-    write_json(&scene, &json!({
-        "asset": { "version": "2.0" },
-        "buffers": [{ "byteLength": bin.len(), "uri": "huge_png.bin" }],
-        "bufferViews": [{ "buffer": 0, "byteLength": 36 }, { "buffer": 0, "byteOffset": 36, "byteLength": 24 }],
-        "accessors": [
-            { "bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0.0, 0.0, -1.0], "max": [1.0, 0.0, 0.0] },
-            { "bufferView": 1, "componentType": 5126, "count": 3, "type": "VEC2" }
-        ],
-        "scenes": [{ "nodes": [0] }],
-        "nodes": [{ "mesh": 0 }],
-        "meshes": [{ "primitives": [{ "attributes": { "POSITION": 0, "TEXCOORD_0": 1 }, "material": 0 }] }],
-        "materials": [{ "pbrMetallicRoughness": { "baseColorTexture": { "index": 0 } } }],
-        "textures": [{ "source": 0 }],
-        "images": [{ "uri": "huge.png" }]
-    }));
+    let scene = textured_triangle(&dir, "huge_png", &["huge.png"]);
     assert_refused(&scene, "load limit max_texture_bytes exceeded");
     std::fs::remove_dir_all(&dir).unwrap();
 }
@@ -249,37 +256,11 @@ fn eight_huge_textures_load_downscaled_under_a_6_gb_address_space() {
     let encoder = image::codecs::png::PngEncoder::new_with_quality(&mut png, image::codecs::png::CompressionType::Fast, image::codecs::png::FilterType::Sub);
     image::ImageEncoder::write_image(encoder, stripes.as_raw(), side, side, image::ExtendedColorType::Rgb8).unwrap();
     drop(stripes);
-    let mut images = Vec::new();
-    let mut materials = Vec::new();
-    let mut primitives = Vec::new();
-    for i in 0..8 {
-        std::fs::write(dir.join(format!("t{i}.png")), &png).unwrap();
-        images.push(json!({ "uri": format!("t{i}.png") }));
-        materials.push(json!({ "pbrMetallicRoughness": { "baseColorTexture": { "index": i } } }));
-        primitives.push(json!({ "attributes": { "POSITION": 0, "TEXCOORD_0": 1 }, "material": i }));
+    let images: Vec<String> = (0..8).map(|i| format!("t{i}.png")).collect();
+    for image in &images {
+        std::fs::write(dir.join(image), &png).unwrap();
     }
-    let quad = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, -1.0];
-    let uvs = [0.0f32, 1.0, 1.0, 1.0, 1.0, 0.0];
-    let mut bin = le_bytes(&quad);
-    bin.extend_from_slice(&le_bytes(&uvs));
-    std::fs::write(dir.join("t.bin"), &bin).unwrap();
-    let textures: Vec<Value> = (0..8).map(|i| json!({ "source": i })).collect();
-    let scene = dir.join("huge_textures.gltf");
-    write_json(&scene, &json!({
-        "asset": { "version": "2.0" },
-        "buffers": [{ "byteLength": bin.len(), "uri": "t.bin" }],
-        "bufferViews": [{ "buffer": 0, "byteLength": 36 }, { "buffer": 0, "byteOffset": 36, "byteLength": 24 }],
-        "accessors": [
-            { "bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0.0, 0.0, -1.0], "max": [1.0, 0.0, 0.0] },
-            { "bufferView": 1, "componentType": 5126, "count": 3, "type": "VEC2" }
-        ],
-        "scenes": [{ "nodes": [0] }],
-        "nodes": [{ "mesh": 0 }],
-        "meshes": [{ "primitives": primitives }],
-        "materials": materials,
-        "textures": textures,
-        "images": images
-    }));
+    let scene = textured_triangle(&dir, "huge_textures", &images.iter().map(String::as_str).collect::<Vec<_>>());
     let out = Command::new("sh")
         .arg("-c")
         .arg(r#"ulimit -v 6000000; exec "$0" "$@""#)

@@ -23,7 +23,10 @@ import json
 import os
 import sys
 
-from pxr import Gf, Sdf, Usd, UsdGeom, Vt
+from pxr import Gf, Usd, UsdGeom, Vt
+
+# usd-core's triangle count per mesh prim, as the compressed-array test counts it.
+from compressed_arrays import expected
 
 
 def box(stage, path, lo, hi):
@@ -86,16 +89,6 @@ def author(lib, out):
     box(outside, "/Prop/Box", (0, 0, 0), (0.3, 0.3, 0.3))
     outside.GetRootLayer().Save()
     shot("escape.usda", "../../../outside.usda")
-
-
-def expected(path):
-    stage = Usd.Stage.Open(path)
-    out = {}
-    for prim in stage.Traverse():
-        if prim.IsA(UsdGeom.Mesh):
-            counts = UsdGeom.Mesh(prim).GetFaceVertexCountsAttr().Get() or []
-            out[str(prim.GetPath())] = sum(max(0, c - 2) for c in counts)
-    return out
 
 
 def main():
