@@ -96,7 +96,7 @@ pub fn load_scene_with(spec: &str, options: &LoadOptions) -> Result<Scene, Impor
     let mut scene = match ext.as_deref() {
         Some("gltf" | "glb") => gltf::load_with_options(path, options)?,
         Some("usd" | "usda" | "usdc" | "usdz") => usd::load_with_options(path, options)?,
-        Some("obj" | "stl" | "ply" | "dae") => mesh_file::load_with_options(path, options)?,
+        Some(e) if MeshFormat::from_extension(e).is_some() => mesh_file::load_with_options(path, options)?,
         _ => return Err(ImportError::UnknownFormat { path: path.to_path_buf() }),
     };
     // Roles the asset's author wrote down beat what the runtime infers.

@@ -3,22 +3,23 @@
 //!
 //! The image's size is read from its header first. A texture is kept at most
 //! [`LoadLimits::max_texture_side`](crate::LoadLimits::max_texture_side) pixels a side
-//! ([`kept_size`]), and that size is what the [`LoadBudget`] is charged, before a pixel is
-//! decoded. The full-size decode is transient, though it too must fit
-//! `max_texture_bytes` ([`LoadBudget::check_texture_decode`]): the decoder runs under `image::Limits` of
-//! exactly the header's dimensions, its buffer is reserved fallibly first
-//! ([`reserve_decode`]), so an address-space limit gives an error naming the file rather
-//! than an abort, and the result is box-filtered down ([`fit`]).
+//! ([`kept_size`]), and that size is what the [`LoadBudget`] is charged ([`charge`]),
+//! before a pixel is decoded. The full-size decode is transient, though it too must fit
+//! `max_texture_bytes`: [`decode_kept`] runs the decoder under `image::Limits` of exactly
+//! the header's dimensions, reserves its buffer fallibly first, so an address-space
+//! limit gives an error naming the file rather than an abort, and box-filters the result
+//! down.
 
+use std::io::{BufRead, Cursor, Seek};
 use std::path::Path;
 
 use gait_runtime::Texture;
-use image::{DynamicImage, RgbaImage};
+use image::{DynamicImage, ImageReader, RgbaImage};
 
 use crate::{LimitError, LoadBudget};
 
 /// Bytes a decoder may allocate beyond 8 per pixel (16-bit RGBA) for its own buffers.
-pub const DECODER_SLACK_BYTES: u64 = 64 << 20;
+const DECODER_SLACK_BYTES: u64 = 64 << 20;
 
 /// The size a `width` × `height` image is kept at: scaled down to `max_side` on its
 /// longer side (aspect ratio kept, each side at least 1), or as it is when it fits.
@@ -31,15 +32,34 @@ pub fn kept_size(width: u32, height: u32, max_side: u32) -> (u32, u32) {
     (scale(width), scale(height))
 }
 
-/// The decoder's worst-case bytes for a `width` × `height` image (16-bit RGBA and slack).
-pub fn decode_bytes(width: u32, height: u32) -> u64 {
-    u64::from(width).saturating_mul(u64::from(height)).saturating_mul(8).saturating_add(DECODER_SLACK_BYTES)
+/// Charges an image whose header says `width` × `height` to `budget`, as read from
+/// `file`: its full-size decode must fit `max_texture_bytes`, and its kept size is added.
+pub fn charge(budget: &mut LoadBudget, file: &Path, width: u32, height: u32) -> Result<(), LimitError> {
+    let (w, h) = kept_size(width, height, budget.limits().max_texture_side);
+    budget.check_texture_decode(file, u64::from(width) * u64::from(height) * 4)?;
+    budget.add_texture_bytes(file, u64::from(w) * u64::from(h) * 4)
+}
+
+/// Decodes the image `reader` holds, whose header said `width` × `height` (already
+/// [`charge`]d), to the RGBA8 texture it is kept as, at most `max_side` a side. The
+/// decoder runs under `image::Limits` of exactly those dimensions, after its buffer was
+/// reserved fallibly ([`reserve_decode`]).
+pub fn decode_kept<R: BufRead + Seek>(mut reader: ImageReader<R>, width: u32, height: u32, max_side: u32) -> Result<RgbaImage, String> {
+    reserve_decode(width, height)?;
+    let mut limits = image::Limits::default();
+    limits.max_image_width = Some(width);
+    limits.max_image_height = Some(height);
+    // 16-bit RGBA and the decoder's own buffers; the default 512 MiB cap would refuse
+    // large textures that are kept smaller.
+    limits.max_alloc = Some(u64::from(width).saturating_mul(u64::from(height)).saturating_mul(8).saturating_add(DECODER_SLACK_BYTES));
+    reader.limits(limits);
+    Ok(fit(reader.decode().map_err(|e| e.to_string())?, max_side))
 }
 
 /// Checks that the decoder's buffer for a `width` × `height` image can be allocated,
 /// by reserving (and releasing) it fallibly: under an address-space limit an image too
 /// large to decode is refused with a message instead of aborting the process.
-pub fn reserve_decode(width: u32, height: u32) -> Result<(), String> {
+fn reserve_decode(width: u32, height: u32) -> Result<(), String> {
     // 16-bit RGBA is the largest the decoders produce.
     let bytes = u64::from(width).saturating_mul(u64::from(height)).saturating_mul(8);
     let mut probe: Vec<u8> = Vec::new();
@@ -47,7 +67,7 @@ pub fn reserve_decode(width: u32, height: u32) -> Result<(), String> {
 }
 
 /// `decoded` as the RGBA8 texture it is kept as: box-filtered down to [`kept_size`].
-pub fn fit(decoded: DynamicImage, max_side: u32) -> RgbaImage {
+fn fit(decoded: DynamicImage, max_side: u32) -> RgbaImage {
     let (w, h) = kept_size(decoded.width(), decoded.height(), max_side);
     if (w, h) == (decoded.width(), decoded.height()) {
         return decoded.into_rgba8();
@@ -62,31 +82,14 @@ pub fn fit(decoded: DynamicImage, max_side: u32) -> RgbaImage {
 /// `Err` is a load limit; the inner one an image that cannot be decoded (the caller
 /// warns and draws without it).
 pub fn decode(bytes: &[u8], name: String, file: &Path, budget: &mut LoadBudget) -> Result<Result<Texture, String>, LimitError> {
-    let reader = || image::ImageReader::new(std::io::Cursor::new(bytes)).with_guessed_format();
-    let (width, height) = match reader().map_err(|e| e.to_string()).and_then(|r| r.into_dimensions().map_err(|e| e.to_string())) {
+    let reader = || ImageReader::new(Cursor::new(bytes)).with_guessed_format().map_err(|e| e.to_string());
+    let (width, height) = match reader().and_then(|r| r.into_dimensions().map_err(|e| e.to_string())) {
         Ok(d) => d,
         Err(e) => return Ok(Err(e)),
     };
+    charge(budget, file, width, height)?;
     let max_side = budget.limits().max_texture_side;
-    let (w, h) = kept_size(width, height, max_side);
-    budget.check_texture_decode(file, u64::from(width) * u64::from(height) * 4)?;
-    budget.add_texture_bytes(file, u64::from(w) * u64::from(h) * 4)?;
-    if let Err(e) = reserve_decode(width, height) {
-        return Ok(Err(e));
-    }
-    let decoded = reader().map_err(|e| e.to_string()).and_then(|mut r| {
-        let mut limits = image::Limits::default();
-        limits.max_image_width = Some(width);
-        limits.max_image_height = Some(height);
-        limits.max_alloc = Some(decode_bytes(width, height));
-        r.limits(limits);
-        r.decode().map_err(|e| e.to_string())
-    });
-    let img = match decoded {
-        Ok(i) => fit(i, max_side),
-        Err(e) => return Ok(Err(e)),
-    };
-    Ok(Ok(Texture { name, width: img.width(), height: img.height(), rgba8: img.into_raw(), srgb: true }))
+    Ok(reader().and_then(|r| decode_kept(r, width, height, max_side)).map(|img| Texture { name, width: img.width(), height: img.height(), rgba8: img.into_raw(), srgb: true }))
 }
 
 #[cfg(test)]

@@ -6,6 +6,8 @@
 //!
 //! Needs `GAIT_PYTHON` = a Python with usd-core; skipped without it, except under CI.
 
+mod usd_core;
+
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::Command;
@@ -14,14 +16,7 @@ use gait_importers::{usd, LoadOptions};
 
 #[test]
 fn compressed_arrays_written_by_usd_core_load_with_its_counts() {
-    let python = match std::env::var("GAIT_PYTHON") {
-        Ok(p) if !p.is_empty() => p,
-        _ => {
-            assert!(std::env::var_os("CI").is_none(), "GAIT_PYTHON is not set: this test needs a Python with usd-core");
-            eprintln!("skipped: GAIT_PYTHON is not set (a Python with usd-core)");
-            return;
-        }
-    };
+    let Some(python) = usd_core::python() else { return };
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let out = std::env::temp_dir().join(format!("gait-usd-compressed-{}", std::process::id()));
     let status = Command::new(&python).arg(root.join("tests/usd_reference/compressed_arrays.py")).arg(&out).status().expect("running GAIT_PYTHON");

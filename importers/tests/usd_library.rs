@@ -7,6 +7,8 @@
 //!
 //! Needs `GAIT_PYTHON` = a Python with usd-core; skipped without it, except under CI.
 
+mod usd_core;
+
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::Command;
@@ -23,14 +25,7 @@ fn triangles_per_mesh(scene: &gait_runtime::Scene) -> BTreeMap<String, usize> {
 
 #[test]
 fn an_asset_library_loads_from_its_root_with_usd_cores_counts() {
-    let python = match std::env::var("GAIT_PYTHON") {
-        Ok(p) if !p.is_empty() => p,
-        _ => {
-            assert!(std::env::var_os("CI").is_none(), "GAIT_PYTHON is not set: this test needs a Python with usd-core");
-            eprintln!("skipped: GAIT_PYTHON is not set (a Python with usd-core)");
-            return;
-        }
-    };
+    let Some(python) = usd_core::python() else { return };
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let out = std::env::temp_dir().join(format!("gait-usd-library-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);

@@ -13,6 +13,8 @@
 //! Needs `GAIT_PYTHON` = a Python with usd-core (`pip install usd-core numpy`). Without it
 //! the test is skipped, except under CI where it fails.
 
+mod usd_core;
+
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -56,14 +58,7 @@ fn compare(expected: &[Tri], got: &[Tri]) -> Result<(), String> {
 
 #[test]
 fn triangles_match_pxr() {
-    let python = match std::env::var("GAIT_PYTHON") {
-        Ok(p) if !p.is_empty() => p,
-        _ => {
-            assert!(std::env::var_os("CI").is_none(), "GAIT_PYTHON is not set: the USD reference test needs a Python with usd-core (pip install usd-core numpy)");
-            eprintln!("skipped: GAIT_PYTHON is not set (a Python with usd-core)");
-            return;
-        }
-    };
+    let Some(python) = usd_core::python() else { return };
     let root = repo_root();
     let wg = root.join("../shared/usd-wg/test_assets");
     assert!(wg.is_dir(), "missing {}", wg.display());

@@ -115,9 +115,7 @@ impl<'a> TextureSet<'a> {
         let mut sized = Vec::with_capacity(jobs.len());
         for job in &jobs {
             let (width, height) = header_dimensions(path, buffers, job, max_file_bytes)?;
-            let (w, h) = crate::texture::kept_size(width, height, max_side);
-            budget.check_texture_decode(path, u64::from(width) * u64::from(height) * 4)?;
-            budget.add_texture_bytes(path, u64::from(w) * u64::from(h) * 4)?;
+            crate::texture::charge(budget, path, width, height)?;
             sized.push((job, width, height));
         }
         let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).min(jobs.len()).max(1);
@@ -219,20 +217,11 @@ fn decode_job(path: &Path, buffers: &Buffers, job: &Job, (width, height): (u32, 
         }
     };
     let bad = |cause: String| bad_image(path, job, cause);
-    let mut reader = image::ImageReader::new(Cursor::new(bytes)).with_guessed_format().map_err(|e| bad(e.to_string()))?;
+    let reader = image::ImageReader::new(Cursor::new(bytes)).with_guessed_format().map_err(|e| bad(e.to_string()))?;
     if reader.format().is_none() {
         return Err(bad("neither PNG nor JPEG".into()));
     }
-    // The header's dimensions bound the decoder; the default 512 MiB allocation cap would
-    // refuse large textures that are kept smaller.
-    let mut limits = image::Limits::default();
-    limits.max_image_width = Some(width);
-    limits.max_image_height = Some(height);
-    limits.max_alloc = Some(crate::texture::decode_bytes(width, height));
-    reader.limits(limits);
-    crate::texture::reserve_decode(width, height).map_err(bad)?;
-    let decoded = reader.decode().map_err(|e| bad(e.to_string()))?;
-    let rgba = crate::texture::fit(decoded, max_side);
+    let rgba = crate::texture::decode_kept(reader, width, height, max_side).map_err(bad)?;
     let (width, height) = rgba.dimensions();
     Ok(Texture { name: job.name.clone(), width, height, rgba8: rgba.into_raw(), srgb: true })
 }

@@ -36,8 +36,8 @@ const MAX_INPUT_OFFSET: usize = 255;
 
 const DEFAULT_LOOK: Look = Look { color: [0.8, 0.8, 0.8, 1.0], texture: None };
 
+/// Every element of the document by its `id`, for `#id` references.
 struct Collada<'a, 'input> {
-    doc: &'a Document<'input>,
     ids: HashMap<&'a str, Node<'a, 'input>>,
 }
 
@@ -74,7 +74,7 @@ pub(super) fn read(bytes: &[u8], reader: &mut Reader<'_>) -> Result<Parsed> {
         return Err(reader.invalid(format!("the root element is <{}>, not <COLLADA>", root.tag_name().name())));
     }
     let ids = doc.descendants().filter_map(|n| n.attribute("id").map(|id| (id, n))).collect();
-    let dae = Collada { doc: &doc, ids };
+    let dae = Collada { ids };
     let mut parsed = Parsed::default();
     // Without <asset>, COLLADA's defaults: meters, +Y up.
     parsed.frame = Some(match child(root, "asset") {
@@ -90,7 +90,7 @@ pub(super) fn read(bytes: &[u8], reader: &mut Reader<'_>) -> Result<Parsed> {
             }
         }
         None => {
-            for geometry in dae.doc.descendants().filter(|n| n.has_tag_name("geometry")) {
+            for geometry in root.descendants().filter(|n| n.has_tag_name("geometry")) {
                 geometry_parts(&dae, geometry, Mat4::IDENTITY, &HashMap::new(), reader, &mut parsed)?;
             }
         }

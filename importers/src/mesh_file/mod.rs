@@ -171,15 +171,23 @@ impl Reader<'_> {
 /// Loads the mesh file at `path` as a scene under `options`, in its format's
 /// [`MeshFormat::scene_frame`] unless the file declares its own.
 pub fn load_with_options(path: &Path, options: &LoadOptions) -> Result<Scene, MeshFileError> {
-    let format = MeshFormat::of_path(path).ok_or_else(|| MeshFileError::UnknownFormat { path: path.to_path_buf() })?;
-    load_in_frame(path, options, format.scene_frame())
+    let format = format_of(path)?;
+    load(path, format, options, format.scene_frame())
 }
 
 /// Loads the mesh file at `path` under `options`, reading coordinates in `frame` unless
 /// the file declares its own (COLLADA's `<unit>` and `<up_axis>`). The scene is in
 /// world coordinates (+Y up, meters) and named after the file's stem.
 pub fn load_in_frame(path: &Path, options: &LoadOptions, frame: SourceFrame) -> Result<Scene, MeshFileError> {
-    let format = MeshFormat::of_path(path).ok_or_else(|| MeshFileError::UnknownFormat { path: path.to_path_buf() })?;
+    load(path, format_of(path)?, options, frame)
+}
+
+fn format_of(path: &Path) -> Result<MeshFormat, MeshFileError> {
+    MeshFormat::of_path(path).ok_or_else(|| MeshFileError::UnknownFormat { path: path.to_path_buf() })
+}
+
+/// [`load_in_frame`] of a file of `format`.
+fn load(path: &Path, format: MeshFormat, options: &LoadOptions, frame: SourceFrame) -> Result<Scene, MeshFileError> {
     let mut budget = LoadBudget::new(options.limits);
     let max = options.limits.max_file_bytes;
     let root = AssetRoot::for_scene(path, options.assets, options.asset_root.as_deref())?;
@@ -201,11 +209,12 @@ pub fn load_in_frame(path: &Path, options: &LoadOptions, frame: SourceFrame) -> 
 /// The scene of `parsed`: positions through the frame, normals computed, textures decoded.
 fn build(parsed: Parsed, frame: SourceFrame, reader: &mut Reader<'_>) -> Result<Scene, MeshFileError> {
     let path = reader.path;
-    let to_world = parsed.frame.unwrap_or(frame).to_world_f32();
+    let frame = parsed.frame.unwrap_or(frame);
+    let to_world = frame.to_world_f32();
     let metadata = SceneMetadata {
         name: path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(),
         source: path.display().to_string(),
-        unit_scale: parsed.frame.unwrap_or(frame).meters_per_unit as f32,
+        unit_scale: frame.meters_per_unit as f32,
         warnings: parsed.warnings,
     };
     let mut scene = Scene::new(metadata);
