@@ -69,7 +69,7 @@ fn report(host: &HostScene, load_seconds: f64) -> anyhow::Result<serde_json::Val
         "load_seconds": load_seconds,
         "warnings": scene.metadata.warnings,
         "roles": roles_json(scene),
-        "kind": { "kind": host.kind().name(), "detected": probe.kind.name(), "enclosure": probe.enclosure, "ground": probe.ground, "probe_points": probe.points },
+        "kind": { "kind": host.kind().name(), "detected": probe.kind.name(), "enclosure": probe.enclosure, "ground": probe.ground, "site": probe.site, "probe_points": probe.points },
     }))
 }
 
@@ -108,7 +108,8 @@ pub fn run(args: InfoArgs) -> anyhow::Result<()> {
     println!("fingerprint {}", r["fingerprint"].as_str().unwrap_or(""));
     let k = &r["kind"];
     let how = if k["kind"] == k["detected"] { "detected".to_string() } else { format!("set; detected {}", k["detected"].as_str().unwrap_or("")) };
-    println!("kind        {} ({how}: rays blocked around free points {:.2}, ground seen from above {:.2})", k["kind"].as_str().unwrap_or(""), k["enclosure"].as_f64().unwrap_or(0.0), k["ground"].as_f64().unwrap_or(0.0));
+    let site = if k["site"] == true { ", a site's footprint" } else { "" };
+    println!("kind        {} ({how}: rays blocked around free points {:.2}, ground seen from above {:.2}{site})", k["kind"].as_str().unwrap_or(""), k["enclosure"].as_f64().unwrap_or(0.0), k["ground"].as_f64().unwrap_or(0.0));
     println!("load time   {:.3} s", load_seconds);
     let roles = r["roles"].as_array().cloned().unwrap_or_default();
     let count = |role: &str| roles.iter().filter(|x| x["role"] == role).count();

@@ -135,19 +135,22 @@ impl HostScene {
         // Each kind has its own camera domain and judge (docs/architecture.md § Scene kinds).
         // The host's box wins for any kind; an interior keeps the importer's box (a
         // built-in floor plan's inside of the walls) or its shrunk bounds.
-        let domain = match (options.camera_domain, identity.kind) {
-            (Some(b), _) => CameraDomain::Box(b),
-            (None, SceneKind::Interior) => CameraDomain::Box(scene.camera_domain()),
-            (None, kind) => CameraDomain::for_kind(kind, scene.bounds(), DEFAULT_VERTICAL_FOV),
+        let object_judge = (identity.kind == SceneKind::Object).then(|| ObjectFramingModel::for_scene(&scene, ObjectWeights::default()));
+        let domain = match (options.camera_domain, identity.kind, &object_judge) {
+            (Some(b), _, _) => CameraDomain::Box(b),
+            (None, SceneKind::Interior, _) => CameraDomain::Box(scene.camera_domain()),
+            // The shell surrounds the object, not the ground it stands on.
+            (None, kind, Some(judge)) => CameraDomain::for_kind(kind, judge.object_bounds(&scene), DEFAULT_VERTICAL_FOV),
+            (None, kind, None) => CameraDomain::for_kind(kind, scene.bounds(), DEFAULT_VERTICAL_FOV),
         };
         if let CameraDomain::Orbit(shell) = domain {
             config.clearance = shell.clearance(config.clearance);
         }
         stage.set_domain(domain, config.clearance);
-        match identity.kind {
-            SceneKind::Interior => {}
-            SceneKind::Object => stage.set_aesthetics(Box::new(ObjectFramingModel::for_scene(&scene, ObjectWeights::default()))),
-            SceneKind::Open => stage.set_aesthetics(Box::new(CompositionModel::for_open_scene(&scene, CompositionWeights::default()))),
+        if let Some(judge) = object_judge {
+            stage.set_aesthetics(Box::new(judge));
+        } else if identity.kind == SceneKind::Open {
+            stage.set_aesthetics(Box::new(CompositionModel::for_open_scene(&scene, CompositionWeights::default())));
         }
         let stage = Arc::new(stage);
         let exclusions = Mutex::new(ExclusionSession::new(stage.clone(), config.clone()));

@@ -216,3 +216,43 @@ fn an_open_yard_is_filmed_from_above_its_ground() {
         assert!(terms["subject_fraction"].as_f64().unwrap() > 0.02 && terms["subject_count"].as_u64().unwrap() >= 2, "blocks in view: {terms}");
     }
 }
+
+/// A tea set laid out on a table top called `Ground`: a pot, four cups on saucers and a
+/// bowl spread over 0.9 × 0.3 m, 0.16 m tall, on a 1.6 × 0.9 m plane (USD, meters).
+fn write_tea_set(dir: &std::path::Path) -> PathBuf {
+    let mut text = String::from("#usda 1.0\n(\n    upAxis = \"Y\"\n    metersPerUnit = 1\n)\n\ndef Xform \"TeaSet\"\n{\n");
+    text.push_str("    def Mesh \"Ground\"\n    {\n        int[] faceVertexCounts = [4]\n        int[] faceVertexIndices = [0, 1, 2, 3]\n        point3f[] points = [(-0.8, 0, -0.45), (-0.8, 0, 0.45), (0.8, 0, 0.45), (0.8, 0, -0.45)]\n    }\n");
+    let mut piece = |name: String, radius: f64, height: f64, x: f64, z: f64| {
+        text.push_str(&format!("    def Cylinder \"{name}\"\n    {{\n        double radius = {radius}\n        double height = {height}\n        uniform token axis = \"Y\"\n        double3 xformOp:translate = ({x}, {}, {z})\n        uniform token[] xformOpOrder = [\"xformOp:translate\"]\n    }}\n", height * 0.5));
+    };
+    piece("Pot".into(), 0.08, 0.16, 0.0, 0.0);
+    piece("Bowl".into(), 0.04, 0.05, 0.0, 0.13);
+    for (i, x) in [-0.42, -0.22, 0.22, 0.42].into_iter().enumerate() {
+        let z = if i % 2 == 1 { 0.08 } else { -0.06 };
+        piece(format!("Saucer{i}"), 0.07, 0.012, x, z);
+        piece(format!("Cup{i}"), 0.04, 0.07, x, z);
+    }
+    text.push_str("}\n");
+    let path = dir.join("tea_set.usda");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn a_wide_flat_object_is_framed_by_its_pieces_not_by_its_width() {
+    let path = write_tea_set(&scratch("tea"));
+    let host = HostScene::load(path.to_str().unwrap(), &options()).unwrap();
+    assert_eq!(host.kind(), SceneKind::Object);
+    // The shell surrounds the pieces (0.9 m across), not the table top (1.8 m).
+    let CameraDomain::Orbit(shell) = host.stage().domain() else { panic!("an object's domain is an orbit shell") };
+    assert!(shell.object_radius < 0.6 && shell.center.y > 0.05, "{shell:?}");
+    let shots = host.shots(&ShotSpec { k: 4, samples: 128, generations: 3, ..ShotSpec::default() }).unwrap();
+    let explained = host.stage().explain_poses(&shots.iter().map(|s| s.pose).collect::<Vec<_>>(), SIZE).unwrap();
+    for (score, terms) in &explained {
+        // Seen from the table's height, the pieces cover 2–4 % of the frame; framed by
+        // their area, from higher up and closer, twice that at least.
+        let object = terms["object_fraction"].as_f64().unwrap();
+        assert!(object >= 0.07, "the tea set covers {object:.3} of the frame, score {score:.3}: {terms}");
+        assert!(terms["edge_fraction"].as_f64().unwrap() <= MAX_EDGE, "{terms}");
+    }
+}

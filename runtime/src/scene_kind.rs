@@ -10,7 +10,11 @@
 //! A scene whose median point sees at least [`INTERIOR_ENCLOSURE`] of its rays blocked
 //! is an interior. Otherwise, rays cast straight down over the footprint of the bounds
 //! tell an open scene (most of them first meet a ground at the bottom of the bounds)
-//! from an object (they meet its top, or nothing).
+//! from an object (they meet its top, or nothing), when the footprint is more than a
+//! table top ([`GROUNDED_MIN_FOOTPRINT_M`]). A site without a ground (buildings
+//! standing on nothing, as many city and temple models come) is open too when its
+//! footprint is large for a person and wide for its height ([`SITE_MIN_FOOTPRINT_M`],
+//! [`SITE_MIN_FLATNESS`]): a person walks and a drone flies over it, nobody holds it.
 
 use glam::Vec3;
 use rand::SeedableRng;
@@ -71,6 +75,18 @@ pub const GROUND_COVERAGE: f32 = 0.5;
 /// height.
 pub const GROUND_HEIGHT_SHARE: f32 = 0.05;
 
+/// Larger side of the footprint (meters) from which a scene with a ground may be open:
+/// a few steps for a person whose eyes are at [`crate::domain::OPEN_MIN_HEIGHT_M`]. A
+/// tea set or a model on a table top or a base plate is an object.
+pub const GROUNDED_MIN_FOOTPRINT_M: f32 = 5.0;
+/// Larger side of the footprint (meters) from which a scene without a ground may be a
+/// site: 25 times the eye height of [`crate::domain::OPEN_MIN_HEIGHT_M`]. The largest
+/// objects one films whole (a car, a truck, a fountain) stay below it.
+pub const SITE_MIN_FOOTPRINT_M: f32 = 30.0;
+/// Least ratio of the footprint's larger side to the height for a site: a tower or a
+/// ship's hull is filmed as an object, a spread of buildings as an open scene.
+pub const SITE_MIN_FLATNESS: f32 = 2.0;
+
 /// What the detection measured, for `gait info` and tests.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct KindProbe {
@@ -82,6 +98,8 @@ pub struct KindProbe {
     pub ground: f32,
     /// Free points probed (0: the camera domain holds no valid position).
     pub points: usize,
+    /// The bounds are a site's ([`is_site`]): open even without a ground.
+    pub site: bool,
 }
 
 /// `n` unit directions spread evenly over the sphere.
@@ -125,14 +143,22 @@ pub fn probe(world: &CollisionWorld, bounds: crate::Aabb) -> KindProbe {
         }
     }
     let ground = grounded as f32 / (GRID * GRID) as f32;
+    let site = is_site(size);
     let kind = if enclosure >= INTERIOR_ENCLOSURE {
         SceneKind::Interior
-    } else if ground >= GROUND_COVERAGE {
+    } else if (ground >= GROUND_COVERAGE && size.x.max(size.z) >= GROUNDED_MIN_FOOTPRINT_M) || site {
         SceneKind::Open
     } else {
         SceneKind::Object
     };
-    KindProbe { kind, enclosure, ground, points }
+    KindProbe { kind, enclosure, ground, points, site }
+}
+
+/// True when bounds of `size` (meters) are a site's: a footprint of at least
+/// [`SITE_MIN_FOOTPRINT_M`] and [`SITE_MIN_FLATNESS`] times the height.
+pub fn is_site(size: Vec3) -> bool {
+    let footprint = size.x.max(size.z);
+    footprint >= SITE_MIN_FOOTPRINT_M && footprint >= SITE_MIN_FLATNESS * size.y
 }
 
 /// Detects the kind of `scene` ([`probe`] on its collision mesh and camera domain).

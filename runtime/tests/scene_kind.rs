@@ -52,6 +52,42 @@ fn a_ground_with_blocks_on_it_is_open() {
     assert!(p.ground >= 0.5, "{p:?}");
 }
 
+/// Blocks standing on nothing, spread over `side` meters (a site model without a ground).
+fn groundless_blocks(side: f32, block: f32) -> gait_runtime::scene_kind::KindProbe {
+    let dir = std::env::temp_dir().join(format!("gait-site-{}-{side}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("site.usda");
+    let mut text = String::from("#usda 1.0\n(\n    upAxis = \"Y\"\n    metersPerUnit = 1\n)\n\ndef Xform \"Site\"\n{\n");
+    for i in 0..5 {
+        for j in 0..5 {
+            let (x, z) = ((i as f32 - 2.0) * side / 4.5, (j as f32 - 2.0) * side / 4.5);
+            let scale = if (i, j) == (2, 2) { 3.0 } else { 1.0 };
+            text.push_str(&format!("    def Cube \"B{i}_{j}\"\n    {{\n        double size = {block}\n        double3 xformOp:translate = ({x}, {}, {z})\n        double3 xformOp:scale = (1, {scale}, 1)\n        uniform token[] xformOpOrder = [\"xformOp:translate\", \"xformOp:scale\"]\n    }}\n", block * scale * 0.5));
+        }
+    }
+    text.push_str("}\n");
+    std::fs::write(&path, text).unwrap();
+    let p = kind_of(path.to_str().unwrap());
+    let _ = std::fs::remove_dir_all(&dir);
+    p
+}
+
+#[test]
+fn a_large_site_without_a_ground_is_open_and_a_small_spread_an_object() {
+    // 25 buildings of 8 m over 100 m, the middle one 24 m tall: a temple or a town block.
+    let site = groundless_blocks(100.0, 8.0);
+    eprintln!("site: {site:?}");
+    assert_eq!(site.kind, SceneKind::Open, "{site:?}");
+    assert!(site.site && site.ground < 0.5, "{site:?}");
+    // The same layout at 1:100 (a chess set, a tea set): an object.
+    let model = groundless_blocks(1.0, 0.08);
+    eprintln!("model: {model:?}");
+    assert_eq!(model.kind, SceneKind::Object, "{model:?}");
+    assert!(!model.site, "{model:?}");
+    // A tower 40 m tall on a 30 m footprint is filmed whole: an object.
+    assert!(!gait_runtime::scene_kind::is_site(glam::Vec3::new(30.0, 40.0, 20.0)));
+}
+
 #[test]
 fn kinds_have_names_both_ways() {
     for k in SceneKind::ALL {

@@ -90,15 +90,26 @@ pub struct ObjectFramingModel {
     parts: usize,
 }
 
-/// Fill (gate): smoothstep(0.25, 0.7, s) · (1 − smoothstep(0.65, 0.9, f)), s the object's
-/// span (the larger side of the box around its pixels, as a share of that frame side) and
-/// f the share of the frame it covers. A product shot shows the product large, with air
-/// around it: a speck in the void says nothing, a frame filled edge to edge is a detail.
-/// The span, not the area, says "large", so a pen or a row of spice jars across the
-/// frame fills it as a teapot does.
+/// Fill (gate): smoothstep(0.25, 0.7, s) · area(f) · (1 − smoothstep(0.65, 0.9, f)), s the
+/// object's span (the larger side of the box around its pixels, as a share of that frame
+/// side), f the share of the frame's pixels it covers, and
+/// area(f) = [`AREA_FLOOR`] + (1 − [`AREA_FLOOR`]) · smoothstep(0.03, [`GOOD_COVERAGE`], f).
+/// A product shot shows the product large, with air around it: a speck in the void says
+/// nothing, a frame filled edge to edge is a detail. The span says "large" for a compact
+/// object; the area keeps a wide, flat one (a tea set laid out on a table, a chess board)
+/// from being framed by its width alone, seen edge-on as a thin strip: shots that show its
+/// top, from higher up, cover more of the frame. The area only weakens the gate (to
+/// [`AREA_FLOOR`]), so a thin object (a pen) that cannot cover much is still framed.
 pub fn fill(span: f32, object_fraction: f32) -> f32 {
-    smoothstep(0.25, 0.7, span) * (1.0 - smoothstep(0.65, 0.9, object_fraction))
+    let area = AREA_FLOOR + (1.0 - AREA_FLOOR) * smoothstep(0.03, GOOD_COVERAGE, object_fraction);
+    smoothstep(0.25, 0.7, span) * area * (1.0 - smoothstep(0.65, 0.9, object_fraction))
 }
+
+/// Share of the frame's pixels from which an object is large enough in [`fill`] (the
+/// product photographer's "at least a sixth of the frame").
+pub const GOOD_COVERAGE: f32 = 0.15;
+/// What [`fill`]'s area factor keeps of the gate for an object covering nearly nothing.
+pub const AREA_FLOOR: f32 = 0.3;
 
 /// Edge cut (gate): smoothstep(0, 0.04, m), m the margin between the box around the
 /// object's pixels and the nearest frame edge, as a share of that side of the frame (0
@@ -168,6 +179,15 @@ impl ObjectFramingModel {
         let excluded: HashSet<u32> = roles.by_instance.iter().filter(|(_, (role, source))| *role == Role::Structure && matches!(source, RoleSource::Name | RoleSource::Host)).map(|(&id, _)| id).collect();
         let ids: HashSet<u32> = scene.meshes.iter().map(|m| m.instance_id).filter(|id| *id != 0 && !excluded.contains(id)).collect();
         Self { weights, excluded, parts: ids.len() }
+    }
+
+    /// The bounds of the object's meshes (meters): the scene's bounds without the
+    /// structure (a ground plane or table top the object stands on), or the scene's when
+    /// everything is structure. The camera's shell is made around these
+    /// (docs/architecture.md § Camera domains).
+    pub fn object_bounds(&self, scene: &Scene) -> crate::Aabb {
+        let object = scene.meshes.iter().filter(|m| self.is_object(m.instance_id)).fold(crate::Aabb::EMPTY, |b, m| b.union(m.bounds()));
+        if object.is_empty() { scene.bounds() } else { object }
     }
 
     fn is_object(&self, id: u32) -> bool {
@@ -300,8 +320,10 @@ mod tests {
     fn fill_wants_the_object_large_with_air_around_it() {
         assert!(fill(0.1, 0.005) < 0.01);
         assert!(fill(0.75, 0.35) > 0.99);
-        // A pen across the frame covers 3 % of it and fills it.
-        assert!(fill(0.8, 0.03) > 0.99);
+        // A pen across the frame covers 3 % of it: framed, but a lesser shot than a
+        // teapot's; a tea set seen edge-on (wide, 4 % of the frame) loses to its top.
+        assert!((fill(0.8, 0.03) - AREA_FLOOR).abs() < 1e-6);
+        assert!(fill(0.8, 0.04) < 0.5 * fill(0.7, 0.16));
         assert!(fill(1.0, 0.97) < 0.01);
         assert!(fill(0.35, 0.1) < fill(0.5, 0.2));
     }
