@@ -261,18 +261,33 @@ fn eight_huge_textures_load_downscaled_under_a_6_gb_address_space() {
         std::fs::write(dir.join(image), &png).unwrap();
     }
     let scene = textured_triangle(&dir, "huge_textures", &images.iter().map(String::as_str).collect::<Vec<_>>());
-    let out = Command::new("sh")
-        .arg("-c")
-        .arg(r#"ulimit -v 6000000; exec "$0" "$@""#)
-        .arg(env!("CARGO_BIN_EXE_gait"))
-        .args(["info", "--json", "--scene"])
-        .arg(&scene)
-        .output()
-        .expect("sh runs");
+    let info_under_6_gb = |extra: &[&str]| {
+        Command::new("sh")
+            .arg("-c")
+            .arg(r#"ulimit -v 6000000; exec "$0" "$@""#)
+            .arg(env!("CARGO_BIN_EXE_gait"))
+            .args(["info", "--json"])
+            .args(extra)
+            .arg("--scene")
+            .arg(&scene)
+            .output()
+            .expect("sh runs")
+    };
+    let out = info_under_6_gb(&[]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(0), "killed or failed under 6 GB: {stderr}");
     let info: Value = serde_json::from_slice(&out.stdout).unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(&out.stdout)));
     assert_eq!(info["textures"], 8, "{info}");
+    // Kept at full size on request (3.9 GB in the scene), the renderer still reduces
+    // each to its layer from the bytes: the load ends, with the scene or a clear error.
+    let out = info_under_6_gb(&["--max-texture-side", "11000"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    eprintln!("full-size textures under 6 GB: exit {:?} {stderr}", out.status.code());
+    match out.status.code() {
+        Some(0) => assert_eq!(serde_json::from_slice::<Value>(&out.stdout).unwrap()["textures"], 8),
+        Some(_) => assert!(stderr.contains("t0.png") || stderr.contains("huge_textures"), "an error that names the file: {stderr}"),
+        None => panic!("killed by a signal under 6 GB with full-size textures: {stderr}"),
+    }
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

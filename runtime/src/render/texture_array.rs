@@ -57,6 +57,38 @@ impl LinearImage {
         Self { width: w, height: h, px }
     }
 
+    /// [`LinearImage::from_texture`] halved `halvings` times, reading the source bytes
+    /// block by block: each output pixel the mean of a 2ⁿ × 2ⁿ block (the rows and
+    /// columns left over at the end dropped, as each halving drops an odd last one), so a
+    /// huge texture never exists as floats (16 bytes a texel: 1.9 GB for 11000²).
+    fn from_texture_halved(t: &Texture, decode: &[f32; 256], halvings: u32) -> Self {
+        let (sw, sh) = (t.width.max(1) as usize, t.height.max(1) as usize);
+        let k = 1usize << halvings;
+        let (w, h) = ((sw / k).max(1), (sh / k).max(1));
+        let lin = |b: u8| if t.srgb { decode[b as usize] } else { b as f32 / 255.0 };
+        let mut px = Vec::with_capacity(w * h);
+        let norm = 1.0 / (k * k) as f32;
+        for y in 0..h {
+            for x in 0..w {
+                let mut acc = [0.0f32; 4];
+                for yy in y * k..((y + 1) * k).min(sh) {
+                    for xx in x * k..((x + 1) * k).min(sw) {
+                        let i = yy * sw + xx;
+                        let p = match t.rgba8.get(i * 4..i * 4 + 4) {
+                            Some(p) => [lin(p[0]), lin(p[1]), lin(p[2]), p[3] as f32 / 255.0],
+                            None => [1.0; 4],
+                        };
+                        for c in 0..4 {
+                            acc[c] += p[c];
+                        }
+                    }
+                }
+                px.push(acc.map(|a| a * norm));
+            }
+        }
+        Self { width: w, height: h, px }
+    }
+
     /// Averages 2×2 blocks (an odd last row/column is dropped).
     fn halve(&self) -> Self {
         let (w, h) = ((self.width / 2).max(1), (self.height / 2).max(1));
@@ -121,6 +153,10 @@ impl LinearImage {
     }
 }
 
+/// Most texels of a texture copied whole as linear floats (64 MiB); a larger one is
+/// block-averaged from its bytes ([`LinearImage::from_texture_halved`]).
+const FLOAT_COPY_MAX_TEXELS: usize = 1 << 22;
+
 /// The common layer size: the largest texture side rounded up to a power of two, capped
 /// at `max_size` (at least 1).
 pub(crate) fn layer_size(textures: &[Texture], max_size: u32) -> u32 {
@@ -139,7 +175,17 @@ pub(crate) fn build_layers(textures: &[Texture], size: u32) -> Vec<Vec<Vec<u8>>>
     sources
         .into_iter()
         .map(|t| {
-            let mut img = LinearImage::from_texture(t, &decode);
+            // Halvings the loop below would make: a texture much larger than the layer
+            // is reduced straight from its bytes instead of as floats.
+            let (mut w, mut h, mut halvings) = (t.width.max(1) as usize, t.height.max(1) as usize, 0);
+            while w >= 2 * size && h >= 2 * size {
+                (w, h, halvings) = (w / 2, h / 2, halvings + 1);
+            }
+            let mut img = if (t.width as usize) * (t.height as usize) > FLOAT_COPY_MAX_TEXELS && halvings > 0 {
+                LinearImage::from_texture_halved(t, &decode, halvings)
+            } else {
+                LinearImage::from_texture(t, &decode)
+            };
             while img.width >= 2 * size && img.height >= 2 * size {
                 img = img.halve();
             }
@@ -170,6 +216,37 @@ mod tests {
         let layers = build_layers(&[t], 2);
         assert_eq!(layers[0].len(), 2);
         assert_eq!(layers[0][1][0], 188);
+    }
+
+    #[test]
+    fn a_huge_texture_is_reduced_from_its_bytes_as_halving_would() {
+        // 2304 × 2048 (above the float-copy cap), left half black and right half white,
+        // a red bottom row, reduced to a 256 layer.
+        let (w, h) = (2304u32, 2048u32);
+        let mut rgba = vec![0u8; (w * h * 4) as usize];
+        for y in 0..h {
+            for x in 0..w {
+                let i = ((y * w + x) * 4) as usize;
+                let v = if x >= w / 2 { 255 } else { 0 };
+                rgba[i..i + 4].copy_from_slice(&if y == h - 1 { [255, 0, 0, 255] } else { [v, v, v, 255] });
+            }
+        }
+        let t = Texture { name: "huge".into(), width: w, height: h, rgba8: rgba, srgb: true };
+        assert!((w * h) as usize > FLOAT_COPY_MAX_TEXELS);
+        let decode = srgb_to_linear_table();
+        let mut halved = LinearImage::from_texture(&t, &decode);
+        for _ in 0..3 {
+            halved = halved.halve();
+        }
+        let direct = LinearImage::from_texture_halved(&t, &decode, 3);
+        assert_eq!((direct.width, direct.height), (halved.width, halved.height));
+        for (a, b) in direct.px.iter().zip(&halved.px) {
+            for c in 0..4 {
+                assert!((a[c] - b[c]).abs() < 1e-5, "{a:?} vs {b:?}");
+            }
+        }
+        let layers = build_layers(&[t], 256);
+        assert_eq!(layers[0][0].len(), 256 * 256 * 4);
     }
 
     #[test]
