@@ -1,7 +1,7 @@
 //! File exports of a result, one folder each: [`write_tour`] (`tour.json`, `tour.usda`,
 //! `tour.glb`, `keyframes/`, `contact_sheet.png`, `map.png`, `frames/`, `tour.mp4`) and
-//! [`write_shots`] (`shots.json`, `shots/`, `contact_sheet.png`); the file list is in the
-//! README. Every front end that writes exports calls these, so the folders are alike.
+//! [`write_shots`] (`shots.json`, `shots/`, `contact_sheet.png`); the file list is in
+//! docs/tours.md. Every front end that writes exports calls these, so the folders are alike.
 //!
 //! The folder must be new, empty, or hold an earlier export of ours (its
 //! `gait-export.json`), unless forced; files are replaced by rename (a symlink at a

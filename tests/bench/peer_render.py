@@ -11,7 +11,7 @@ readback (moderngl: one viewport per view in one tall framebuffer, then one read
 gait: one `Scene.render` call). gait is timed at full detail and with the observations'
 levels of detail (0.5 px). On a machine without a GPU both run on llvmpipe: moderngl
 through Mesa's OpenGL, gait through Mesa's Vulkan (lavapipe), the same LLVM rasterizer.
-Prints a markdown table (README § Speed) and the median ratios.
+Prints a markdown table (docs/benchmarks.md § Performance) and the median ratios.
 """
 
 import argparse

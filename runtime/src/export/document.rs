@@ -1,4 +1,4 @@
-//! `tour.json`: the versioned JSON document of a tour (schema in the README).
+//! `tour.json`: the versioned JSON document of a tour (schema in docs/tours.md).
 
 use serde_json::json;
 

@@ -53,7 +53,7 @@ pub enum PlannerMode {
     Sequence,
     /// One 5-D action per step, in order, each maximizing its step's reward. The
     /// default: at the same budget it returns about three times the sequence's return
-    /// (README, "Tours and shots").
+    /// (docs/benchmarks.md, "Tour quality").
     #[default]
     Greedy,
 }

@@ -358,7 +358,7 @@ def suggest_tour(
     the same as the CLI's and the C ABI's: start_candidates 32, greedy, popsize 100,
     sigma 1.0, generations 20, plan_size 120 px. Every keyframe stays above the score
     floor and outside the exclusions while an alternative exists. Returns the "tour"
-    object of tour.json (README): "keyframes" (16, each with "pose" {"position", "yaw",
+    object of tour.json (docs/tours.md): "keyframes" (16, each with "pose" {"position", "yaw",
     "pitch"}, "aesthetic", "reward", "parts", ...), "frames" (151 dense poses), "fps",
     "duration_s", "total_return", "source" ("Policy", "CmaEsGreedy", "CmaEsSequence"), ...
     `remember` adds its end pose to the scene's exclusions. `camera_move` ("orbit":
