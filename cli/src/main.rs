@@ -33,7 +33,7 @@ enum Command {
     Render(render::RenderArgs),
     /// Run GAIT episodes with a random or scripted policy, printing each step's reward parts.
     Rollout(rollout::RolloutArgs),
-    /// Plan a camera tour: 16 keyframes and a 5 s dense path (CMA-ES; see --help).
+    /// Plan a camera tour: 16 keyframes and a 5 s dense path (a built-in policy where one fits, else CMA-ES; see --help).
     Tour(tour::TourArgs),
     /// Print the judge's score and every term for given camera poses.
     Score(score::ScoreArgs),

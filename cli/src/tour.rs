@@ -49,15 +49,18 @@ pub struct TourArgs {
     /// Seed of the start sampling and the planner (same seed, same tour).
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// CMA-ES population per generation (GAIT: 100).
-    #[arg(long, default_value_t = TourSpec::default().popsize)]
-    popsize: usize,
-    /// CMA-ES initial step size in action units (GAIT: 1.0).
-    #[arg(long, default_value_t = TourSpec::default().sigma)]
-    sigma: f64,
-    /// CMA-ES generations (per step when greedy).
-    #[arg(long, default_value_t = TourSpec::default().generations)]
-    generations: u64,
+    /// CMA-ES population per generation. Default: 24 on interiors, 100 (GAIT) on objects
+    /// and open scenes (`TourSpec::for_kind`).
+    #[arg(long)]
+    popsize: Option<usize>,
+    /// CMA-ES initial step size in action units. Default: 0.3 on interiors, 1.0 (GAIT)
+    /// elsewhere.
+    #[arg(long)]
+    sigma: Option<f64>,
+    /// CMA-ES generations (per step when greedy). Default: 6 on interiors, 20 (GAIT)
+    /// elsewhere.
+    #[arg(long)]
+    generations: Option<u64>,
     /// Greedy: generations without improvement that end a step's search early (0: run
     /// every generation).
     #[arg(long, default_value_t = TourSpec::default().stagnation_generations)]
@@ -84,9 +87,10 @@ pub struct TourArgs {
     /// Side in pixels of the aesthetic views the final keyframes are scored at (GAIT: 240).
     #[arg(long, default_value_t = SceneOptions::default().aesthetic_size)]
     aesthetic_size: u32,
-    /// Side in pixels of the aesthetic views during the search (0: same as --aesthetic-size).
-    #[arg(long, default_value_t = TourSpec::default().plan_size)]
-    plan_size: u32,
+    /// Side in pixels of the aesthetic views during the search (0: same as
+    /// --aesthetic-size). Default: 84 on interiors, 120 elsewhere.
+    #[arg(long)]
+    plan_size: Option<u32>,
     /// Print the tour as JSON instead of a table.
     #[arg(long)]
     json: bool,
@@ -103,7 +107,11 @@ pub struct TourArgs {
     force: bool,
     /// A trained policy: a folder with policy.onnx + policy.json, or the .onnx file (its
     /// manifest beside it). Default: the built-in policy trained on this scene if there
-    /// is one (builtin:room), else CMA-ES plans.
+    /// is one (builtin:room), else greedy CMA-ES: on an interior with small steps
+    /// (population 24, 6 generations, σ 0.3, 84 px: about 2.5 s, 88 % of GAIT's
+    /// 45-second search on held-out interiors), elsewhere GAIT's search. The interior
+    /// policy (`--policy policies/interior`) is faster and returns about half as much
+    /// on interiors it never saw (docs/benchmarks.md § Anytime).
     #[arg(long, conflicts_with = "no_policy")]
     policy: Option<PathBuf>,
     /// Plan with CMA-ES even where a built-in policy exists.
@@ -133,22 +141,23 @@ pub fn run(args: TourArgs) -> anyhow::Result<()> {
         (None, true) => PolicyChoice::Planner,
         (None, false) => PolicyChoice::Auto,
     };
+    let base = host.default_tour_spec();
     let spec = TourSpec {
         start: args.start.as_deref().map(|t| parse_pose_option("--start", t)).transpose()?,
         start_candidates: args.start_candidates,
         seed: args.seed,
         policy,
         planner: if args.greedy { PlannerMode::Greedy } else { args.planner.into() },
-        popsize: args.popsize,
-        sigma: args.sigma,
-        generations: args.generations,
+        popsize: args.popsize.unwrap_or(base.popsize),
+        sigma: args.sigma.unwrap_or(base.sigma),
+        generations: args.generations.unwrap_or(base.generations),
         stagnation_generations: args.stagnation,
         time_budget_s: args.budget_s,
-        plan_size: args.plan_size,
+        plan_size: args.plan_size.unwrap_or(base.plan_size),
         interpolation: if args.smooth { Interpolation::Smooth } else { Interpolation::Linear },
         camera_move: args.camera_move,
         rig: args.rig.spec()?,
-        ..TourSpec::default()
+        ..base
     };
     let bar = progress::bar("planning", 0);
     let planned = host.tour_with_progress(&spec, &mut |p| {

@@ -206,11 +206,14 @@ fn tour_of_the_room_rolls_out_the_built_in_policy_unless_told_otherwise() {
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("(Policy,") && text.contains("rolled out the built-in policy for builtin:room"), "{text}");
     assert!(!text.contains("planned with CMA-ES"), "{text}");
-    // Any other interior: the interior policy, and `gait info` says what kind it found.
-    let out = gait(&["tour", "--scene", "builtin:apartment?seed=900001", "--start-candidates", "2", "--aesthetic-size", "64", "--seed", "1"]);
+    // Any other interior: greedy CMA-ES with small steps (TourSpec::for_kind), and
+    // `gait info` says what kind it found.
+    let out = gait(&["tour", "--scene", "builtin:apartment?seed=900001", "--start-candidates", "2", "--aesthetic-size", "64", "--seed", "1", "--json"]);
     assert!(out.status.success(), "gait tour failed: {}", String::from_utf8_lossy(&out.stderr));
-    let text = String::from_utf8_lossy(&out.stdout);
-    assert!(text.contains("(Policy,") && text.contains("rolled out the built-in policy for interior scenes"), "{text}");
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(doc["tour"]["source"], "CmaEsGreedy", "{}", doc["tour"]["policy"]);
+    // 24 × 6 views a step over 15 steps.
+    assert_eq!(doc["tour"]["planning"]["views"], 2160, "{}", doc["tour"]["planning"]);
     let out = gait(&["info", "--scene", "builtin:apartment?seed=900001"]);
     assert!(String::from_utf8_lossy(&out.stdout).contains("kind        interior"), "{}", String::from_utf8_lossy(&out.stdout));
 
@@ -473,4 +476,33 @@ fn bench_imitate_prints_a_row_per_style_with_every_baseline() {
         assert!(row[shots].ends_with('%') && row[shots].contains(" / "), "{style}: {}", row[shots]);
     }
     assert!(evaluated >= 4, "{text}");
+}
+
+/// `gait bench anytime` on one scene with a small reference: a row per planner and
+/// budget against the reference, the JSON and the plot.
+#[test]
+fn bench_anytime_writes_the_table_the_json_and_the_plot() {
+    let dir = std::env::temp_dir().join(format!("gait-anytime-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = gait(&["bench", "anytime", "--scene", "builtin:room?seed=3", "--budgets", "0.2,0.4", "--planners", "greedy-16,policy", "--reference-popsize", "8", "--reference-generations", "2", "--out", dir.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(text.contains("| greedy-100 unbounded | - | ") && text.contains("| 100 | 100 |"), "the reference row is its own 100 %: {text}");
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("anytime.json")).unwrap()).unwrap();
+    let rows = json["rows"].as_array().unwrap();
+    let budgets: Vec<f64> = rows.iter().filter(|r| r["planner"] == "greedy-16").map(|r| r["budget_s"].as_f64().unwrap()).collect();
+    assert_eq!(budgets, [0.2, 0.4], "{json}");
+    // builtin:room?seed=3 is an interior: the interior policy runs once, unbounded.
+    assert!(rows.iter().any(|r| r["planner"] == "policy" && r["budget_s"].is_null()), "{json}");
+    for r in rows {
+        let (ret, share) = (r["mean_return"].as_f64().unwrap(), r["of_reference"].as_f64().unwrap());
+        assert!(ret.is_finite() && share.is_finite() && r["seconds"].as_f64().unwrap() > 0.0, "{r}");
+    }
+    let plot = image::open(dir.join("anytime.png")).unwrap().to_rgb8();
+    assert_eq!(plot.dimensions(), (800, 500));
+    // Not blank: the lines and labels are drawn.
+    assert!(plot.pixels().filter(|p| p.0 != [255, 255, 255]).count() > 5_000);
+    let bad = gait(&["bench", "anytime", "--budgets", "0,3"]);
+    assert!(!bad.status.success() && String::from_utf8_lossy(&bad.stderr).contains("--budgets"));
+    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -51,6 +51,6 @@ pub mod prelude {
     pub use crate::{FigureSpec, FollowSpec, HostError, HostScene, HostTour, PolicyChoice, RigSpec, SceneOptions, ShotSpec, SubjectSpec, TourSpec};
     pub use gait_runtime::plan::{FollowShot, ShotMode, ShotSide};
     pub use gait_runtime::subject::Gait;
-    pub use gait_runtime::plan::{Interpolation, ObjectMove, PlannerMode, Shot, ShotPreset, Tour};
+    pub use gait_runtime::plan::{Interpolation, ObjectMove, PlannerMode, PolicySearch, Shot, ShotPreset, Tour};
     pub use gait_runtime::{Pose5, Role, SceneKind, SourceFrame, UpAxis};
 }

@@ -13,10 +13,10 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use gait_runtime::camera::MAX_PITCH;
-use gait_runtime::plan::{self, ExclusionId, Interpolation, ObjectMove, PlannerMode, PlannerOptions, ShotOptions, TourConstraints, TourRequest};
+use gait_runtime::plan::{self, ExclusionId, Interpolation, ObjectMove, PlannerMode, PlannerOptions, PolicySearch, ShotOptions, TourConstraints, TourRequest};
 use gait_runtime::policy::Policy;
 use gait_runtime::render::{Camera, Outputs, RenderSettings};
-use gait_runtime::Pose5;
+use gait_runtime::{Pose5, SceneKind};
 
 use crate::{HostError, HostScene, RigSpec, AESTHETIC_SIZE_RANGE};
 
@@ -85,9 +85,11 @@ impl std::fmt::Debug for PolicyChoice {
     }
 }
 
-/// A tour request. `TourSpec::default()` is what every front end asks for when the user
-/// gives nothing: a sampled start, seed 0, the built-in policy where one fits the scene,
-/// else greedy CMA-ES with GAIT's population.
+/// A tour request. [`TourSpec::for_kind`] (through [`HostScene::default_tour_spec`]) is
+/// what every front end asks for when the user gives nothing: a sampled start, seed 0,
+/// the built-in policy trained on the scene where there is one, else greedy CMA-ES (small
+/// steps on interiors). `TourSpec::default()` is GAIT's configuration: population 100,
+/// 20 generations per step, σ = 1.
 #[derive(Clone, Debug)]
 pub struct TourSpec {
     /// Start pose (meters, radians); must be a valid camera pose. `None`: the best of
@@ -100,6 +102,14 @@ pub struct TourSpec {
     pub seed: u64,
     /// Who picks the actions. Default [`PolicyChoice::Auto`].
     pub policy: PolicyChoice,
+    /// With a policy that was not trained on this scene (the built-in interior policy on
+    /// any other interior, a multi-scene policy): the search that refines each action it
+    /// proposes ([`PolicySearch`]: 24 × 6 views at 84 px a step, 2,160 a tour, about
+    /// 2.5 s on 2 cores); a policy on its own scene runs alone. Default `None`: measured
+    /// on held-out interiors, the search seeded by the interior policy returns 65 % of
+    /// GAIT's search, the same search from the previous action 88 %
+    /// (docs/benchmarks.md § Anytime), so the default interior tour is that search.
+    pub policy_search: Option<PolicySearch>,
     /// CMA-ES search. Default [`PlannerMode::Greedy`].
     pub planner: PlannerMode,
     /// CMA-ES population per generation, [`TourSpec::MIN_POPSIZE`]..=[`TourSpec::MAX_POPSIZE`].
@@ -150,6 +160,7 @@ impl Default for TourSpec {
             start_candidates: request.start_candidates,
             seed: request.seed,
             policy: PolicyChoice::Auto,
+            policy_search: None,
             planner: planner.mode,
             popsize: planner.popsize,
             sigma: planner.sigma,
@@ -169,6 +180,24 @@ impl Default for TourSpec {
 }
 
 impl TourSpec {
+    /// The request every front end starts from on a scene of `kind`, before the user's
+    /// own settings (docs/architecture.md § Planners):
+    ///
+    /// - interior: greedy CMA-ES with small steps: population 24, 6 generations per
+    ///   step, σ = 0.3, views judged at 84 px (2,160 views, about 2.5 s on 2 cores).
+    ///   Measured on held-out interiors it returns 88 % of GAIT's search (population
+    ///   100, 20 generations, σ = 1: about 45 s), where the interior policy alone
+    ///   returns 46 % (docs/benchmarks.md § Anytime). A scene with its own policy
+    ///   (builtin:room) still gets it ([`PolicyChoice::Auto`]);
+    /// - object and open: GAIT's search ([`TourSpec::default`]); small steps return
+    ///   66–76 % of it there.
+    pub fn for_kind(kind: SceneKind) -> Self {
+        match kind {
+            SceneKind::Interior => Self { popsize: 24, generations: 6, sigma: 0.3, plan_size: 84, ..Self::default() },
+            SceneKind::Object | SceneKind::Open => Self::default(),
+        }
+    }
+
     /// Most sampled start candidates (the runtime's own limit).
     pub const MAX_START_CANDIDATES: usize = plan::tour::MAX_START_CANDIDATES;
     /// Least CMA-ES population (CMA-ES needs two samples to rank).
@@ -200,6 +229,12 @@ impl TourSpec {
             in_range("plan_size", self.plan_size, AESTHETIC_SIZE_RANGE, " pixels")?;
         }
         in_range("frames_between", self.frames_between, 1..=Self::MAX_FRAMES_BETWEEN, "")?;
+        if let Some(search) = &self.policy_search {
+            search.validate().map_err(|e| match e {
+                gait_runtime::plan::PlanError::BadOption { name, reason } => HostError::argument(name, reason),
+                other => HostError::argument("policy_search", other.to_string()),
+            })?;
+        }
         positive_at_most("duration_s", self.duration_s, Self::MAX_DURATION_S, " s")?;
         // In range, so Duration cannot overflow (1e30 s used to panic inside it).
         let time_budget = self.time_budget_s.map(|s| positive_at_most("time_budget_s", s, Self::MAX_TIME_BUDGET_S, " s").map(Duration::from_secs_f64)).transpose()?;
@@ -227,6 +262,7 @@ impl TourSpec {
             frames_between: self.frames_between,
             duration_s: self.duration_s,
             constraints: self.constraints,
+            policy_search: self.policy_search,
         })
     }
 }

@@ -215,9 +215,17 @@ impl HostScene {
                     let found = bundled::policy_for(&self.identity).map_err(|source| HostError::Policy { what: "the built-in policy".into(), scene: self.source.clone(), source })?;
                     let _ = self.builtin_policy.set(found);
                 }
-                Ok(self.builtin_policy.get().and_then(Option::as_ref).map(|b| (b.policy.clone(), b.label.clone())))
+                // Only a policy trained on this very scene: elsewhere the search returns
+                // more in the same time (TourSpec::for_kind).
+                Ok(self.builtin_policy.get().and_then(Option::as_ref).filter(|b| b.policy.manifest().scene_fingerprint.eq_ignore_ascii_case(&self.identity.fingerprint)).map(|b| (b.policy.clone(), b.label.clone())))
             }
         }
+    }
+
+    /// The tour request front ends start from on this scene: [`TourSpec::for_kind`] of
+    /// its kind.
+    pub fn default_tour_spec(&self) -> TourSpec {
+        TourSpec::for_kind(self.identity.kind)
     }
 
     /// Plans a tour: [`HostScene::tour_with_progress`] without progress reports.
@@ -253,7 +261,12 @@ impl HostScene {
         let stage = self.stage_for(spec.rig.as_ref(), step_time(&config))?;
         let exclusions = self.exclusions().snapshot(&[], spec.remember).map_err(plan_error)?;
         let actor = policy.as_ref().map(|(p, _)| p.as_ref() as &dyn plan::Actor);
-        let tour = plan::suggest_tour_with_progress(&stage, &config, &TourRequest { exclusions, ..request }, actor, progress).map_err(plan_error)?;
+        // A policy on the scene it was trained on runs alone; anywhere else a search
+        // refines its steps (docs/architecture.md § Planners).
+        let trained_here = policy.as_ref().is_some_and(|(p, _)| p.manifest().scene_fingerprint.eq_ignore_ascii_case(&self.identity.fingerprint));
+        let policy_search = if trained_here { None } else { request.policy_search };
+        let tour = plan::suggest_tour_with_progress(&stage, &config, &TourRequest { exclusions, policy_search, ..request }, actor, progress).map_err(plan_error)?;
+        let policy = policy.map(|(p, label)| (p, if policy_search.is_some() { format!("{label}, each step refined by a search") } else { label }));
         if spec.remember {
             self.exclusions().remember(tour.end_pose()).map_err(plan_error)?;
         }

@@ -979,16 +979,19 @@ typedef struct GaitTourRequest {
   // Seed of start sampling and planning: the same seed gives the same tour.
   uint64_t seed;
   // A policy from `gait_policy_load`, or NULL: the built-in policy trained on this
-  // scene if there is one (builtin:room), else the built-in interior policy on a scene
-  // detected as an interior, else CMA-ES (see `no_policy`).
+  // scene if there is one (builtin:room), else CMA-ES (see `no_policy`). The built-in
+  // interior policy is loaded from `policies/interior` like any other.
   const struct GaitPolicy *policy;
   // A `GaitPlannerMode` value (CMA-ES only).
   uint32_t planner_mode;
-  // CMA-ES population, `GAIT_MIN_POPSIZE..=GAIT_MAX_POPSIZE` (2..=10000); 0: 100 (GAIT).
+  // CMA-ES population, `GAIT_MIN_POPSIZE..=GAIT_MAX_POPSIZE` (2..=10000); 0: the
+  // scene's default, 24 on an interior, 100 (GAIT) on an object or open scene.
   uint32_t popsize;
-  // CMA-ES generations (per step when greedy), 1..=`GAIT_MAX_GENERATIONS` (1000); 0: 20.
+  // CMA-ES generations (per step when greedy), 1..=`GAIT_MAX_GENERATIONS` (1000); 0:
+  // the scene's default, 6 on an interior, 20 elsewhere.
   uint32_t generations;
-  // CMA-ES initial step size in action units, (0, `GAIT_MAX_SIGMA`] (10); 0: 1.0 (GAIT).
+  // CMA-ES initial step size in action units, (0, `GAIT_MAX_SIGMA`] (10); 0: the
+  // scene's default, 0.3 on an interior, 1.0 (GAIT) elsewhere.
   float sigma;
   // Wall-clock limit of the search in seconds, (0, `GAIT_MAX_TIME_BUDGET_S`] (a day);
   // 0: none. A budget makes the result depend on the machine's speed.
@@ -1439,8 +1442,9 @@ enum GaitStatus gait_policy_load(struct GaitRuntime *runtime_handle, const char 
 enum GaitStatus gait_policy_free(struct GaitPolicy *policy);
 
 // Plans a tour on `scene`: 16 keyframes (T = 15 steps) from a policy rollout (the
-// request's policy, else the built-in policy trained on this scene or, on an interior,
-// the built-in interior policy, unless `no_policy`) or from CMA-ES, against the scene's exclusions, and the dense
+// request's policy, else the built-in policy trained on this scene, unless `no_policy`)
+// or from CMA-ES (the scene's defaults for fields left 0), against the scene's
+// exclusions, and the dense
 // collision-checked path between them. On success `*out` owns the tour (free it with
 // `gait_tour_free`); on failure `*out` is NULL. Concurrent calls are allowed; with the
 // same inputs they give the same tour as sequential calls. If the runtime, the scene or

@@ -24,7 +24,7 @@ pub unsafe fn check_tour_request(request: *const GaitTourRequest) -> GaitStatus 
         // SAFETY: forwarded contract.
         let r = unsafe { read_struct(request, "request") }?;
         // SAFETY: `r.rig` is NULL or valid, as `gait_suggest_tour` requires.
-        unsafe { tour_spec(&r, None) }?.to_request()?;
+        unsafe { tour_spec(&r, None, gait_host::TourSpec::default()) }?.to_request()?;
         Ok(())
     })
 }

@@ -57,16 +57,19 @@ pub struct GaitTourRequest {
     /// Seed of start sampling and planning: the same seed gives the same tour.
     pub seed: u64,
     /// A policy from `gait_policy_load`, or NULL: the built-in policy trained on this
-    /// scene if there is one (builtin:room), else the built-in interior policy on a scene
-    /// detected as an interior, else CMA-ES (see `no_policy`).
+    /// scene if there is one (builtin:room), else CMA-ES (see `no_policy`). The built-in
+    /// interior policy is loaded from `policies/interior` like any other.
     pub policy: *const GaitPolicy,
     /// A `GaitPlannerMode` value (CMA-ES only).
     pub planner_mode: u32,
-    /// CMA-ES population, `GAIT_MIN_POPSIZE..=GAIT_MAX_POPSIZE` (2..=10000); 0: 100 (GAIT).
+    /// CMA-ES population, `GAIT_MIN_POPSIZE..=GAIT_MAX_POPSIZE` (2..=10000); 0: the
+    /// scene's default, 24 on an interior, 100 (GAIT) on an object or open scene.
     pub popsize: u32,
-    /// CMA-ES generations (per step when greedy), 1..=`GAIT_MAX_GENERATIONS` (1000); 0: 20.
+    /// CMA-ES generations (per step when greedy), 1..=`GAIT_MAX_GENERATIONS` (1000); 0:
+    /// the scene's default, 6 on an interior, 20 elsewhere.
     pub generations: u32,
-    /// CMA-ES initial step size in action units, (0, `GAIT_MAX_SIGMA`] (10); 0: 1.0 (GAIT).
+    /// CMA-ES initial step size in action units, (0, `GAIT_MAX_SIGMA`] (10); 0: the
+    /// scene's default, 0.3 on an interior, 1.0 (GAIT) elsewhere.
     pub sigma: f32,
     /// Wall-clock limit of the search in seconds, (0, `GAIT_MAX_TIME_BUDGET_S`] (a day);
     /// 0: none. A budget makes the result depend on the machine's speed.
@@ -254,12 +257,12 @@ pub extern "C" fn gait_policy_free(policy: *mut GaitPolicy) -> GaitStatus {
 ///
 /// # Safety
 /// `r.rig` is NULL or points to a `GaitRigDesc` as its documentation requires.
-pub(crate) unsafe fn tour_spec(r: &GaitTourRequest, policy: Option<Arc<Policy>>) -> FfiResult<TourSpec> {
+pub(crate) unsafe fn tour_spec(r: &GaitTourRequest, policy: Option<Arc<Policy>>, defaults: TourSpec) -> FfiResult<TourSpec> {
     // A `struct_size` that cuts through `rig` is a caller without it: NULL.
     let rig = if holds(r, std::mem::offset_of!(GaitTourRequest, rig) + std::mem::size_of::<*const GaitRigDesc>()) { r.rig } else { std::ptr::null() };
     // SAFETY: forwarded contract.
     let rig = unsafe { rig_spec(rig, "request->rig") }?;
-    let mut spec = TourSpec { seed: r.seed, remember: r.remember != 0, rig, ..TourSpec::default() };
+    let mut spec = TourSpec { seed: r.seed, remember: r.remember != 0, rig, ..defaults };
     if r.has_start != 0 {
         spec.start = Some(r.start.to_pose("start")?);
     }
@@ -301,8 +304,9 @@ pub(crate) unsafe fn tour_spec(r: &GaitTourRequest, policy: Option<Arc<Policy>>)
 }
 
 /// Plans a tour on `scene`: 16 keyframes (T = 15 steps) from a policy rollout (the
-/// request's policy, else the built-in policy trained on this scene or, on an interior,
-/// the built-in interior policy, unless `no_policy`) or from CMA-ES, against the scene's exclusions, and the dense
+/// request's policy, else the built-in policy trained on this scene, unless `no_policy`)
+/// or from CMA-ES (the scene's defaults for fields left 0), against the scene's
+/// exclusions, and the dense
 /// collision-checked path between them. On success `*out` owns the tour (free it with
 /// `gait_tour_free`); on failure `*out` is NULL. Concurrent calls are allowed; with the
 /// same inputs they give the same tour as sequential calls. If the runtime, the scene or
@@ -333,7 +337,7 @@ pub unsafe extern "C" fn gait_suggest_tour(runtime_handle: *mut GaitRuntime, sce
             Some(p)
         };
         // SAFETY: `r.rig` is NULL or valid by contract.
-        let tour = s.tour(&unsafe { tour_spec(&r, policy) }?)?.tour;
+        let tour = s.tour(&unsafe { tour_spec(&r, policy, s.default_tour_spec()) }?)?.tour;
         let key = call.insert(rt_key, Object::Tour(Arc::new(tour)))?;
         // SAFETY: checked non-null above.
         unsafe { *out = handle::ptr(key) };

@@ -440,7 +440,8 @@ fn the_built_in_policy_tours_the_built_in_room_unless_the_host_opts_out() {
     assert_eq!(tour_info(plan(rt, room, &auto).unwrap()).from_policy, 1, "NULL policy on builtin:room: the built-in policy");
     assert_eq!(tour_info(plan(rt, room, &quick_request(2)).unwrap()).from_policy, 0, "no_policy: CMA-ES");
     let office = load(rt, "builtin:office").unwrap();
-    assert_eq!(tour_info(plan(rt, office, &auto).unwrap()).from_policy, 1, "NULL policy on builtin:office: the built-in interior policy");
+    // Any other interior: the search, which returns more there than the interior policy.
+    assert_eq!(tour_info(plan(rt, office, &auto).unwrap()).from_policy, 0, "NULL policy on builtin:office: CMA-ES");
     assert_eq!(tour_info(plan(rt, office, &quick_request(2)).unwrap()).from_policy, 0, "no_policy on builtin:office: CMA-ES");
     let c = CString::new(POLICY_DIR).unwrap();
     let mut policy = null_mut();

@@ -7,7 +7,7 @@ use gait_runtime::collide::CollisionWorld;
 use gait_runtime::env::{EnvConfig, EnvScene, Observation};
 use gait_runtime::plan::interp::{dense_path, KeyframeCurve};
 use gait_runtime::plan::planner::evaluate_sequences;
-use gait_runtime::plan::{suggest_shots, suggest_tour, suggest_tour_with_progress, Actor, ExclusionSession, Interpolation, PlanError, PlannerMode, PlannerOptions, ShotOptions, Tour, TourConstraints, TourRequest, TourSource};
+use gait_runtime::plan::{suggest_shots, suggest_tour, suggest_tour_with_progress, Actor, ExclusionSession, Interpolation, PlanError, PlannerMode, PlannerOptions, PolicySearch, ShotOptions, Tour, TourConstraints, TourRequest, TourSource};
 use gait_runtime::reward::{diversity, pose_distance};
 use gait_runtime::scene::SceneMetadata;
 use gait_runtime::{Exclusion, Pose5, Scene};
@@ -207,6 +207,37 @@ fn an_actor_is_rolled_out_in_the_environment() {
     let err = suggest_tour(&scene, &config(), &request, Some(&short)).unwrap_err();
     assert!(matches!(err, PlanError::Actor { step: 3, .. }), "{err}");
     assert!(err.to_string().contains("script ran out"), "{err}");
+}
+
+/// Policy plus search: each proposed step is refined by a small CMA-ES, the tour counts
+/// exactly the views the searches rendered, the same seed gives the same tour bit for
+/// bit, and the refined tour returns at least what the policy's steps alone return.
+#[test]
+fn a_search_refines_each_step_a_policy_proposes() {
+    let scene = builtin_room();
+    // A policy that always drifts down and to the left: poor steps to improve on.
+    let actions: Vec<[f32; 5]> = (0..15).map(|_| [-0.4, -0.3, 0.0, 0.2, -0.5]).collect();
+    let actor = || Scripted { actions: actions.clone(), seen: Mutex::new(Vec::new()), extra: false };
+    let search = PolicySearch { popsize: 6, generations: 2, sigma: 0.3, aesthetic_size: 32 };
+    let base = TourRequest { start_candidates: 4, seed: 5, constraints: TourConstraints::NONE, ..TourRequest::default() };
+    let alone = suggest_tour(&scene, &config(), &base, Some(&actor())).unwrap();
+    let request = TourRequest { policy_search: Some(search), ..base.clone() };
+    let refined = suggest_tour(&scene, &config(), &request, Some(&actor())).unwrap();
+    assert_tour_shape(&scene, &refined);
+    assert_eq!(refined.source, TourSource::Policy);
+    let planning = refined.planning.as_ref().expect("a searched tour reports its search");
+    assert_eq!(planning.views, search.views(15));
+    assert_eq!(planning.views, 6 * 2 * 15);
+    assert_eq!(planning.generations, 2 * 15);
+    // Kept only where better, step by step: the refined return is not below the policy's.
+    assert!(refined.total_return >= alone.total_return - 1e-4, "{} < {}", refined.total_return, alone.total_return);
+    assert!(refined.keyframes[1..].iter().zip(&actions).any(|(k, a)| k.action != Some(*a)), "the search changed some step");
+    let again = suggest_tour(&scene, &config(), &request, Some(&actor())).unwrap();
+    assert_eq!(again.keyframes, refined.keyframes);
+    assert_eq!(again.total_return.to_bits(), refined.total_return.to_bits());
+    let bad = TourRequest { policy_search: Some(PolicySearch { popsize: 1, ..search }), ..base };
+    let err = suggest_tour(&scene, &config(), &bad, Some(&actor())).unwrap_err();
+    assert!(err.to_string().contains("policy_search.popsize"), "{err}");
 }
 
 /// A policy that looks ever further down: keyframes under the score floor are repaired by

@@ -165,11 +165,12 @@ def test_the_built_in_policy_tours_the_built_in_room_unless_opted_out(room):
     assert tour["source"] == "Policy" and tour["policy"].startswith("built-in policy for builtin:room")
     planner = gait.suggest_tour(room, seed=1, start_candidates=2, popsize=4, generations=1, no_policy=True)
     assert planner["source"] == "CmaEsGreedy" and planner["policy"] is None
-    # Every other interior: the interior policy.
+    # Every other interior: greedy CMA-ES with small steps, the host's default there.
     office = gait.Scene.load("builtin:office", aesthetic_size=64)
     assert office.kind == "interior" and room.kind == "interior"
     tour = gait.suggest_tour(office, seed=1, start_candidates=2)
-    assert tour["source"] == "Policy" and tour["policy"].startswith("built-in policy for interior scenes"), tour["policy"]
+    assert tour["source"] == "CmaEsGreedy" and tour["policy"] is None, tour["policy"]
+    assert tour["planning"]["views"] == 24 * 6 * 15, tour["planning"]
     policy = gait.Policy.load(str(POLICY), any_scene=True)
     with pytest.raises(gait.GaitError, match="no_policy"):
         gait.suggest_tour(room, policy=policy, no_policy=True)

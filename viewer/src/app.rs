@@ -247,15 +247,16 @@ impl App {
             (PlannerChoice::Default | PlannerChoice::Policy, _) => PolicyChoice::Auto,
             (PlannerChoice::Greedy | PlannerChoice::Sequence, _) => PolicyChoice::Planner,
         };
+        let base = loaded.host.default_tour_spec();
         let spec = TourSpec {
             seed: s.seed,
             policy,
             planner: if s.planner == PlannerChoice::Sequence { PlannerMode::Sequence } else { PlannerMode::Greedy },
-            popsize: s.popsize,
-            generations: s.generations,
+            popsize: s.popsize.unwrap_or(base.popsize),
+            generations: s.generations.unwrap_or(base.generations),
             time_budget_s: s.budget_s,
             start: s.start_at_camera.then_some(self.camera.pose),
-            ..TourSpec::default()
+            ..base
         };
         let host = loaded.host.clone();
         let wake = self.wake.clone();
@@ -677,11 +678,19 @@ impl App {
             ui.label("seed");
             ui.add(egui::DragValue::new(&mut self.settings.seed));
             ui.end_row();
+            // Shown at the open scene's default until the user changes them.
+            let base = self.scene.as_ref().map_or_else(TourSpec::default, |l| l.host.default_tour_spec());
             ui.label("popsize");
-            ui.add(egui::DragValue::new(&mut self.settings.popsize).range(2..=TourSpec::MAX_POPSIZE));
+            let mut popsize = self.settings.popsize.unwrap_or(base.popsize);
+            if ui.add(egui::DragValue::new(&mut popsize).range(2..=TourSpec::MAX_POPSIZE)).changed() {
+                self.settings.popsize = Some(popsize);
+            }
             ui.end_row();
             ui.label("generations");
-            ui.add(egui::DragValue::new(&mut self.settings.generations).range(1..=TourSpec::MAX_GENERATIONS));
+            let mut generations = self.settings.generations.unwrap_or(base.generations);
+            if ui.add(egui::DragValue::new(&mut generations).range(1..=TourSpec::MAX_GENERATIONS)).changed() {
+                self.settings.generations = Some(generations);
+            }
             ui.end_row();
         });
         if self.settings.planner == PlannerChoice::Policy {

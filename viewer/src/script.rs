@@ -67,10 +67,12 @@ pub struct TourSettings {
     pub seed: u64,
     /// Who plans.
     pub planner: PlannerChoice,
-    /// CMA-ES population (the host's default 100).
-    pub popsize: usize,
-    /// CMA-ES generations per search (the host's default 20).
-    pub generations: u64,
+    /// CMA-ES population; `None`: the scene's default (`TourSpec::for_kind`: 24 on
+    /// interiors, 100 elsewhere).
+    pub popsize: Option<usize>,
+    /// CMA-ES generations per search; `None`: the scene's default (6 on interiors, 20
+    /// elsewhere).
+    pub generations: Option<u64>,
     /// Start from the free camera's pose instead of a sampled one.
     pub start_at_camera: bool,
     /// Planning time budget in seconds, if any.
@@ -84,7 +86,7 @@ pub struct TourSettings {
 impl Default for TourSettings {
     fn default() -> Self {
         let spec = gait_host::TourSpec::default();
-        Self { seed: spec.seed, planner: PlannerChoice::Default, popsize: spec.popsize, generations: spec.generations, start_at_camera: false, budget_s: spec.time_budget_s, policy_file: None }
+        Self { seed: spec.seed, planner: PlannerChoice::Default, popsize: None, generations: None, start_at_camera: false, budget_s: spec.time_budget_s, policy_file: None }
     }
 }
 
@@ -174,8 +176,8 @@ fn parse_command(text: &str) -> Result<Command, String> {
             for (key, value) in pairs(&rest)? {
                 match key {
                     "seed" => s.seed = parse_int(key, value)?,
-                    "popsize" => s.popsize = parse_int(key, value)? as usize,
-                    "generations" => s.generations = parse_int(key, value)?,
+                    "popsize" => s.popsize = Some(parse_int(key, value)? as usize),
+                    "generations" => s.generations = Some(parse_int(key, value)?),
                     "budget" => s.budget_s = Some(number(value)? as f64),
                     "policy" => {
                         s.planner = PlannerChoice::Policy;
@@ -278,7 +280,7 @@ mod tests {
         assert_eq!(steps.len(), 5);
         assert_eq!(steps[0].command, Command::Open("builtin:room?seed=2".into()));
         let Command::Tour(t) = &steps[1].command else { panic!("{:?}", steps[1]) };
-        assert_eq!((t.seed, t.planner, t.popsize), (3, PlannerChoice::Greedy, 8));
+        assert_eq!((t.seed, t.planner, t.popsize), (3, PlannerChoice::Greedy, Some(8)));
         assert_eq!(steps[2].command, Command::Seek(2.5));
         assert_eq!(steps[3].at, "test.txt line 3");
         let e = parse("open x\nfly away", "s.txt").unwrap_err();

@@ -11,6 +11,7 @@ use gait_runtime::render::{Outputs, RenderSettings, RenderTimings, Renderer, Ren
 use gait_runtime::{Pose5, Scene};
 use glam::Vec3;
 
+mod anytime;
 mod follow;
 mod ik;
 mod imitate;
@@ -49,6 +50,9 @@ enum BenchWhat {
     /// files: mean and minimum A, keyframes below the floor, subject coverage, distinct
     /// subjects, path length, jerk, planning seconds.
     Quality(quality::QualityBenchArgs),
+    /// Tour quality against wall-clock time: every planner at budgets of 0.5 to 30 s on
+    /// held-out scenes against unbounded greedy CMA-ES at λ = 100; a table and a plot.
+    Anytime(anytime::AnytimeBenchArgs),
     /// Inverse kinematics of a URDF rig: µs per pose, warm (from the previous frame's
     /// joints) and cold, and the share solved within 1 mm and 0.1°.
     Ik(ik::IkBenchArgs),
@@ -455,6 +459,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         BenchWhat::Tour(a) => run_tour(a),
         BenchWhat::Judge(a) => judge::run(a),
         BenchWhat::Quality(a) => quality::run(a),
+        BenchWhat::Anytime(a) => anytime::run(a),
         BenchWhat::Soak(a) => soak::run(a),
         BenchWhat::Ik(a) => ik::run(a),
         BenchWhat::Follow(a) => follow::run(a),

@@ -45,19 +45,19 @@ pub struct QualityBenchArgs {
 }
 
 /// The numbers of one tour.
-struct TourQuality {
-    total_return: f32,
-    mean_a: f32,
-    min_a: f32,
-    below_floor: usize,
-    subject_coverage: f32,
-    subjects: usize,
-    path_m: f32,
-    jerk: f32,
-    seconds: f64,
+pub(crate) struct TourQuality {
+    pub(crate) total_return: f32,
+    pub(crate) mean_a: f32,
+    pub(crate) min_a: f32,
+    pub(crate) below_floor: usize,
+    pub(crate) subject_coverage: f32,
+    pub(crate) subjects: usize,
+    pub(crate) path_m: f32,
+    pub(crate) jerk: f32,
+    pub(crate) seconds: f64,
 }
 
-fn measure(env: &EnvScene, model: &CompositionModel, tour: &Tour, floor: f32, seconds: f64) -> anyhow::Result<TourQuality> {
+pub(crate) fn measure(env: &EnvScene, model: &CompositionModel, tour: &Tour, floor: f32, seconds: f64) -> anyhow::Result<TourQuality> {
     let poses = tour.keyframe_poses();
     let views = env.renderer().render(&poses, &RenderSettings::square(240, Outputs { color: true, depth: true, ids: true }))?;
     let (mut coverage, mut seen) = (0.0f32, BTreeSet::new());

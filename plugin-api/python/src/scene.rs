@@ -579,7 +579,7 @@ pub fn suggest_tour<'py>(
     camera_link: Option<String>,
     packages: Option<BTreeMap<String, PathBuf>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let d = TourSpec::default();
+    let d = scene.host.default_tour_spec();
     let rig = RigArgs { rig, attach, rig_base, camera_link, packages }.spec()?;
     let camera_move = camera_move.map(|m| ObjectMove::from_name(m).ok_or_else(|| gait_msg(format!("camera_move: unknown move {m:?} (orbit or turntable)")))).transpose()?;
     let policy = match (policy, no_policy) {

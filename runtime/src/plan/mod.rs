@@ -37,7 +37,7 @@ pub use planner::{PlannerMode, PlannerOptions};
 pub use rig_path::RigTrack;
 pub use session::{ActiveExclusion, ExclusionId, ExclusionSession};
 pub use shots::{suggest_shots, Shot, ShotOptions};
-pub use tour::{suggest_tour, suggest_tour_with_progress, Keyframe, Tour, TourRequest, TourSource};
+pub use tour::{suggest_tour, suggest_tour_with_progress, Keyframe, PolicySearch, Tour, TourRequest, TourSource};
 
 use crate::collide::Invalid;
 use crate::env::{EnvError, Observation, EXCLUSION_SLOTS};

@@ -55,11 +55,68 @@ pub struct TourRequest {
     /// staying out of exclusions. Default [`TourConstraints::default`].
     #[serde(default)]
     pub constraints: TourConstraints,
+    /// With a policy: the local search that refines each action it proposes
+    /// ([`PolicySearch`]). `None`: the policy's actions as they are. Default `None` (the
+    /// host turns it on for policies not trained on the scene).
+    #[serde(default)]
+    pub policy_search: Option<PolicySearch>,
 }
 
 impl Default for TourRequest {
     fn default() -> Self {
-        Self { start: None, start_candidates: 32, exclusions: Vec::new(), seed: 0, planner: PlannerOptions::default(), interpolation: Interpolation::Linear, frames_between: 9, duration_s: 5.0, constraints: TourConstraints::default() }
+        Self { start: None, start_candidates: 32, exclusions: Vec::new(), seed: 0, planner: PlannerOptions::default(), interpolation: Interpolation::Linear, frames_between: 9, duration_s: 5.0, constraints: TourConstraints::default(), policy_search: None }
+    }
+}
+
+/// Policy plus search (docs/architecture.md § Planners): at every step the policy
+/// proposes an action, a CMA-ES of `popsize` × `generations` views at `aesthetic_size`
+/// pixels starts at that proposal with step size `sigma` (action units) and ranks its
+/// samples by the step's reward, and its best is kept when, replayed at the configured
+/// size, it ranks above the proposal. The policy says where to look; the search makes
+/// the step good on a scene the policy never saw. Deterministic: a fixed number of views
+/// (`popsize · generations` a step; [`PolicySearch::views`] a tour), no clock.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PolicySearch {
+    /// Samples per generation, 2..=[`planner::MAX_POPSIZE`]. Default 24.
+    pub popsize: usize,
+    /// Generations per step, at least 1. Default 6.
+    pub generations: u64,
+    /// Initial step size in action units (actions lie in [−1, 1]). Default 0.3: the
+    /// proposal is near a good step, and a wide search would leave it.
+    pub sigma: f64,
+    /// Side in pixels of the search's views. Default 84 (the judge's ranks at 84 px
+    /// agree with 240 px: docs/benchmarks.md § Performance).
+    pub aesthetic_size: u32,
+}
+
+impl Default for PolicySearch {
+    fn default() -> Self {
+        Self { popsize: 24, generations: 6, sigma: 0.3, aesthetic_size: 84 }
+    }
+}
+
+impl PolicySearch {
+    /// Views the search renders over a tour of `steps` steps.
+    pub fn views(&self, steps: usize) -> u64 {
+        self.popsize as u64 * self.generations * steps as u64
+    }
+
+    /// Checks the ranges of the fields.
+    pub fn validate(&self) -> Result<(), PlanError> {
+        let bad = |name, reason: String| Err(PlanError::BadOption { name, reason });
+        if !(2..=planner::MAX_POPSIZE).contains(&self.popsize) {
+            return bad("policy_search.popsize", format!("must be in 2..={}, got {}", planner::MAX_POPSIZE, self.popsize));
+        }
+        if self.generations == 0 {
+            return bad("policy_search.generations", "must be at least 1".into());
+        }
+        if !(self.sigma.is_finite() && self.sigma > 0.0) {
+            return bad("policy_search.sigma", format!("must be finite and > 0, got {}", self.sigma));
+        }
+        if self.aesthetic_size == 0 {
+            return bad("policy_search.aesthetic_size", "must be positive".into());
+        }
+        Ok(())
     }
 }
 
@@ -242,7 +299,7 @@ fn choose_start(scene: &EnvScene, config: &EnvConfig, request: &TourRequest) -> 
 /// (or is refused) is replaced by the best step of a local CMA-ES around it when that
 /// one ranks higher ([`TourConstraints::ranked_reward`]).
 #[allow(clippy::too_many_arguments)]
-fn rollout(scene: &Arc<EnvScene>, config: &EnvConfig, search_size: Option<u32>, start: Pose5, start_score: f32, exclusions: &[Exclusion], seed: u64, constraints: &TourConstraints, mut next: impl FnMut(usize, &Observation) -> Result<[f32; 5], PlanError>) -> Result<(Vec<Keyframe>, Vec<f32>), PlanError> {
+fn rollout(scene: &Arc<EnvScene>, config: &EnvConfig, search_size: Option<u32>, start: Pose5, start_score: f32, exclusions: &[Exclusion], seed: u64, constraints: &TourConstraints, refine: Option<&PolicySearch>, mut next: impl FnMut(usize, &Observation) -> Result<[f32; 5], PlanError>) -> Result<(Vec<Keyframe>, Vec<f32>, Option<SearchSpent>), PlanError> {
     let env_config = EnvConfig { training_exclusions: false, ..config.clone() };
     let repair_config = EnvConfig { aesthetic_size: search_size.unwrap_or(config.aesthetic_size), ..env_config.clone() };
     // A search at a smaller size aims above the floor, as the planners' do.
@@ -250,6 +307,11 @@ fn rollout(scene: &Arc<EnvScene>, config: &EnvConfig, search_size: Option<u32>, 
     let mut env = TourEnv::with_scene(scene.clone(), env_config.clone())?;
     let mut obs = env.reset(ResetOptions { start: Some(start), exclusions: Some(exclusions.to_vec()), seed: Some(seed) })?;
     let mut repair_env: Option<VecTourEnv> = None;
+    let mut refine_env = match refine {
+        Some(rf) => Some(VecTourEnv::with_scene(scene.clone(), rf.popsize, EnvConfig { aesthetic_size: rf.aesthetic_size, ..env_config.clone() })?),
+        None => None,
+    };
+    let mut spent = refine.map(|_| SearchSpent::default());
     let domain = scene.domain();
     let mut keyframes = vec![Keyframe { pose: start, normalized: domain.normalize(start), aesthetic: start_score, action: None, parts: None, reward: None, invalid: None, repaired: false, joints: env.joints().to_vec() }];
     let mut rewards = Vec::with_capacity(config.steps);
@@ -257,6 +319,24 @@ fn rollout(scene: &Arc<EnvScene>, config: &EnvConfig, search_size: Option<u32>, 
         let mut a = next(t, &obs)?;
         let before = env.snapshot();
         let mut r = env.step(a)?;
+        if let (Some(rf), Some(re), Some(spent)) = (refine, refine_env.as_mut(), spent.as_mut()) {
+            let margin = if rf.aesthetic_size == config.aesthetic_size { 0.0 } else { constraints.planning_margin };
+            let o = StepSearchOptions { sigma: rf.sigma, max_generations: rf.generations, time_budget: None, seed: mix_seed(seed, 0x5EA7C4 + t as u64), margin, stagnation_generations: None };
+            let found = planner::search_step(re, &before, &a.map(|v| v.clamp(-1.0, 1.0)), &o, constraints, &mut |_| ControlFlow::Continue(()))?;
+            spent.generations += found.generations;
+            spent.evaluations += found.evaluations;
+            spent.views += found.evaluations;
+            // Found at the search's size: replayed at the configured size, kept only if it
+            // ranks above the proposal there.
+            let proposal = env.snapshot();
+            env.restore(&before);
+            let candidate = env.step(found.action)?;
+            if constraints.ranked_reward(candidate.reward, &candidate.parts, 0.0) > constraints.ranked_reward(r.reward, &r.parts, 0.0) {
+                (a, r) = (found.action, candidate);
+            } else {
+                env.restore(&proposal);
+            }
+        }
         let mut repaired = false;
         let ranked = constraints.ranked_reward(r.reward, &r.parts, 0.0);
         if constraints.repair && (ranked < r.reward || !r.parts.valid) {
@@ -287,7 +367,15 @@ fn rollout(scene: &Arc<EnvScene>, config: &EnvConfig, search_size: Option<u32>, 
         rewards.push(r.reward);
         obs = r.observation;
     }
-    Ok((keyframes, rewards))
+    Ok((keyframes, rewards, spent))
+}
+
+/// What a [`PolicySearch`] spent over a tour.
+#[derive(Clone, Copy, Debug, Default)]
+struct SearchSpent {
+    generations: u64,
+    evaluations: u64,
+    views: u64,
 }
 
 /// Plans a tour on `scene` with the environment settings `config` (T, step sizes,
@@ -330,7 +418,11 @@ pub fn suggest_tour_with_progress(scene: &Arc<EnvScene>, config: &EnvConfig, req
     let (keyframes, rewards, source, planning) = match actor {
         Some(actor) => {
             let total = config.steps as u64;
-            let (k, r) = rollout(scene, config, request.planner.aesthetic_size, start, start_score, &request.exclusions, seed, &request.constraints, |step, obs| {
+            if let Some(rf) = &request.policy_search {
+                rf.validate()?;
+            }
+            let started = std::time::Instant::now();
+            let (k, r, spent) = rollout(scene, config, request.planner.aesthetic_size, start, start_score, &request.exclusions, seed, &request.constraints, request.policy_search.as_ref(), |step, obs| {
                 if progress(Progress { unit: "steps", done: step as u64, total }).is_break() {
                     return Err(PlanError::Cancelled);
                 }
@@ -341,12 +433,22 @@ pub fn suggest_tour_with_progress(scene: &Arc<EnvScene>, config: &EnvConfig, req
                     other => Err(PlanError::BadAction { step, reason: format!("expected 1 action for 1 observation, got {}", other.len()) }),
                 }
             })?;
-            (k, r, TourSource::Policy, None)
+            // With a search, the tour reports what it rendered, as a planner's does.
+            let planning = spent.map(|sp| PlanOutcome {
+                actions: k.iter().filter_map(|kf| kf.action).collect(),
+                planned_return: r.iter().sum(),
+                generations: sp.generations,
+                evaluations: sp.evaluations,
+                views: sp.views,
+                stop_reason: None,
+                seconds: started.elapsed().as_secs_f64(),
+            });
+            (k, r, TourSource::Policy, planning)
         }
         None => {
             let outcome = planner::plan_actions_with_progress(scene, config, start, &request.exclusions, &request.planner, &request.constraints, progress)?;
             let actions = outcome.actions.clone();
-            let (k, r) = rollout(scene, config, request.planner.aesthetic_size, start, start_score, &request.exclusions, seed, &request.constraints, |step, _| Ok(actions.get(step).copied().unwrap_or([0.0; 5])))?;
+            let (k, r, _) = rollout(scene, config, request.planner.aesthetic_size, start, start_score, &request.exclusions, seed, &request.constraints, None, |step, _| Ok(actions.get(step).copied().unwrap_or([0.0; 5])))?;
             let source = match request.planner.mode {
                 PlannerMode::Sequence => TourSource::CmaEsSequence,
                 PlannerMode::Greedy => TourSource::CmaEsGreedy,
@@ -389,6 +491,6 @@ pub(crate) fn scripted_tour(scene: &Arc<EnvScene>, config: &EnvConfig, request: 
     }
     let config = EnvConfig { steps: actions.len(), ..config.clone() };
     let (start, start_score) = choose_start(scene, &config, request)?;
-    let (keyframes, rewards) = rollout(scene, &config, request.planner.aesthetic_size, start, start_score, &request.exclusions, mix_seed(request.seed, 0xE17), &TourConstraints::NONE, |step, _| Ok(actions[step]))?;
+    let (keyframes, rewards, _) = rollout(scene, &config, request.planner.aesthetic_size, start, start_score, &request.exclusions, mix_seed(request.seed, 0xE17), &TourConstraints::NONE, None, |step, _| Ok(actions[step]))?;
     Ok(finish_tour(scene, request, keyframes, rewards, source, None))
 }
