@@ -459,7 +459,7 @@ fn a_tour_through_the_c_abi_is_the_host_layers_tour_bit_for_bit() {
     let request = GaitTourRequest { popsize: 8, generations: 2, planner_mode: GaitPlannerMode::Sequence as u32, ..quick_request(11) };
     let through_c = keyframes(plan(rt, scene, &request).unwrap());
     let host = gait_host::HostScene::load("builtin:office?seed=1", &gait_host::SceneOptions::default()).unwrap();
-    let spec = gait_host::TourSpec { seed: 11, popsize: 8, generations: 2, start_candidates: 4, planner: gait_runtime::plan::PlannerMode::Sequence, policy: gait_host::PolicyChoice::Planner, ..Default::default() };
+    let spec = gait_host::TourSpec { seed: 11, popsize: 8, generations: 2, start_candidates: 4, planner: gait_runtime::plan::PlannerMode::Sequence, policy: gait_host::PolicyChoice::Planner, ..host.default_tour_spec() };
     let direct: Vec<[u32; 6]> = host.tour(&spec).unwrap().tour.keyframes.iter().map(|k| { let [x, y, z, yaw, pitch] = k.pose.to_array(); [x, y, z, yaw, pitch, k.reward.unwrap_or(0.0)].map(f32::to_bits) }).collect();
     assert_eq!(through_c, direct);
     assert_eq!(gait_runtime_destroy(rt), GaitStatus::Ok);

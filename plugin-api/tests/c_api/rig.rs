@@ -75,7 +75,7 @@ fn a_rig_tour_through_the_c_abi_is_the_host_layers_and_its_joints_read_back() {
     let tour = plan(rt, scene, &request).unwrap();
 
     let host = gait_host::HostScene::load("builtin:room", &gait_host::SceneOptions::default()).unwrap();
-    let spec = gait_host::TourSpec { seed: 1, popsize: 8, generations: 2, start_candidates: 8, policy: gait_host::PolicyChoice::Planner, rig: Some(Ur3e::spec()), ..Default::default() };
+    let spec = gait_host::TourSpec { seed: 1, popsize: 8, generations: 2, start_candidates: 8, policy: gait_host::PolicyChoice::Planner, rig: Some(Ur3e::spec()), ..host.default_tour_spec() };
     let direct = host.tour(&spec).unwrap().tour;
     let track = direct.rig.as_ref().expect("the host layer's tour has a rig");
 
