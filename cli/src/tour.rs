@@ -108,7 +108,7 @@ pub struct TourArgs {
     /// A trained policy: a folder with policy.onnx + policy.json, or the .onnx file (its
     /// manifest beside it). Default: the built-in policy trained on this scene if there
     /// is one (builtin:room), else greedy CMA-ES: on an interior with small steps
-    /// (population 24, 6 generations, σ 0.3, 84 px: about 2.5 s, 88 % of GAIT's
+    /// (population 24, 6 generations, σ 0.3, 84 px: about 3 s, 85 % of GAIT's
     /// 45-second search on held-out interiors), elsewhere GAIT's search. The interior
     /// policy (`--policy policies/interior`) is faster and returns about half as much
     /// on interiors it never saw (docs/benchmarks.md § Anytime).

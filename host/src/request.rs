@@ -105,9 +105,9 @@ pub struct TourSpec {
     /// With a policy that was not trained on this scene (the built-in interior policy on
     /// any other interior, a multi-scene policy): the search that refines each action it
     /// proposes ([`PolicySearch`]: 24 × 6 views at 84 px a step, 2,160 a tour, about
-    /// 2.5 s on 2 cores); a policy on its own scene runs alone. Default `None`: measured
-    /// on held-out interiors, the search seeded by the interior policy returns 65 % of
-    /// GAIT's search, the same search from the previous action 88 %
+    /// 3 s on 2 cores); a policy on its own scene runs alone. Default `None`: measured
+    /// on held-out interiors, the search seeded by the interior policy returns 62 % of
+    /// GAIT's search, the same search from the previous action 85 %
     /// (docs/benchmarks.md § Anytime), so the default interior tour is that search.
     pub policy_search: Option<PolicySearch>,
     /// CMA-ES search. Default [`PlannerMode::Greedy`].
@@ -184,10 +184,10 @@ impl TourSpec {
     /// own settings (docs/architecture.md § Planners):
     ///
     /// - interior: greedy CMA-ES with small steps: population 24, 6 generations per
-    ///   step, σ = 0.3, views judged at 84 px (2,160 views, about 2.5 s on 2 cores).
-    ///   Measured on held-out interiors it returns 88 % of GAIT's search (population
-    ///   100, 20 generations, σ = 1: about 45 s), where the interior policy alone
-    ///   returns 46 % (docs/benchmarks.md § Anytime). A scene with its own policy
+    ///   step, σ = 0.3, views judged at 84 px (2,160 views, 3.3 s on 2 cores on average).
+    ///   Measured on held-out interiors it returns 85 % of GAIT's search (population
+    ///   100, 20 generations, σ = 1: about 50 s), where the interior policy alone
+    ///   returns 41 % (docs/benchmarks.md § Anytime). A scene with its own policy
     ///   (builtin:room) still gets it ([`PolicyChoice::Auto`]);
     /// - object and open: GAIT's search ([`TourSpec::default`]); small steps return
     ///   66–76 % of it there.

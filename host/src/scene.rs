@@ -262,7 +262,7 @@ impl HostScene {
         let exclusions = self.exclusions().snapshot(&[], spec.remember).map_err(plan_error)?;
         let actor = policy.as_ref().map(|(p, _)| p.as_ref() as &dyn plan::Actor);
         // A policy on the scene it was trained on runs alone; anywhere else a search
-        // refines its steps (docs/architecture.md § Planners).
+        // refines its steps when the request asks (docs/architecture.md § Planners).
         let trained_here = policy.as_ref().is_some_and(|(p, _)| p.manifest().scene_fingerprint.eq_ignore_ascii_case(&self.identity.fingerprint));
         let policy_search = if trained_here { None } else { request.policy_search };
         let tour = plan::suggest_tour_with_progress(&stage, &config, &TourRequest { exclusions, policy_search, ..request }, actor, progress).map_err(plan_error)?;

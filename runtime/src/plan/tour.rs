@@ -56,8 +56,8 @@ pub struct TourRequest {
     #[serde(default)]
     pub constraints: TourConstraints,
     /// With a policy: the local search that refines each action it proposes
-    /// ([`PolicySearch`]). `None`: the policy's actions as they are. Default `None` (the
-    /// host turns it on for policies not trained on the scene).
+    /// ([`PolicySearch`]). `None`: the policy's actions as they are. Default `None`
+    /// (hosts ask for it through `TourSpec::policy_search`).
     #[serde(default)]
     pub policy_search: Option<PolicySearch>,
 }
@@ -72,9 +72,11 @@ impl Default for TourRequest {
 /// proposes an action, a CMA-ES of `popsize` × `generations` views at `aesthetic_size`
 /// pixels starts at that proposal with step size `sigma` (action units) and ranks its
 /// samples by the step's reward, and its best is kept when, replayed at the configured
-/// size, it ranks above the proposal. The policy says where to look; the search makes
+/// size, it ranks above the proposal: the policy says where to look, the search makes
 /// the step good on a scene the policy never saw. Deterministic: a fixed number of views
-/// (`popsize · generations` a step; [`PolicySearch::views`] a tour), no clock.
+/// (`popsize · generations` a step; [`PolicySearch::views`] a tour), no clock. With the
+/// interior policy shipped today it returns less than the same search started from the
+/// previous action (docs/benchmarks.md § Anytime), so no default uses it.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PolicySearch {
     /// Samples per generation, 2..=[`planner::MAX_POPSIZE`]. Default 24.
@@ -324,7 +326,6 @@ fn rollout(scene: &Arc<EnvScene>, config: &EnvConfig, search_size: Option<u32>, 
             let o = StepSearchOptions { sigma: rf.sigma, max_generations: rf.generations, time_budget: None, seed: mix_seed(seed, 0x5EA7C4 + t as u64), margin, stagnation_generations: None };
             let found = planner::search_step(re, &before, &a.map(|v| v.clamp(-1.0, 1.0)), &o, constraints, &mut |_| ControlFlow::Continue(()))?;
             spent.generations += found.generations;
-            spent.evaluations += found.evaluations;
             spent.views += found.evaluations;
             // Found at the search's size: replayed at the configured size, kept only if it
             // ranks above the proposal there.
@@ -374,7 +375,7 @@ fn rollout(scene: &Arc<EnvScene>, config: &EnvConfig, search_size: Option<u32>, 
 #[derive(Clone, Copy, Debug, Default)]
 struct SearchSpent {
     generations: u64,
-    evaluations: u64,
+    /// Views rendered (one per evaluated action).
     views: u64,
 }
 
@@ -438,7 +439,7 @@ pub fn suggest_tour_with_progress(scene: &Arc<EnvScene>, config: &EnvConfig, req
                 actions: k.iter().filter_map(|kf| kf.action).collect(),
                 planned_return: r.iter().sum(),
                 generations: sp.generations,
-                evaluations: sp.evaluations,
+                evaluations: sp.views,
                 views: sp.views,
                 stop_reason: None,
                 seconds: started.elapsed().as_secs_f64(),

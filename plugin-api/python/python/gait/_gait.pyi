@@ -357,7 +357,7 @@ def suggest_tour(
     GAIT's whole-sequence baseline. Options left at None take the host layer's defaults,
     the same as the CLI's and the C ABI's (TourSpec::for_kind): start_candidates 32,
     greedy; on an interior popsize 24, sigma 0.3, generations 6, plan_size 84 px (about
-    2.5 s), elsewhere GAIT's popsize 100, sigma 1.0, generations 20, plan_size 120 px.
+    3 s), elsewhere GAIT's popsize 100, sigma 1.0, generations 20, plan_size 120 px.
     Every keyframe stays above the score
     floor and outside the exclusions while an alternative exists. Returns the "tour"
     object of tour.json (docs/tours.md): "keyframes" (16, each with "pose" {"position", "yaw",
