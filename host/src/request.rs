@@ -230,10 +230,7 @@ impl TourSpec {
         }
         in_range("frames_between", self.frames_between, 1..=Self::MAX_FRAMES_BETWEEN, "")?;
         if let Some(search) = &self.policy_search {
-            search.validate().map_err(|e| match e {
-                gait_runtime::plan::PlanError::BadOption { name, reason } => HostError::argument(name, reason),
-                other => HostError::argument("policy_search", other.to_string()),
-            })?;
+            search.validate().map_err(|e| option_error(e, "policy_search"))?;
         }
         positive_at_most("duration_s", self.duration_s, Self::MAX_DURATION_S, " s")?;
         // In range, so Duration cannot overflow (1e30 s used to panic inside it).
@@ -248,10 +245,7 @@ impl TourSpec {
             aesthetic_size: (self.plan_size > 0).then_some(self.plan_size),
             stagnation_generations: (self.stagnation_generations > 0).then_some(self.stagnation_generations),
         };
-        planner.validate().map_err(|e| match e {
-            gait_runtime::plan::PlanError::BadOption { name, reason } => HostError::argument(name, reason),
-            other => HostError::argument("planner", other.to_string()),
-        })?;
+        planner.validate().map_err(|e| option_error(e, "planner"))?;
         Ok(TourRequest {
             start: self.start,
             start_candidates: self.start_candidates,
@@ -264,6 +258,15 @@ impl TourSpec {
             constraints: self.constraints,
             policy_search: self.policy_search,
         })
+    }
+}
+
+/// A runtime option check's error as the host's argument error (named by the option, or
+/// by `what` for any other failure).
+fn option_error(e: plan::PlanError, what: &'static str) -> HostError {
+    match e {
+        plan::PlanError::BadOption { name, reason } => HostError::argument(name, reason),
+        other => HostError::argument(what, other.to_string()),
     }
 }
 

@@ -217,9 +217,15 @@ impl HostScene {
                 }
                 // Only a policy trained on this very scene: elsewhere the search returns
                 // more in the same time (TourSpec::for_kind).
-                Ok(self.builtin_policy.get().and_then(Option::as_ref).filter(|b| b.policy.manifest().scene_fingerprint.eq_ignore_ascii_case(&self.identity.fingerprint)).map(|b| (b.policy.clone(), b.label.clone())))
+                Ok(self.builtin_policy.get().and_then(Option::as_ref).filter(|b| self.trained_here(&b.policy)).map(|b| (b.policy.clone(), b.label.clone())))
             }
         }
+    }
+
+    /// True when `policy` was trained on this very scene (its manifest names the scene's
+    /// fingerprint), not on others of its kind.
+    fn trained_here(&self, policy: &Policy) -> bool {
+        policy.manifest().scene_fingerprint.eq_ignore_ascii_case(&self.identity.fingerprint)
     }
 
     /// The tour request front ends start from on this scene: [`TourSpec::for_kind`] of
@@ -263,8 +269,7 @@ impl HostScene {
         let actor = policy.as_ref().map(|(p, _)| p.as_ref() as &dyn plan::Actor);
         // A policy on the scene it was trained on runs alone; anywhere else a search
         // refines its steps when the request asks (docs/architecture.md § Planners).
-        let trained_here = policy.as_ref().is_some_and(|(p, _)| p.manifest().scene_fingerprint.eq_ignore_ascii_case(&self.identity.fingerprint));
-        let policy_search = if trained_here { None } else { request.policy_search };
+        let policy_search = if policy.as_ref().is_some_and(|(p, _)| self.trained_here(p)) { None } else { request.policy_search };
         let tour = plan::suggest_tour_with_progress(&stage, &config, &TourRequest { exclusions, policy_search, ..request }, actor, progress).map_err(plan_error)?;
         let policy = policy.map(|(p, label)| (p, if policy_search.is_some() { format!("{label}, each step refined by a search") } else { label }));
         if spec.remember {

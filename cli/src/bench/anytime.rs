@@ -17,7 +17,8 @@ use anyhow::Context;
 use clap::Args;
 use gait_host::prelude::*;
 use gait_runtime::aesthetics::{CompositionModel, CompositionWeights};
-use gait_runtime::export::{draw_text, text_width};
+use gait_runtime::export::{draw_disc, draw_line, draw_text, text_width};
+use glam::Vec2;
 use gait_runtime::plan::TourConstraints;
 use gait_runtime::Policy;
 use std::sync::Arc;
@@ -244,6 +245,8 @@ fn plot(rows: &[Row]) -> RgbImage {
     let px = |s: f64| left + ((s.max(0.2).log10() - x0) / (x1 - x0) * (w as i64 - left - right) as f64) as i64;
     let py = |v: f64| h as i64 - bottom - (v.max(0.0) / ymax * (h as i64 - top - bottom) as f64) as i64;
     let grey = [200, 200, 200];
+    // A segment between pixel positions, `width` pixels thick.
+    let line = |img: &mut RgbImage, (ax, ay): (i64, i64), (bx, by): (i64, i64), color: [u8; 3], width: i64| draw_line(img, Vec2::new(ax as f32, ay as f32), Vec2::new(bx as f32, by as f32), width as f32 * 0.5, color);
     for s in [0.5, 1.0, 3.0, 10.0, 30.0, 100.0] {
         line(&mut img, (px(s), py(0.0)), (px(s), py(ymax)), grey, 1);
         let label = format!("{s}");
@@ -281,47 +284,11 @@ fn plot(rows: &[Row]) -> RgbImage {
             line(&mut img, (px(pair[0].0), py(pair[0].1)), (px(pair[1].0), py(pair[1].1)), color, 2);
         }
         for &(s, v) in &pts {
-            for dy in -3..=3 {
-                for dx in -3..=3 {
-                    put(&mut img, px(s) + dx, py(v) + dy, color);
-                }
-            }
+            draw_disc(&mut img, Vec2::new(px(s) as f32, py(v) as f32), 3.5, color);
         }
         let ly = top + 20 + 18 * i as i64;
         line(&mut img, (w as i64 - right + 12, ly + 4), (w as i64 - right + 32, ly + 4), color, 2);
         draw_text(&mut img, w as i64 - right + 38, ly, p, 1, [0, 0, 0]);
     }
     img
-}
-
-fn put(img: &mut RgbImage, x: i64, y: i64, c: [u8; 3]) {
-    if x >= 0 && y >= 0 && (x as u32) < img.width() && (y as u32) < img.height() {
-        img.put_pixel(x as u32, y as u32, Rgb(c));
-    }
-}
-
-/// A straight line `width` pixels thick (Bresenham, thickened by a square brush).
-fn line(img: &mut RgbImage, (mut x, mut y): (i64, i64), (x1, y1): (i64, i64), c: [u8; 3], width: i64) {
-    let (dx, dy) = ((x1 - x).abs(), -(y1 - y).abs());
-    let (sx, sy) = (if x < x1 { 1 } else { -1 }, if y < y1 { 1 } else { -1 });
-    let mut err = dx + dy;
-    loop {
-        for ox in 0..width {
-            for oy in 0..width {
-                put(img, x + ox, y + oy, c);
-            }
-        }
-        if x == x1 && y == y1 {
-            break;
-        }
-        let e2 = 2 * err;
-        if e2 >= dy {
-            err += dy;
-            x += sx;
-        }
-        if e2 <= dx {
-            err += dx;
-            y += sy;
-        }
-    }
 }

@@ -96,7 +96,7 @@ pub fn top_down_map(scene: &Scene, domain: &CameraDomain, tour: &Tour, options: 
         let p = domain.pose(e.pose);
         let r = exclusion_ring_m(domain, e.radius) * scale;
         ring(&mut image, frame.project(p.position), r, 2.0, EXCLUSION);
-        disc(&mut image, frame.project(p.position), 3.0, EXCLUSION);
+        draw_disc(&mut image, frame.project(p.position), 3.0, EXCLUSION);
     }
 
     if let Some(track) = &tour.rig {
@@ -105,7 +105,7 @@ pub fn top_down_map(scene: &Scene, domain: &CameraDomain, tour: &Tour, options: 
     // The dense path, blue to red.
     let n = tour.frames.len().max(2) as f32 - 1.0;
     for (i, pair) in tour.frames.windows(2).enumerate() {
-        line(&mut image, frame.project(pair[0].position), frame.project(pair[1].position), 1.5, path_color(i as f32 / n));
+        draw_line(&mut image, frame.project(pair[0].position), frame.project(pair[1].position), 1.5, path_color(i as f32 / n));
     }
     // Keyframes: a tick along the view direction, a dot, the index; the start last, on top.
     let tick = (0.35 * scale).clamp(8.0, 40.0);
@@ -113,9 +113,9 @@ pub fn top_down_map(scene: &Scene, domain: &CameraDomain, tour: &Tour, options: 
         let p = frame.project(kf.pose.position);
         let f = kf.pose.forward();
         let dir = Vec2::new(f.x, f.z).try_normalize().unwrap_or(Vec2::NEG_Y);
-        line(&mut image, p, p + dir * tick, 1.5, [20, 20, 20]);
+        draw_line(&mut image, p, p + dir * tick, 1.5, [20, 20, 20]);
         let (radius, color) = if k == 0 { (6.0, START_COLOR) } else { (4.0, [20, 20, 20]) };
-        disc(&mut image, p, radius, color);
+        draw_disc(&mut image, p, radius, color);
         draw_text(&mut image, (p.x + 6.0) as i64, (p.y + 4.0) as i64, &k.to_string(), 1, [60, 60, 200]);
     }
     draw_text(&mut image, 4, (h + 4) as i64, LEGEND, 1, [60, 60, 60]);
@@ -134,13 +134,13 @@ fn draw_rig(image: &mut RgbImage, frame: &MapProjection, tour: &Tour, track: &cr
     for k in (1..tour.keyframes.len()).rev() {
         if let Some(links) = pose_at(k * stride) {
             for (a, b) in bones(&links) {
-                line(image, a, b, 1.0, RIG_FAINT);
+                draw_line(image, a, b, 1.0, RIG_FAINT);
             }
         }
     }
     if let Some(links) = pose_at(0) {
         for (a, b) in bones(&links) {
-            line(image, a, b, 2.0, RIG_COLOR);
+            draw_line(image, a, b, 2.0, RIG_COLOR);
         }
     }
     let base = frame.project(Vec3::new(track.base[0], track.base[1], track.base[2]));
@@ -244,7 +244,7 @@ fn draw_floor_plan(image: &mut RgbImage, scene: &Scene, frame: &MapProjection, w
     }
     for t in walls {
         for (a, b) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
-            line(image, frame.project(a), frame.project(b), 1.0, WALL);
+            draw_line(image, frame.project(a), frame.project(b), 1.0, WALL);
         }
     }
 }
@@ -261,16 +261,17 @@ fn mean_color(rgba8: &[u8]) -> [f32; 3] {
     sum.map(|s| (s as f32 / n / 255.0).powf(2.2))
 }
 
-/// A line of half-width `radius` pixels from `a` to `b`.
-fn line(image: &mut RgbImage, a: Vec2, b: Vec2, radius: f32, color: [u8; 3]) {
+/// A line of half-width `radius` pixels from `a` to `b` (pixel coordinates; what falls
+/// outside the image is clipped).
+pub fn draw_line(image: &mut RgbImage, a: Vec2, b: Vec2, radius: f32, color: [u8; 3]) {
     let steps = (b - a).length().ceil().clamp(1.0, 20_000.0) as u32;
     for i in 0..=steps {
-        disc(image, a.lerp(b, i as f32 / steps as f32), radius, color);
+        draw_disc(image, a.lerp(b, i as f32 / steps as f32), radius, color);
     }
 }
 
 /// A filled disc of `radius` pixels centered at `c`.
-fn disc(image: &mut RgbImage, c: Vec2, radius: f32, color: [u8; 3]) {
+pub fn draw_disc(image: &mut RgbImage, c: Vec2, radius: f32, color: [u8; 3]) {
     let r = radius.ceil() as i64;
     for dy in -r..=r {
         for dx in -r..=r {
@@ -286,6 +287,6 @@ fn ring(image: &mut RgbImage, c: Vec2, radius: f32, width: f32, color: [u8; 3]) 
     let steps = (radius * std::f32::consts::TAU).ceil().clamp(8.0, 20_000.0) as u32;
     for i in 0..steps {
         let a = i as f32 / steps as f32 * std::f32::consts::TAU;
-        disc(image, c + Vec2::new(a.cos(), a.sin()) * radius, width * 0.5, color);
+        draw_disc(image, c + Vec2::new(a.cos(), a.sin()) * radius, width * 0.5, color);
     }
 }

@@ -27,7 +27,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 pub use document::{domain_json, tour_document, TOUR_FORMAT, TOUR_FORMAT_VERSION};
 pub use folder::{clear_numbered, finish_export_dir, prepare_export_dir, prepare_subdir, ExportFolder, EXPORT_FORMAT, EXPORT_MARKER};
 pub use font::{draw_text, text_width, GLYPH_SIZE};
-pub use map::{exclusion_ring_m, floor_plan, path_color, top_down_map, MapOptions, MapProjection, START_COLOR};
+pub use map::{draw_disc, draw_line, exclusion_ring_m, floor_plan, path_color, top_down_map, MapOptions, MapProjection, START_COLOR};
 pub use npy::npy_f32;
 pub use sheet::{contact_sheet, mark_subject, SheetCell};
 pub use video::{encode_mp4, ffmpeg_args, render_frames, render_frames_at, Mp4Outcome};

@@ -12,7 +12,7 @@ use std::sync::Arc;
 
 use crate::camera::{NormalizedPose, Pose5};
 use crate::collide::Invalid;
-use crate::env::{EnvConfig, EnvScene, Observation, ResetOptions, TourEnv, VecTourEnv};
+use crate::env::{EnvConfig, EnvScene, EpisodeSnapshot, Observation, ResetOptions, StepResult, TourEnv, VecTourEnv};
 use crate::plan::interp::{self, Interpolation, SegmentRepair};
 use crate::plan::rig_path::{self, RigTrack};
 use crate::plan::planner::{self, PlanOutcome, PlannerMode, PlannerOptions, StepSearchOptions};
@@ -327,15 +327,8 @@ fn rollout(scene: &Arc<EnvScene>, config: &EnvConfig, search_size: Option<u32>, 
             let found = planner::search_step(re, &before, &a.map(|v| v.clamp(-1.0, 1.0)), &o, constraints, &mut |_| ControlFlow::Continue(()))?;
             spent.generations += found.generations;
             spent.views += found.evaluations;
-            // Found at the search's size: replayed at the configured size, kept only if it
-            // ranks above the proposal there.
-            let proposal = env.snapshot();
-            env.restore(&before);
-            let candidate = env.step(found.action)?;
-            if constraints.ranked_reward(candidate.reward, &candidate.parts, 0.0) > constraints.ranked_reward(r.reward, &r.parts, 0.0) {
-                (a, r) = (found.action, candidate);
-            } else {
-                env.restore(&proposal);
+            if let Some(better) = replay_if_higher(&mut env, &before, found.action, constraints.ranked_reward(r.reward, &r.parts, 0.0), constraints)? {
+                (a, r) = (found.action, better);
             }
         }
         let mut repaired = false;
@@ -348,18 +341,9 @@ fn rollout(scene: &Arc<EnvScene>, config: &EnvConfig, search_size: Option<u32>, 
                 let o = StepSearchOptions { sigma: REPAIR_SIGMA, max_generations: REPAIR_GENERATIONS, time_budget: None, seed: mix_seed(seed, 0x4E9A + t as u64), margin: repair_margin, stagnation_generations: None };
                 planner::search_step(re, &before, &a.map(|v| v.clamp(-1.0, 1.0)), &o, constraints, &mut |_| ControlFlow::Continue(()))
             });
-            if let Some(found) = search.transpose()? {
-                // Found at the search size: replayed at the configured size, kept only
-                // if it ranks higher there.
-                if found.ranked > ranked {
-                    let unrepaired = env.snapshot();
-                    env.restore(&before);
-                    let candidate = env.step(found.action)?;
-                    if constraints.ranked_reward(candidate.reward, &candidate.parts, 0.0) > ranked {
-                        (a, r, repaired) = (found.action, candidate, true);
-                    } else {
-                        env.restore(&unrepaired);
-                    }
+            if let Some(found) = search.transpose()?.filter(|found| found.ranked > ranked) {
+                if let Some(better) = replay_if_higher(&mut env, &before, found.action, ranked, constraints)? {
+                    (a, r, repaired) = (found.action, better, true);
                 }
             }
         }
@@ -369,6 +353,21 @@ fn rollout(scene: &Arc<EnvScene>, config: &EnvConfig, search_size: Option<u32>, 
         obs = r.observation;
     }
     Ok((keyframes, rewards, spent))
+}
+
+/// An action a search found at its own (smaller) size, replayed from `before` at the
+/// configured size: its step when it ranks above `ranked` there, else `None` with `env`
+/// back where it was.
+fn replay_if_higher(env: &mut TourEnv, before: &EpisodeSnapshot, action: [f32; 5], ranked: f32, constraints: &TourConstraints) -> Result<Option<StepResult>, PlanError> {
+    let current = env.snapshot();
+    env.restore(before);
+    let candidate = env.step(action)?;
+    if constraints.ranked_reward(candidate.reward, &candidate.parts, 0.0) > ranked {
+        Ok(Some(candidate))
+    } else {
+        env.restore(&current);
+        Ok(None)
+    }
 }
 
 /// What a [`PolicySearch`] spent over a tour.

@@ -45,23 +45,11 @@ struct LinearImage {
 }
 
 impl LinearImage {
-    fn from_texture(t: &Texture, decode: &[f32; 256]) -> Self {
-        let (w, h) = (t.width.max(1) as usize, t.height.max(1) as usize);
-        let lin = |b: u8| if t.srgb { decode[b as usize] } else { b as f32 / 255.0 };
-        let px = (0..w * h)
-            .map(|i| match t.rgba8.get(i * 4..i * 4 + 4) {
-                Some(p) => [lin(p[0]), lin(p[1]), lin(p[2]), p[3] as f32 / 255.0],
-                None => [1.0; 4],
-            })
-            .collect();
-        Self { width: w, height: h, px }
-    }
-
-    /// [`LinearImage::from_texture`] halved `halvings` times, reading the source bytes
-    /// block by block: each output pixel the mean of a 2ⁿ × 2ⁿ block (the rows and
+    /// The texture in linear light, halved `halvings` times (0: every texel), reading the
+    /// source bytes block by block: each output pixel the mean of a 2ⁿ × 2ⁿ block (the rows and
     /// columns left over at the end dropped, as each halving drops an odd last one), so a
     /// huge texture never exists as floats (16 bytes a texel: 1.9 GB for 11000²).
-    fn from_texture_halved(t: &Texture, decode: &[f32; 256], halvings: u32) -> Self {
+    fn from_texture(t: &Texture, decode: &[f32; 256], halvings: u32) -> Self {
         let (sw, sh) = (t.width.max(1) as usize, t.height.max(1) as usize);
         let k = 1usize << halvings;
         let (w, h) = ((sw / k).max(1), (sh / k).max(1));
@@ -154,7 +142,7 @@ impl LinearImage {
 }
 
 /// Most texels of a texture copied whole as linear floats (64 MiB); a larger one is
-/// block-averaged from its bytes ([`LinearImage::from_texture_halved`]).
+/// block-averaged from its bytes ([`LinearImage::from_texture`]).
 const FLOAT_COPY_MAX_TEXELS: usize = 1 << 22;
 
 /// The common layer size: the largest texture side rounded up to a power of two, capped
@@ -181,11 +169,8 @@ pub(crate) fn build_layers(textures: &[Texture], size: u32) -> Vec<Vec<Vec<u8>>>
             while w >= 2 * size && h >= 2 * size {
                 (w, h, halvings) = (w / 2, h / 2, halvings + 1);
             }
-            let mut img = if (t.width as usize) * (t.height as usize) > FLOAT_COPY_MAX_TEXELS && halvings > 0 {
-                LinearImage::from_texture_halved(t, &decode, halvings)
-            } else {
-                LinearImage::from_texture(t, &decode)
-            };
+            let huge = (t.width as usize) * (t.height as usize) > FLOAT_COPY_MAX_TEXELS;
+            let mut img = LinearImage::from_texture(t, &decode, if huge { halvings } else { 0 });
             while img.width >= 2 * size && img.height >= 2 * size {
                 img = img.halve();
             }
@@ -234,11 +219,11 @@ mod tests {
         let t = Texture { name: "huge".into(), width: w, height: h, rgba8: rgba, srgb: true };
         assert!((w * h) as usize > FLOAT_COPY_MAX_TEXELS);
         let decode = srgb_to_linear_table();
-        let mut halved = LinearImage::from_texture(&t, &decode);
+        let mut halved = LinearImage::from_texture(&t, &decode, 0);
         for _ in 0..3 {
             halved = halved.halve();
         }
-        let direct = LinearImage::from_texture_halved(&t, &decode, 3);
+        let direct = LinearImage::from_texture(&t, &decode, 3);
         assert_eq!((direct.width, direct.height), (halved.width, halved.height));
         for (a, b) in direct.px.iter().zip(&halved.px) {
             for c in 0..4 {
