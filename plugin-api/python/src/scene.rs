@@ -114,6 +114,107 @@ fn load_options(args: &LimitArgs<'_, '_>, allow_outside_assets: bool, asset_root
     })
 }
 
+/// Mesh `i` of `Scene.from_meshes` from its dict (see there), positions taken to the
+/// world by `to_world`; its texture, if any, joins `scene`. Errors name `meshes[i]` and
+/// the key.
+fn mesh_from_dict(py: Python<'_>, item: &Bound<'_, PyAny>, i: usize, to_world: &glam::Mat4, scene: &mut RuntimeScene) -> PyResult<Mesh> {
+    let at = |key: &str| format!("meshes[{i}][{key:?}]");
+    let get = |key: &str| -> PyResult<Option<Bound<'_, PyAny>>> {
+        match item.get_item(key) {
+            Ok(v) if v.is_none() => Ok(None),
+            Ok(v) => Ok(Some(v)),
+            Err(e) if e.is_instance_of::<pyo3::exceptions::PyKeyError>(py) => Ok(None),
+            Err(e) => Err(gait_msg(format!("meshes[{i}]: not a dict: {e}"))),
+        }
+    };
+    let required = |key: &str| get(key)?.ok_or_else(|| gait_msg(format!("{}: missing", at(key))));
+    let pos = f32_array(py, &required("positions")?, &at("positions"))?;
+    if pos.ndim() != 2 || pos.shape()[1] != 3 {
+        return Err(gait_msg(format!("{}: expected shape (N, 3), got {:?}", at("positions"), pos.shape())));
+    }
+    let pos: Vec<f32> = pos.readonly().as_slice().map_err(|e| gait_msg(format!("{}: {e}", at("positions"))))?.to_vec();
+    if let Some(k) = pos.iter().position(|v| !v.is_finite()) {
+        return Err(gait_msg(format!("{}: value {k} is not finite", at("positions"))));
+    }
+    let n = pos.len() / 3;
+    let numpy = py.import("numpy")?;
+    let idx = numpy.call_method1("ascontiguousarray", (required("indices")?, "int64")).map_err(|e| gait_msg(format!("{}: not integers: {e}", at("indices"))))?;
+    let idx = idx.cast_into::<numpy::PyArrayDyn<i64>>().map_err(|e| gait_msg(format!("{}: {e}", at("indices"))))?;
+    let idx: Vec<i64> = idx.readonly().as_slice().map_err(|e| gait_msg(format!("{}: {e}", at("indices"))))?.to_vec();
+    if idx.is_empty() || !idx.len().is_multiple_of(3) {
+        return Err(gait_msg(format!("{}: need a positive multiple of 3, got {}", at("indices"), idx.len())));
+    }
+    if let Some(bad) = idx.iter().find(|&&v| v < 0 || v as usize >= n) {
+        return Err(gait_msg(format!("{}: {bad} is outside 0..{n}", at("indices"))));
+    }
+    let name: String = match get("name")? {
+        Some(v) => v.extract().map_err(|e| gait_msg(format!("{}: {e}", at("name"))))?,
+        None => format!("mesh_{i}"),
+    };
+    let label: String = match get("label")? {
+        Some(v) => v.extract().map_err(|e| gait_msg(format!("{}: {e}", at("label"))))?,
+        None => String::new(),
+    };
+    let base_color: [f32; 4] = match get("base_color")? {
+        Some(v) => {
+            let (r, g, b, a): (f32, f32, f32, f32) = v.extract().map_err(|e| gait_msg(format!("{}: expected (r, g, b, a): {e}", at("base_color"))))?;
+            [r, g, b, a]
+        }
+        None => Material::default().base_color,
+    };
+    if base_color.iter().any(|c| !c.is_finite()) {
+        return Err(gait_msg(format!("{}: not finite", at("base_color"))));
+    }
+    let double_sided = match get("double_sided")? {
+        Some(v) => v.extract::<bool>().map_err(|e| gait_msg(format!("{}: {e}", at("double_sided"))))?,
+        None => false,
+    };
+    let uvs: Vec<glam::Vec2> = match get("uvs")? {
+        Some(v) => {
+            let uv = f32_array(py, &v, &at("uvs"))?;
+            if uv.ndim() != 2 || uv.shape()[0] != n || uv.shape()[1] != 2 {
+                return Err(gait_msg(format!("{}: expected shape ({n}, 2), got {:?}", at("uvs"), uv.shape())));
+            }
+            let flat = uv.readonly().as_slice().map_err(|e| gait_msg(format!("{}: {e}", at("uvs"))))?.to_vec();
+            flat.chunks_exact(2).map(|c| glam::Vec2::new(c[0], c[1])).collect()
+        }
+        None => Vec::new(),
+    };
+    let texture = match get("texture")? {
+        Some(v) => {
+            if uvs.is_empty() {
+                return Err(gait_msg(format!("{}: given without \"uvs\"", at("texture"))));
+            }
+            let img = numpy.call_method1("ascontiguousarray", (v, "uint8")).map_err(|e| gait_msg(format!("{}: not bytes: {e}", at("texture"))))?;
+            let img = img.cast_into::<numpy::PyArrayDyn<u8>>().map_err(|e| gait_msg(format!("{}: {e}", at("texture"))))?;
+            let shape = img.shape().to_vec();
+            if shape.len() != 3 || shape[2] != 4 || shape[0] == 0 || shape[1] == 0 {
+                return Err(gait_msg(format!("{}: expected shape (H, W, 4), got {shape:?}", at("texture"))));
+            }
+            let rgba8 = img.readonly().as_slice().map_err(|e| gait_msg(format!("{}: {e}", at("texture"))))?.to_vec();
+            let (height, width) = (u32::try_from(shape[0]).unwrap_or(u32::MAX), u32::try_from(shape[1]).unwrap_or(u32::MAX));
+            Some(scene.add_texture(gait_runtime::scene::Texture { name: format!("{name} base color"), width, height, rgba8, srgb: true }))
+        }
+        None => None,
+    };
+    let instance_id: u32 = match get("instance_id")? {
+        Some(v) => v.extract().ok().filter(|&id: &u32| id > 0).ok_or_else(|| gait_msg(format!("{}: expected a whole number from 1 to {}", at("instance_id"), u32::MAX)))?,
+        None => u32::try_from(i + 1).map_err(|_| gait_msg("meshes: too many"))?,
+    };
+    let mut mesh = Mesh {
+        name,
+        label,
+        instance_id,
+        positions: pos.chunks_exact(3).map(|p| to_world.transform_point3(Vec3::new(p[0], p[1], p[2]))).collect(),
+        normals: Vec::new(),
+        uvs,
+        indices: idx.iter().map(|&v| v as u32).collect(),
+        material: Material { base_color, base_color_texture: texture, double_sided, ..Material::default() },
+    };
+    mesh.compute_normals();
+    Ok(mesh)
+}
+
 fn corners(b: gait_runtime::Aabb) -> Corners {
     ((b.min.x, b.min.y, b.min.z), (b.max.x, b.max.y, b.max.z))
 }
@@ -208,6 +309,46 @@ impl Scene {
         scene.meshes.push(mesh);
         let mut options = scene_options(aesthetic_size, camera_domain, None, scene_kind)?;
         options.subjects = crate::follow::subject_specs(py, figure, None)?;
+        crate::prepare_renderer(py)?;
+        let host = py.detach(|| HostScene::new(scene, &options)).map_err(crate::follow::python_err)?;
+        Ok(Self { host })
+    }
+
+    /// Several meshes from numpy arrays, each its own instance unless told (ids 1, 2, … in
+    /// list order), for hosts that hold their own meshes (the Blender add-on): `meshes` is a
+    /// sequence of dicts with "positions" (N, 3) and "indices" (M, 3) or (3M,) in the
+    /// source frame (`up_axis`, `meters_per_unit`), and optionally "name" (a role
+    /// selector; default `mesh_<i>`), "instance_id" (> 0, for meshes that are one object;
+    /// default i + 1: give all or none), "label", "base_color" (linear RGBA), "uvs" (N, 2,
+    /// texcoord 0 with v = 0 at the texture's top row), "texture" ((H, W, 4) uint8 sRGB
+    /// RGBA, top row first; needs "uvs") and "double_sided". `roles` and the other
+    /// options as in `Scene.load`.
+    #[staticmethod]
+    #[pyo3(signature = (meshes, *, name = "python".to_string(), up_axis = "Y", meters_per_unit = 1.0, roles = None, aesthetic_size = None, camera_domain = None, scene_kind = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn from_meshes(
+        py: Python<'_>,
+        meshes: &Bound<'_, PyAny>,
+        name: String,
+        up_axis: &str,
+        meters_per_unit: f32,
+        roles: Option<BTreeMap<String, String>>,
+        aesthetic_size: Option<u32>,
+        camera_domain: Option<Corners>,
+        scene_kind: Option<&str>,
+    ) -> PyResult<Self> {
+        let up_axis = up_axis.parse().map_err(|e| gait_msg(format!("up_axis: {e}")))?;
+        let to_world = SourceFrame::new(up_axis, meters_per_unit as f64).map_err(|e| gait_msg(format!("meters_per_unit: {e}")))?.to_world_f32();
+        let mut scene = RuntimeScene::new(SceneMetadata { name: name.clone(), source: name, unit_scale: meters_per_unit, warnings: Vec::new() });
+        for (i, item) in meshes.try_iter().map_err(|e| gait_msg(format!("meshes: not a sequence of dicts: {e}")))?.enumerate() {
+            let item = item?;
+            let mesh = mesh_from_dict(py, &item, i, &to_world, &mut scene)?;
+            scene.meshes.push(mesh);
+        }
+        if scene.meshes.is_empty() {
+            return Err(gait_msg("meshes: empty (a scene needs at least one mesh)"));
+        }
+        let options = scene_options(aesthetic_size, camera_domain, roles, scene_kind)?;
         crate::prepare_renderer(py)?;
         let host = py.detach(|| HostScene::new(scene, &options)).map_err(crate::follow::python_err)?;
         Ok(Self { host })
@@ -555,7 +696,7 @@ fn finish_tour_dict(py: Python<'_>, out: &Bound<'_, PyAny>, tour: &Tour) -> PyRe
 /// A tour against the scene's exclusions (see the stubs for the arguments). Arguments
 /// left at None take the host layer's defaults ([`TourSpec::default`]).
 #[pyfunction]
-#[pyo3(signature = (scene, *, policy = None, no_policy = false, start = None, seed = 0, start_candidates = None, greedy = None, popsize = None, sigma = None, generations = None, plan_size = None, smooth = false, remember = false, camera_move = None, rig = None, attach = Paths::Many(Vec::new()), rig_base = None, camera_link = None, packages = None))]
+#[pyo3(signature = (scene, *, policy = None, no_policy = false, start = None, seed = 0, start_candidates = None, greedy = None, popsize = None, sigma = None, generations = None, plan_size = None, smooth = false, remember = false, camera_move = None, rig = None, attach = Paths::Many(Vec::new()), rig_base = None, camera_link = None, packages = None, time_budget_s = None, progress = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn suggest_tour<'py>(
     py: Python<'py>,
@@ -578,6 +719,8 @@ pub fn suggest_tour<'py>(
     rig_base: Option<(f32, f32, f32, f32)>,
     camera_link: Option<String>,
     packages: Option<BTreeMap<String, PathBuf>>,
+    time_budget_s: Option<f64>,
+    progress: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let d = scene.host.default_tour_spec();
     let rig = RigArgs { rig, attach, rig_base, camera_link, packages }.spec()?;
@@ -606,9 +749,31 @@ pub fn suggest_tour<'py>(
         remember,
         camera_move,
         rig,
+        time_budget_s: time_budget_s.or(d.time_budget_s),
         ..d
     };
-    let tour = py.detach(|| scene.host.tour(&spec)).map_err(gait_err)?;
+    // `progress(unit, done, total)` runs with the GIL taken back for the call; returning
+    // False cancels (GaitError "planning was cancelled"), raising cancels with that error.
+    let mut raised: Option<PyErr> = None;
+    let planned = py.detach(|| {
+        scene.host.tour_with_progress(&spec, &mut |p| {
+            let Some(callback) = &progress else {
+                return std::ops::ControlFlow::Continue(());
+            };
+            Python::attach(|py| match callback.call1(py, (p.unit, p.done, p.total)) {
+                Ok(answer) if answer.bind(py).cast::<pyo3::types::PyBool>().is_ok_and(|b| !b.is_true()) => std::ops::ControlFlow::Break(()),
+                Ok(_) => std::ops::ControlFlow::Continue(()),
+                Err(e) => {
+                    raised = Some(e);
+                    std::ops::ControlFlow::Break(())
+                }
+            })
+        })
+    });
+    if let Some(e) = raised {
+        return Err(e);
+    }
+    let tour = planned.map_err(gait_err)?;
     let out = to_py(py, &tour.tour)?;
     finish_tour_dict(py, &out, &tour.tour)?;
     // Which policy rolled the tour out (None: the planner).

@@ -7,7 +7,7 @@ yaw/pi, pitch/(pi/2).
 """
 
 import os
-from typing import Any, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -124,6 +124,26 @@ class Scene:
         """One mesh from numpy arrays: positions (N, 3) float, indices (M, 3) or (3M,)
         integers; converted from `up_axis` ("Y" or "Z") and `meters_per_unit`.
         `scene_kind` and `figure` as in `Scene.load`."""
+    @staticmethod
+    def from_meshes(
+        meshes: Sequence[Mapping[str, Any]],
+        *,
+        name: str = "python",
+        up_axis: str = "Y",
+        meters_per_unit: float = 1.0,
+        roles: Optional[dict[str, str]] = None,
+        aesthetic_size: Optional[int] = None,
+        camera_domain: Optional[Corners] = None,
+        scene_kind: Optional[str] = None,
+    ) -> "Scene":
+        """Several meshes from numpy arrays, each its own instance (ids 1, 2, ... in list
+        order) unless "instance_id" says otherwise: each a dict with "positions" (N, 3)
+        and "indices" (M, 3) or (3M,) in the source frame (`up_axis`, `meters_per_unit`),
+        and optionally "name" (a role selector; default "mesh_<i>"), "instance_id" (> 0;
+        give all or none), "label", "base_color" (linear RGBA), "double_sided", "uvs"
+        (N, 2; v = 0 at the texture's top row) and "texture" ((H, W, 4) uint8 sRGB RGBA,
+        top row first; needs "uvs"). `roles` and the rest as in `Scene.load`. A missing
+        or malformed entry raises GaitError naming meshes[i] and the key."""
     @property
     def name(self) -> str: ...
     @property
@@ -350,6 +370,8 @@ def suggest_tour(
     rig_base: Optional[RigBase] = None,
     camera_link: Optional[str] = None,
     packages: Optional[Mapping[str, StrPath]] = None,
+    time_budget_s: Optional[float] = None,
+    progress: Optional[Callable[[str, int, int], Optional[bool]]] = None,
 ) -> dict[str, Any]:
     """A tour against the scene's exclusions: a policy rollout (`policy`, else the
     built-in policy trained on this scene, if there is one: builtin:room), or CMA-ES
@@ -366,7 +388,11 @@ def suggest_tour(
     `remember` adds its end pose to the scene's exclusions. `camera_move` ("orbit":
     half a turn, rising; "turntable": a full turn that loops) gives an object scene's
     move instead of a planned tour (source "ObjectMove"). Releases the GIL while it
-    plans.
+    plans. `time_budget_s` caps the search's wall-clock seconds (None: no cap).
+    `progress(unit, done, total)` is called after each CMA-ES generation or policy step
+    (unit "generations" or "steps"), from the planning thread with the GIL held for the
+    call; returning False cancels with GaitError "planning was cancelled", and an
+    exception it raises cancels and propagates.
 
     A camera rig, as the CLI's `--rig`, `--attach`, `--rig-base`, `--camera-link` and
     `--package` (docs/architecture.md § Rigs): `rig` the URDF file of the rig that
