@@ -208,7 +208,8 @@ def apply_tour(context, tour: dict, request: Request, camera_name: str = DEFAULT
             key.interpolation = "LINEAR"
     for marker in [m for m in scene.timeline_markers if m.name.startswith(MARKER_PREFIX)]:
         scene.timeline_markers.remove(marker)
-    step_s = tour["frames_between"] / float(tour["fps"])
+    # Keyframe k is dense frame k * (frames_between + 1).
+    step_s = (len(tour["frames"]) - 1) / (len(tour["keyframes"]) - 1) / float(tour["fps"])
     for k, key in enumerate(tour["keyframes"]):
         marker = scene.timeline_markers.new(f"{MARKER_PREFIX}{k + 1:02d} {key['aesthetic']:.3f}", frame=start + int(round(k * step_s * request.fps)))
         marker.camera = obj
@@ -229,7 +230,7 @@ def apply_shots(context, shots: list, request: Request):
 
     scene = context.scene
     collection = bpy.data.collections.get(SHOTS_COLLECTION) or bpy.data.collections.new(SHOTS_COLLECTION)
-    if collection.name not in scene.collection.children_recursive and collection is not scene.collection:
+    if collection not in scene.collection.children_recursive:
         scene.collection.children.link(collection)
     for old in [o for o in collection.objects if o.get("gait_shot")]:
         bpy.data.objects.remove(old, do_unlink=True)
