@@ -1,6 +1,7 @@
 # Headless test of the demo scene (main.tscn): the first tour of the room of primitives
 # is planned while frames run and the camera flies it; the key N asks for another tour,
-# which avoids the first (its end was remembered as an exclusion) and is flown too.
+# which avoids the first (its end was remembered as an exclusion) and is flown too; L
+# plans one of the living room, loaded from its file.
 #
 #   godot3-server --path examples/godot -s tests/demo.gd
 extends SceneTree
@@ -59,6 +60,15 @@ func _run() -> void:
 	for i in range(min(first.size(), main.keyframes.size())):
 		moved = max(moved, first[i].transform.origin.distance_to(main.keyframes[i].transform.origin))
 	check(moved > 0.01, "the second tour differs from the first (largest keyframe move %.2f m)" % moved)
+
+
+	# L: the living room, loaded from its file through open_scene.
+	key.scancode = KEY_L
+	Input.parse_input_event(key)
+	frames = yield(_wait_for_tour(main, 3), "completed")
+	check(main.tours_flown == 3 and main.source == "file", "L planned a tour of the living room: %s" % main.status.text)
+	yield(self, "idle_frame")  # the old markers are freed at the end of the frame
+	check(main.markers.get_child_count() == main.keyframes.size(), "a marker per keyframe (%d)" % main.markers.get_child_count())
 
 	main.queue_free()
 	print("%d checks, %d failed" % [checks, failures.size()])
