@@ -19,13 +19,13 @@ target=${CARGO_TARGET_DIR:-$repo/target}
 libgait=$target/$profile/libgait.so
 bin=$here/addons/gait/bin
 
-if [ ! -f "$libgait" ]; then
-    echo "build.sh: $libgait missing: building the workspace ($profile)" >&2
-    if [ "$profile" = release ]; then
-        (cd "$repo" && cargo build --workspace --release --locked)
-    else
-        (cd "$repo" && cargo build --workspace --locked --lib --tests)
-    fi
+# Always through cargo, so the copy is of the current source (a no-op when the workspace
+# is built; a libgait.so left from older code would otherwise be used as it is).
+echo "build.sh: libgait.so from the workspace build ($profile)" >&2
+if [ "$profile" = release ]; then
+    (cd "$repo" && cargo build --workspace --release --locked)
+else
+    (cd "$repo" && cargo build --workspace --locked --lib --tests)
 fi
 
 if [ -z "${GODOT_HEADERS:-}" ]; then

@@ -22,6 +22,16 @@ fn library_dir() -> PathBuf {
     exe.parent().expect("target/<profile>/deps/<test>").to_path_buf()
 }
 
+/// A command running `program` against this build's libgait.so. `cargo test` puts
+/// target/<profile> on LD_LIBRARY_PATH, which the loader searches before the
+/// executable's runpath, so a libgait.so left there by an earlier `cargo build` (older
+/// code) would be the one tested; this puts the build's own folder first.
+fn against_this_build(program: impl AsRef<std::ffi::OsStr>) -> Command {
+    let mut command = Command::new(program);
+    command.env("LD_LIBRARY_PATH", library_dir());
+    command
+}
+
 /// Compiles the C host into a fresh work folder; returns (folder, executable).
 fn build_host(name: &str) -> (PathBuf, PathBuf) {
     build_c(name, "examples/c_host/gait_host.c")
@@ -56,7 +66,7 @@ fn build_c(name: &str, source: &str) -> (PathBuf, PathBuf) {
 #[test]
 fn the_c_host_plans_tours_and_shots_and_writes_pngs() {
     let (work, exe) = build_host("c-host");
-    let run = Command::new(&exe).arg("--quick").arg(&work).args(["builtin:apartment", LIVING_ROOM]).env("XDG_RUNTIME_DIR", std::env::temp_dir()).output().unwrap();
+    let run = against_this_build(&exe).arg("--quick").arg(&work).args(["builtin:apartment", LIVING_ROOM]).env("XDG_RUNTIME_DIR", std::env::temp_dir()).output().unwrap();
     let stdout = String::from_utf8_lossy(&run.stdout);
     assert!(run.status.success(), "gait_host failed:\n{stdout}\n{}", String::from_utf8_lossy(&run.stderr));
     assert!(stdout.contains("scene builtin:apartment"), "{stdout}");
@@ -93,7 +103,7 @@ fn have_valgrind() -> bool {
 fn memcheck(work: &Path, exe: &Path, args: &[std::ffi::OsString], dir: &Path) -> String {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let log = work.join("memcheck.log");
-    let run = Command::new("valgrind")
+    let run = against_this_build("valgrind")
         .args(["--tool=memcheck", "--leak-check=full", "--errors-for-leak-kinds=definite", "--error-exitcode=99", "--num-callers=40"])
         .arg(format!("--suppressions={}", root.join("plugin-api/tests/valgrind.supp").display()))
         .arg(format!("--log-file={}", log.display()))
@@ -138,7 +148,7 @@ const RIG_ARGS: [&str; 3] = ["../shared/rigs/ur3e_cylinders_collision.urdf", "..
 fn the_c_rig_test_tours_builtin_room_on_the_ur3e_and_reads_its_joints() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let (work, exe) = build_c("c-rig", "plugin-api/tests/c_api/rig_tour.c");
-    let run = Command::new(&exe).args(RIG_ARGS).current_dir(&root).env("XDG_RUNTIME_DIR", std::env::temp_dir()).output().unwrap();
+    let run = against_this_build(&exe).args(RIG_ARGS).current_dir(&root).env("XDG_RUNTIME_DIR", std::env::temp_dir()).output().unwrap();
     let stdout = String::from_utf8_lossy(&run.stdout);
     assert!(run.status.success(), "rig_tour failed:\n{stdout}\n{}", String::from_utf8_lossy(&run.stderr));
     assert!(stdout.contains("rig checks passed"), "{stdout}");
@@ -181,7 +191,7 @@ fn the_c_follow_test_orbits_the_walking_figure_in_builtin_apartment() {
     let (work, exe) = build_c("c-follow", "plugin-api/tests/c_api/follow.c");
     let out = work.join("export");
     let model = trained_style_model();
-    let mut command = Command::new(&exe);
+    let mut command = against_this_build(&exe);
     command.arg(&out);
     match &model {
         Some(dir) => {
