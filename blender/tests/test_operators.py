@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+import tempfile
 
 import bpy
 import numpy as np
@@ -246,7 +247,7 @@ def test_render_shows_the_subjects_the_runtime_sees(room):
     room.render.resolution_x = room.render.resolution_y = 64
     room.render.resolution_percentage = 100
     room.frame_set(room.frame_start + best * (tour["frames_between"] + 1))
-    path = str(__import__("pathlib").Path(bpy.app.tempdir or "/tmp") / "gait_keyframe.png")
+    path = str(__import__("pathlib").Path(bpy.app.tempdir or tempfile.gettempdir()) / "gait_keyframe.png")
     room.render.filepath = path
     bpy.ops.render.render(write_still=True)
     image = bpy.data.images.load(path)
