@@ -237,6 +237,30 @@ fn bad_manifests_are_clear_errors() {
 }
 
 #[test]
+fn the_manifest_records_the_observation_channels_and_other_channels_are_refused() {
+    // Written by the trainer: colour, what the runtime observes.
+    let m = manifest_json();
+    assert_eq!(m["observation"]["image"]["channels"], serde_json::json!(["rgb"]));
+    assert_eq!(load().manifest().observation.image.channels, gait_runtime::policy::OBSERVED_CHANNELS);
+    // A manifest written before channels were recorded means colour.
+    let old = with_manifest("channels-absent", |m| {
+        m["observation"]["image"].as_object_mut().unwrap().remove("channels");
+    });
+    assert_eq!(Policy::load_dir(&old).unwrap_or_else(|e| panic!("{e}")).manifest().observation.image.channels, gait_runtime::policy::OBSERVED_CHANNELS);
+    // Trained on colour, depth and the roles' mask: refused, naming what it needs.
+    let dir = with_manifest("channels-depth-mask", |m| m["observation"]["image"]["channels"] = serde_json::json!(["rgb", "depth", "mask"]));
+    let e = Policy::load_dir(&dir).unwrap_err().to_string();
+    assert!(e.contains("observation.image.channels is [rgb, depth, mask]") && e.contains("trained on depth, mask") && e.contains("observes [rgb]"), "{e}");
+    // An unknown channel is a parse error naming it and the known ones.
+    let dir = with_manifest("channels-unknown", |m| m["observation"]["image"]["channels"] = serde_json::json!(["rgb", "normals"]));
+    let e = Policy::load_dir(&dir).unwrap_err().to_string();
+    assert!(e.contains("normals") && e.contains("depth"), "{e}");
+    for d in [old, dir] {
+        std::fs::remove_dir_all(d).ok();
+    }
+}
+
+#[test]
 fn model_and_manifest_must_agree() {
     // A network whose input is called "time" where the manifest says "t".
     let e = Policy::load(&data("renamed_input.onnx"), Some(&data("policy.json"))).unwrap_err();

@@ -123,7 +123,7 @@ def manifest():
         "format_version": 1,
         "algorithm": "drqv2",
         "observation": {
-            "image": {"width": SIZE, "height": SIZE, "channel_order": "rgb", "pixel_scale": 1.0},
+            "image": {"width": SIZE, "height": SIZE, "channel_order": "rgb", "pixel_scale": 1.0, "channels": ["rgb"]},
             "vectors": [
                 {"name": "pose", "shape": [5]},
                 {"name": "t", "shape": [1]},

@@ -63,7 +63,7 @@ def manifest(agent: Agent, scene: gait.Scene, *, steps: int, evaluation_return: 
         "format_version": gait.POLICY_FORMAT_VERSION,
         "algorithm": c.algorithm,
         "observation": {
-            "image": {"width": size, "height": size, "channel_order": "rgb", "pixel_scale": 1.0},
+            "image": {"width": size, "height": size, "channel_order": "rgb", "pixel_scale": 1.0, "channels": ["rgb"]},
             "vectors": [{"name": k, "shape": SHAPES[k]} for k in INPUTS[1:]],
         },
         "action_step_sizes": [float(v) for v in probe.action_scale],

@@ -70,6 +70,8 @@ pub const MAX_STEPS: usize = 1000;
 
 /// Most entries of `observation.vectors`: the runtime provides four inputs.
 pub const MAX_VECTOR_INPUTS: usize = 4;
+/// Most entries in `observation.image.channels`.
+pub const MAX_CHANNELS: usize = 8;
 
 /// Most dimensions of one vector input's `shape` (the runtime's have one or two).
 pub const MAX_SHAPE_DIMS: usize = 4;
@@ -130,6 +132,42 @@ pub struct ImageSpec {
     /// docs/architecture.md § Policies; the network normalizes inside). Dimensionless,
     /// positive.
     pub pixel_scale: f32,
+    /// What the image's planes show, in order. This runtime observes
+    /// [`OBSERVED_CHANNELS`] (colour); a policy trained on other channels (depth, the
+    /// roles' subject/structure mask) is refused, naming them. Absent in manifests
+    /// written before channels were recorded, which means colour.
+    #[serde(default = "observed_channels")]
+    pub channels: Vec<ObservationChannel>,
+}
+
+/// What one or more planes of an observation image show.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ObservationChannel {
+    /// The rendered colour, three planes in `channel_order`.
+    Rgb,
+    /// Linear depth in meters, one plane.
+    Depth,
+    /// The roles' mask: subject, structure or nothing per pixel, one plane.
+    Mask,
+}
+
+impl ObservationChannel {
+    /// The manifest's name of the channel.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Rgb => "rgb",
+            Self::Depth => "depth",
+            Self::Mask => "mask",
+        }
+    }
+}
+
+/// The channels this runtime's observations hold.
+pub const OBSERVED_CHANNELS: &[ObservationChannel] = &[ObservationChannel::Rgb];
+
+fn observed_channels() -> Vec<ObservationChannel> {
+    OBSERVED_CHANNELS.to_vec()
 }
 
 /// One vector input of the policy.
@@ -243,6 +281,14 @@ impl PolicyManifest {
         }
         if img.width != size || img.height != size {
             out.push(format!("observation.image is {}x{} px but renderer.observation_size is {size} (observations are square renders)", img.width, img.height));
+        }
+        if img.channels.len() > MAX_CHANNELS {
+            out.push(format!("observation.image.channels lists {} entries; at most {MAX_CHANNELS}", img.channels.len()));
+        } else if img.channels != OBSERVED_CHANNELS {
+            let names = |list: &[ObservationChannel]| list.iter().map(|c| c.name()).collect::<Vec<_>>().join(", ");
+            let extra: Vec<ObservationChannel> = img.channels.iter().copied().filter(|c| !OBSERVED_CHANNELS.contains(c)).collect();
+            let why = if extra.is_empty() { String::new() } else { format!(": it was trained on {}, which this runtime does not render", names(&extra)) };
+            out.push(format!("observation.image.channels is [{}] but this runtime observes [{}]{why}", names(&img.channels), names(OBSERVED_CHANNELS)));
         }
         if !(img.pixel_scale.is_finite() && img.pixel_scale > 0.0) {
             out.push(format!("observation.image.pixel_scale {} must be positive and finite", img.pixel_scale));

@@ -27,8 +27,8 @@ mod signature;
 pub use error::{Mismatch, PolicyError};
 
 pub use manifest::{
-    known_vector_inputs, ChannelOrder, ImageSpec, ObservationSpec, PolicyManifest, RendererSpec, TrainingInfo, VectorSpec, ACTION_OUTPUT, ANY_SCENE, EXCLUSIONS_INPUT, IMAGE_INPUT,
-    MAX_FINGERPRINT_BYTES, MAX_IMAGE_SIDE, MAX_SHAPE_DIMS, MAX_STEPS, MAX_TEXT_BYTES, MAX_TRAINING_STEPS, MAX_VECTOR_INPUTS, POLICY_FORMAT_VERSION, POSE_INPUT, RECENT_ACTIONS_INPUT, T_INPUT,
+    known_vector_inputs, ChannelOrder, ImageSpec, ObservationChannel, ObservationSpec, PolicyManifest, RendererSpec, TrainingInfo, VectorSpec, ACTION_OUTPUT, ANY_SCENE, EXCLUSIONS_INPUT, IMAGE_INPUT,
+    MAX_CHANNELS, MAX_FINGERPRINT_BYTES, MAX_IMAGE_SIDE, MAX_SHAPE_DIMS, MAX_STEPS, MAX_TEXT_BYTES, MAX_TRAINING_STEPS, MAX_VECTOR_INPUTS, OBSERVED_CHANNELS, POLICY_FORMAT_VERSION, POSE_INPUT, RECENT_ACTIONS_INPUT, T_INPUT,
 };
 
 /// Largest manifest file read, bytes (a real one is a few KiB).
