@@ -53,7 +53,7 @@ pub struct TourArgs {
     /// and open scenes (`TourSpec::for_kind`).
     #[arg(long)]
     popsize: Option<usize>,
-    /// CMA-ES initial step size in action units. Default: 0.3 on interiors, 1.0 (GAIT)
+    /// CMA-ES initial step size in action units. Default: 0.15 on interiors, 1.0 (GAIT)
     /// elsewhere.
     #[arg(long)]
     sigma: Option<f64>,
@@ -65,6 +65,15 @@ pub struct TourArgs {
     /// every generation).
     #[arg(long, default_value_t = TourSpec::default().stagnation_generations)]
     stagnation: u64,
+    /// Greedy: candidates drawn per rendered view; only the most promising by their
+    /// exact smoothness and an estimated score are rendered. Default: 4 on interiors, 1
+    /// (GAIT: every candidate rendered) elsewhere.
+    #[arg(long)]
+    prescreen: Option<usize>,
+    /// Level-of-detail error bound in pixels of the search's views (the keyframes are
+    /// scored at full detail). Default: the scene's (`TourSpec::for_kind`).
+    #[arg(long)]
+    plan_lod: Option<f32>,
     /// Wall-clock budget of the search in seconds (makes the result machine-dependent).
     #[arg(long)]
     budget_s: Option<f64>,
@@ -107,9 +116,10 @@ pub struct TourArgs {
     force: bool,
     /// A trained policy: a folder with policy.onnx + policy.json, or the .onnx file (its
     /// manifest beside it). Default: the built-in policy trained on this scene if there
-    /// is one (builtin:room), else greedy CMA-ES: on an interior with small steps
-    /// (population 24, 6 generations, σ 0.3, 84 px: about 3 s, 85 % of GAIT's
-    /// 45-second search on held-out interiors), elsewhere GAIT's search. The interior
+    /// is one (builtin:room), else greedy CMA-ES: on an interior with small,
+    /// pre-screened steps (population 24, 6 generations, σ 0.15, 4 candidates per
+    /// rendered view, 84 px: about 4 s, 95 % of GAIT's minute-long search on held-out
+    /// interiors), elsewhere GAIT's search. The interior
     /// policy (`--policy policies/interior`) is faster and returns about half as much
     /// on interiors it never saw (docs/benchmarks.md § Anytime).
     #[arg(long, conflicts_with = "no_policy")]
@@ -152,6 +162,8 @@ pub fn run(args: TourArgs) -> anyhow::Result<()> {
         sigma: args.sigma.unwrap_or(base.sigma),
         generations: args.generations.unwrap_or(base.generations),
         stagnation_generations: args.stagnation,
+        prescreen: args.prescreen.unwrap_or(base.prescreen),
+        plan_lod_error_px: args.plan_lod.unwrap_or(base.plan_lod_error_px),
         time_budget_s: args.budget_s,
         plan_size: args.plan_size.unwrap_or(base.plan_size),
         interpolation: if args.smooth { Interpolation::Smooth } else { Interpolation::Linear },
@@ -216,6 +228,8 @@ pub fn run(args: TourArgs) -> anyhow::Result<()> {
         let stop = p.stop_reason.map_or_else(|| "budget or generations used up".to_string(), |r| format!("stopped: {r:?}"));
         println!("planned with CMA-ES: {} generations, {} evaluations, {} views in {:.1} s ({stop})", p.generations, p.evaluations, p.views, p.seconds);
     }
+    let v = &tour.views;
+    println!("rendered {} views: {} start candidates, {} search, {} final rollout, {} repairs", v.total(), v.start, v.search, v.rollout, v.repair);
     if let Some(track) = &tour.rig {
         let speeds: Vec<String> = track.joints.iter().zip(&track.peak_velocity).zip(&track.velocity_limits).zip(&track.units).map(|(((name, v), limit), unit)| format!("{name} {v:.2}/{limit:.2} {unit}/s")).collect();
         println!("rig {}: joint-space path, peak speed / limit: {}", track.rig, speeds.join(", "));

@@ -212,8 +212,9 @@ fn tour_of_the_room_rolls_out_the_built_in_policy_unless_told_otherwise() {
     assert!(out.status.success(), "gait tour failed: {}", String::from_utf8_lossy(&out.stderr));
     let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(doc["tour"]["source"], "CmaEsGreedy", "{}", doc["tour"]["policy"]);
-    // 24 × 6 views a step over 15 steps.
-    assert_eq!(doc["tour"]["planning"]["views"], 2160, "{}", doc["tour"]["planning"]);
+    // 24 × 6 candidates judged a step over 15 steps: the view budget.
+    assert_eq!(doc["tour"]["planning"]["evaluations"], 2160, "{}", doc["tour"]["planning"]);
+    assert_eq!(doc["tour"]["views"]["search"], doc["tour"]["planning"]["views"], "{}", doc["tour"]["views"]);
     let out = gait(&["info", "--scene", "builtin:apartment?seed=900001"]);
     assert!(String::from_utf8_lossy(&out.stdout).contains("kind        interior"), "{}", String::from_utf8_lossy(&out.stdout));
 

@@ -106,8 +106,8 @@ pub struct TourSpec {
     /// any other interior, a multi-scene policy): the search that refines each action it
     /// proposes ([`PolicySearch`]: 24 × 6 views at 84 px a step, 2,160 a tour, about
     /// 3 s on 2 cores); a policy on its own scene runs alone. Default `None`: measured
-    /// on held-out interiors, the search seeded by the interior policy returns 62 % of
-    /// GAIT's search, the same search from the previous action 85 %
+    /// on held-out interiors, the search seeded by the interior policy returns 63 % of
+    /// GAIT's search, the pre-screened search from the previous action 95 %
     /// (docs/benchmarks.md § Anytime), so the default interior tour is that search.
     pub policy_search: Option<PolicySearch>,
     /// CMA-ES search. Default [`PlannerMode::Greedy`].
@@ -123,6 +123,15 @@ pub struct TourSpec {
     /// search early, 0..=[`TourSpec::MAX_GENERATIONS`] (faster, usually a lower return);
     /// 0 runs every generation. Default 0.
     pub stagnation_generations: u64,
+    /// Greedy: candidates CMA-ES draws per view it renders, 1..=[`TourSpec::MAX_PRESCREEN`];
+    /// above 1 only the most promising by their exact smoothness and diversity and an
+    /// estimated A are rendered ([`PlannerOptions::prescreen`]). Views stay `popsize`
+    /// per generation. Default 1 (GAIT).
+    pub prescreen: usize,
+    /// Level-of-detail error bound in pixels of the search's views, 0..=
+    /// [`TourSpec::MAX_PLAN_LOD_ERROR_PX`] ([`PlannerOptions::lod_error_px`]); the
+    /// keyframes are still scored at full detail. Default 0 (full detail, GAIT).
+    pub plan_lod_error_px: f32,
     /// Wall-clock limit of the search in seconds, (0, [`TourSpec::MAX_TIME_BUDGET_S`]]
     /// (makes the result machine-dependent). Default none.
     pub time_budget_s: Option<f64>,
@@ -166,6 +175,8 @@ impl Default for TourSpec {
             sigma: planner.sigma,
             generations: planner.max_generations,
             stagnation_generations: planner.stagnation_generations.unwrap_or(0),
+            prescreen: planner.prescreen,
+            plan_lod_error_px: planner.lod_error_px,
             time_budget_s: None,
             plan_size: planner.aesthetic_size.unwrap_or(0),
             interpolation: request.interpolation,
@@ -183,17 +194,18 @@ impl TourSpec {
     /// The request every front end starts from on a scene of `kind`, before the user's
     /// own settings (docs/architecture.md § Planners):
     ///
-    /// - interior: greedy CMA-ES with small steps: population 24, 6 generations per
-    ///   step, σ = 0.3, views judged at 84 px (2,160 views, 3.3 s on 2 cores on average).
-    ///   Measured on held-out interiors it returns 85 % of GAIT's search (population
-    ///   100, 20 generations, σ = 1: about 50 s), where the interior policy alone
-    ///   returns 41 % (docs/benchmarks.md § Anytime). A scene with its own policy
+    /// - interior: greedy CMA-ES with small, pre-screened steps: population 24, 6
+    ///   generations per step, σ = 0.15, 4 candidates drawn per rendered view, views
+    ///   judged at 84 px with a 0.5 px level-of-detail bound (2,160 candidate views,
+    ///   4.1 s on 2 cores on average). Measured on held-out interiors it returns 95 % of
+    ///   GAIT's search (population 100, 20 generations, σ = 1: about a minute), where the
+    ///   interior policy alone returns 45 % (docs/benchmarks.md § Anytime). A scene with its own policy
     ///   (builtin:room) still gets it ([`PolicyChoice::Auto`]);
     /// - object and open: GAIT's search ([`TourSpec::default`]); small steps return
     ///   66–76 % of it there.
     pub fn for_kind(kind: SceneKind) -> Self {
         match kind {
-            SceneKind::Interior => Self { popsize: 24, generations: 6, sigma: 0.3, plan_size: 84, ..Self::default() },
+            SceneKind::Interior => Self { popsize: 24, generations: 6, sigma: 0.15, prescreen: 4, plan_size: 84, plan_lod_error_px: 0.5, ..Self::default() },
             SceneKind::Object | SceneKind::Open => Self::default(),
         }
     }
@@ -206,6 +218,10 @@ impl TourSpec {
     pub const MAX_POPSIZE: usize = plan::planner::MAX_POPSIZE;
     /// Largest CMA-ES initial step size in action units (actions lie in [−1, 1]).
     pub const MAX_SIGMA: f64 = 10.0;
+    /// Largest level-of-detail error bound of the search's views, in pixels.
+    pub const MAX_PLAN_LOD_ERROR_PX: f32 = 16.0;
+    /// Most candidates drawn per rendered view (the runtime's own limit).
+    pub const MAX_PRESCREEN: usize = plan::planner::MAX_PRESCREEN;
     /// Most CMA-ES generations (per step when greedy; GAIT uses 20).
     pub const MAX_GENERATIONS: u64 = 1_000;
     /// Longest wall-clock budget, in seconds (a day).
@@ -225,6 +241,8 @@ impl TourSpec {
         positive_at_most("sigma", self.sigma, Self::MAX_SIGMA, " action units")?;
         in_range("generations", self.generations, 1..=Self::MAX_GENERATIONS, "")?;
         in_range("stagnation_generations", self.stagnation_generations, 0..=Self::MAX_GENERATIONS, "")?;
+        in_range("prescreen", self.prescreen, 1..=Self::MAX_PRESCREEN, "")?;
+        in_range("plan_lod_error_px", self.plan_lod_error_px, 0.0..=Self::MAX_PLAN_LOD_ERROR_PX, " px")?;
         if self.plan_size != 0 {
             in_range("plan_size", self.plan_size, AESTHETIC_SIZE_RANGE, " pixels")?;
         }
@@ -244,6 +262,8 @@ impl TourSpec {
             seed: self.seed,
             aesthetic_size: (self.plan_size > 0).then_some(self.plan_size),
             stagnation_generations: (self.stagnation_generations > 0).then_some(self.stagnation_generations),
+            prescreen: self.prescreen,
+            lod_error_px: self.plan_lod_error_px,
         };
         planner.validate().map_err(|e| option_error(e, "planner"))?;
         Ok(TourRequest {

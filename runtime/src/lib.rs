@@ -39,7 +39,7 @@ pub use frame::{SourceFrame, UpAxis};
 pub use policy::{Policy, PolicyError, PolicyManifest};
 pub use render::{Outputs, RenderError, RenderSettings, Renderer, Views};
 pub use reward::{Exclusion, RewardParts};
-pub use roles::{Role, RoleSource, SceneRoles};
+pub use roles::{Role, RoleSource, SceneRoles, SubjectTable};
 pub use scene_kind::SceneKind;
 pub use subject::{Subject, SubjectMotion, SubjectState};
 pub use scene::{Aabb, Material, Mesh, Scene, SceneError, SceneMetadata, Texture, TextureId};

@@ -178,6 +178,63 @@ impl SceneRoles {
     }
 }
 
+/// Least share of a view's pixels its main subject must cover
+/// ([`SubjectTable::main_subject`]): smaller objects are background detail, and a view
+/// whose largest subject is smaller is "on" no subject.
+pub const MAIN_SUBJECT_MIN_SHARE: f32 = 0.02;
+
+/// Which instance ids are structure, as a table for per-pixel lookups: answers what a
+/// rendered view is *of* (its main subject), for the planners' subject-run rule
+/// (`TourConstraints::max_subject_run`, docs/architecture.md § Planners).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SubjectTable {
+    /// `structural[id]`: instance `id` is structure (ids past the end are subjects).
+    structural: Vec<bool>,
+}
+
+impl SubjectTable {
+    /// The table of `roles`.
+    pub fn new(roles: &SceneRoles) -> Self {
+        let len = roles.structural_ids().max().map_or(0, |m| m as usize + 1);
+        let mut structural = vec![false; len];
+        for id in roles.structural_ids() {
+            structural[id as usize] = true;
+        }
+        Self { structural }
+    }
+
+    /// True when instance `id` is a subject (id 0, "nothing", is not).
+    pub fn is_subject(&self, id: u32) -> bool {
+        id != 0 && !self.structural.get(id as usize).copied().unwrap_or(false)
+    }
+
+    /// The subject instance covering the most pixels of a view's id buffer, if it covers
+    /// at least [`MAIN_SUBJECT_MIN_SHARE`] of them (the lowest id on ties).
+    pub fn main_subject(&self, ids: &[u32]) -> Option<u32> {
+        // (id, pixels) of the subjects seen; a view holds few, so a list beats a map.
+        let mut counts: Vec<(u32, u32)> = Vec::new();
+        // Runs of one id along a row are the common case: one lookup per run.
+        let (mut last, mut slot) = (0u32, None::<usize>);
+        for &id in ids {
+            if id != last {
+                last = id;
+                slot = self.is_subject(id).then(|| match counts.iter().position(|c| c.0 == id) {
+                    Some(k) => k,
+                    None => {
+                        counts.push((id, 0));
+                        counts.len() - 1
+                    }
+                });
+            }
+            if let Some(k) = slot {
+                counts[k].1 += 1;
+            }
+        }
+        let (id, n) = counts.into_iter().fold((0, 0), |best, (id, n)| if n > best.1 || (n == best.1 && id < best.0) { (id, n) } else { best });
+        (n > 0 && n as f32 >= MAIN_SUBJECT_MIN_SHARE * ids.len() as f32).then_some(id)
+    }
+}
+
 /// A host's role assignment: meshes whose name, label or `id:N` (instance id) equals
 /// `selector` (case-insensitive) get `role`.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -289,6 +346,28 @@ mod tests {
     fn cuboid(name: &str, id: u32, a: Vec3, b: Vec3) -> Mesh {
         let positions = vec![a, Vec3::new(b.x, a.y, a.z), Vec3::new(a.x, b.y, b.z), b];
         Mesh { name: name.into(), label: String::new(), instance_id: id, normals: vec![Vec3::Y; 4], positions, uvs: vec![], indices: vec![0, 1, 2, 1, 3, 2], material: Material::default() }
+    }
+
+    #[test]
+    fn the_main_subject_is_the_largest_subject_in_view_and_structure_never_is() {
+        let mut roles = SceneRoles::default();
+        roles.by_instance.insert(7, (Role::Structure, RoleSource::Name));
+        let table = SubjectTable::new(&roles);
+        // 100 pixels: 60 of the wall (7), 25 of a sofa (3), 10 of a lamp (9), 5 of nothing.
+        let mut ids = vec![7u32; 60];
+        ids.extend([3; 12]);
+        ids.extend([9; 10]);
+        ids.extend([3; 13]);
+        ids.extend([0; 5]);
+        assert_eq!(table.main_subject(&ids), Some(3));
+        assert!(!table.is_subject(7) && !table.is_subject(0) && table.is_subject(1_000_000));
+        // A subject under MAIN_SUBJECT_MIN_SHARE of the frame is no main subject.
+        let mut wall = vec![7u32; 99];
+        wall.push(3);
+        assert_eq!(table.main_subject(&wall), None);
+        // Ties go to the lower id, whatever the order.
+        assert_eq!(table.main_subject(&[9, 9, 3, 3]), Some(3));
+        assert_eq!(table.main_subject(&[]), None);
     }
 
     #[test]

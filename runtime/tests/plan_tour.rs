@@ -4,13 +4,14 @@
 use std::sync::{Arc, Mutex};
 
 use gait_runtime::collide::CollisionWorld;
-use gait_runtime::env::{EnvConfig, EnvScene, Observation};
+use gait_runtime::env::{EnvConfig, EnvScene, Observation, SubjectRun};
 use gait_runtime::plan::interp::{dense_path, KeyframeCurve};
 use gait_runtime::plan::planner::evaluate_sequences;
 use gait_runtime::plan::{suggest_shots, suggest_tour, suggest_tour_with_progress, Actor, ExclusionSession, Interpolation, PlanError, PlannerMode, PlannerOptions, PolicySearch, ShotOptions, Tour, TourConstraints, TourRequest, TourSource};
 use gait_runtime::reward::{diversity, pose_distance};
 use gait_runtime::scene::SceneMetadata;
-use gait_runtime::{Exclusion, Pose5, Scene};
+use gait_runtime::render::{Outputs, RenderSettings};
+use gait_runtime::{Exclusion, Pose5, RewardParts, Scene, SubjectTable};
 use glam::Vec3;
 
 mod render_support;
@@ -21,7 +22,7 @@ fn config() -> EnvConfig {
 }
 
 fn small_planner(mode: PlannerMode, generations: u64) -> PlannerOptions {
-    PlannerOptions { mode, popsize: 8, sigma: 1.0, max_generations: generations, time_budget: None, seed: 3, aesthetic_size: None, stagnation_generations: None }
+    PlannerOptions { mode, popsize: 8, sigma: 1.0, max_generations: generations, time_budget: None, seed: 3, aesthetic_size: None, stagnation_generations: None, prescreen: 1, lod_error_px: 0.0 }
 }
 
 fn builtin_room() -> Arc<EnvScene> {
@@ -226,8 +227,9 @@ fn a_search_refines_each_step_a_policy_proposes() {
     assert_tour_shape(&scene, &refined);
     assert_eq!(refined.source, TourSource::Policy);
     let planning = refined.planning.as_ref().expect("a searched tour reports its search");
-    assert_eq!(planning.views, search.views(15));
-    assert_eq!(planning.views, 6 * 2 * 15);
+    assert_eq!(planning.evaluations, search.evaluations(15));
+    assert_eq!(planning.evaluations, 6 * 2 * 15);
+    assert!(planning.views <= planning.evaluations && planning.views == refined.views.search && planning.views > 0);
     assert_eq!(planning.generations, 2 * 15);
     // Kept only where better, step by step: the refined return is not below the policy's.
     assert!(refined.total_return >= alone.total_return - 1e-4, "{} < {}", refined.total_return, alone.total_return);
@@ -517,4 +519,100 @@ fn step_rewards_and_snapshots_replay_the_environment_exactly() {
         assert_eq!(got[1], want);
     }
     assert!(b.restore(5, saved.as_ref().unwrap()).is_err());
+}
+
+/// The view budget: a greedy search judges exactly popsize × generations candidates a
+/// step (pre-screened or not), and the tour's view count is every view the renderer drew
+/// for it, counted by the renderer itself.
+#[test]
+fn the_search_judges_its_budget_exactly_and_the_tour_counts_every_view_it_rendered() {
+    let scene = builtin_room();
+    for prescreen in [1, 3] {
+        let planner = PlannerOptions { prescreen, popsize: 6, ..small_planner(PlannerMode::Greedy, 2) };
+        let request = TourRequest { start_candidates: 5, seed: 4, planner, ..TourRequest::default() };
+        let before = scene.renderer().views_rendered();
+        let tour = suggest_tour(&scene, &config(), &request, None).unwrap();
+        let drawn = scene.renderer().views_rendered() - before;
+        let planning = tour.planning.as_ref().unwrap();
+        assert_eq!(planning.evaluations, 6 * 2 * 15, "prescreen {prescreen}");
+        assert_eq!(tour.views.total(), drawn, "prescreen {prescreen}: {:?}", tour.views);
+        assert_eq!(tour.views.start, 5);
+        // Refused candidates are not rendered; the batch's reset renders its start twice
+        // (what it is of, the observation) per environment.
+        assert!(tour.views.search <= planning.evaluations + 2 * 6 && tour.views.search == planning.views);
+        // The final rollout: its reset and each keyframe's view and observation, plus the
+        // replays of repaired steps.
+        assert!(tour.views.rollout >= 2 + 2 * 15, "{:?}", tour.views);
+    }
+}
+
+/// Pre-screening ranks candidates by estimates, but the tour is still seeded: the same
+/// request gives the same tour bit for bit, and another seed another tour.
+#[test]
+fn a_prescreened_search_is_deterministic() {
+    let scene = builtin_room();
+    let planner = PlannerOptions { prescreen: 4, popsize: 6, sigma: 0.15, ..small_planner(PlannerMode::Greedy, 2) };
+    let request = TourRequest { start_candidates: 3, seed: 9, planner, ..TourRequest::default() };
+    let a = suggest_tour(&scene, &config(), &request, None).unwrap();
+    let b = suggest_tour(&scene, &config(), &request, None).unwrap();
+    assert_eq!(a.keyframes, b.keyframes);
+    assert_eq!(a.total_return.to_bits(), b.total_return.to_bits());
+    assert_eq!(a.views, b.views);
+    let c = suggest_tour(&scene, &config(), &TourRequest { planner: PlannerOptions { seed: 10, ..request.planner.clone() }, ..request.clone() }, None).unwrap();
+    assert_ne!(a.keyframes, c.keyframes);
+    let bad = TourRequest { planner: PlannerOptions { prescreen: 0, ..request.planner.clone() }, ..request };
+    assert!(suggest_tour(&scene, &config(), &bad, None).unwrap_err().to_string().contains("prescreen"));
+}
+
+/// Every keyframe says what it is of: its main subject is the one its own view, rendered
+/// again, shows most of, and the run counts consecutive keyframes on it. With the rule
+/// at 2 (ranked below every other candidate, repaired in the rollout) fewer keyframes
+/// are past it than without.
+#[test]
+fn keyframes_record_their_main_subject_and_the_rule_breaks_long_runs() {
+    let scene_data = gait_importers::load_scene("builtin:room").unwrap();
+    let table = SubjectTable::new(&scene_data.roles());
+    let scene = builtin_room();
+    let planner = PlannerOptions { popsize: 6, sigma: 0.15, ..small_planner(PlannerMode::Greedy, 2) };
+    let request = |max_subject_run| TourRequest { start_candidates: 3, seed: 1, planner: planner.clone(), constraints: TourConstraints { max_subject_run, ..TourConstraints::default() }, ..TourRequest::default() };
+    let free = suggest_tour(&scene, &config(), &request(0), None).unwrap();
+    let views = scene.renderer().render(&free.keyframe_poses(), &RenderSettings::square(config().aesthetic_size, Outputs { color: true, depth: false, ids: true })).unwrap();
+    let mut run = 0u32;
+    for (i, k) in free.keyframes.iter().enumerate() {
+        let main = table.main_subject(views.ids_of(i).unwrap());
+        assert_eq!(k.subject.subject, main, "keyframe {i}");
+        run = match main {
+            Some(_) if i > 0 && free.keyframes[i - 1].subject.subject == main => run + 1,
+            Some(_) => 1,
+            None => 0,
+        };
+        assert_eq!(k.subject.length, run, "keyframe {i}");
+    }
+    let longest = |t: &Tour| t.keyframes.iter().map(|k| k.subject.length).max().unwrap();
+    assert!(longest(&free) > 2, "small steps stay on one subject without the rule: {}", longest(&free));
+    let ruled = suggest_tour(&scene, &config(), &request(2), None).unwrap();
+    assert!(longest(&ruled) < longest(&free), "{} vs {}", longest(&ruled), longest(&free));
+    let past = |t: &Tour| t.keyframes.iter().filter(|k| k.subject.length > 2).count();
+    assert!(past(&ruled) < past(&free), "{} vs {} keyframes past the rule", past(&ruled), past(&free));
+}
+
+/// The subject-run rule ranks a step past it below every step within it, a step under
+/// the floor below both, and 0 turns it off.
+#[test]
+fn a_run_past_the_rule_ranks_below_every_step_within_it() {
+    let c = TourConstraints::default();
+    assert_eq!(c.max_subject_run, 4);
+    let good = RewardParts { aesthetic: 0.9, smoothness: 1.0, diversity: 1.0, valid: true };
+    let poor = RewardParts { aesthetic: 0.55, smoothness: 0.1, diversity: 1.0, valid: true };
+    let on = |length| SubjectRun { subject: Some(3), length };
+    assert_eq!(c.ranked_reward(0.9, &good, on(4), 0.0), 0.9);
+    assert!(c.ranked_reward(0.9, &good, on(5), 0.0) < c.ranked_reward(0.055, &poor, on(4), 0.0));
+    assert!(c.ranked_reward(0.9, &good, on(6), 0.0) < c.ranked_reward(0.9, &good, on(5), 0.0), "the longer run ranks lower");
+    // The floor comes first: a view under it ranks below any run, however long.
+    let dark = RewardParts { aesthetic: 0.2, ..good };
+    assert!(c.ranked_reward(0.2, &dark, on(1), 0.0) < c.ranked_reward(0.9, &good, on(15), 0.0));
+    assert!(c.ranked_reward(0.2, &dark, on(1), 0.0) > -10.0, "and above an invalid move");
+    let off = TourConstraints { max_subject_run: 0, ..c };
+    assert_eq!(off.ranked_reward(0.9, &good, on(12), 0.0), 0.9);
+    assert_eq!(c.ranked_reward(0.9, &good, SubjectRun::default(), 0.0), 0.9, "a view of no subject is no run");
 }

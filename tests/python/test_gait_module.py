@@ -170,7 +170,11 @@ def test_the_built_in_policy_tours_the_built_in_room_unless_opted_out(room):
     assert office.kind == "interior" and room.kind == "interior"
     tour = gait.suggest_tour(office, seed=1, start_candidates=2)
     assert tour["source"] == "CmaEsGreedy" and tour["policy"] is None, tour["policy"]
-    assert tour["planning"]["views"] == 24 * 6 * 15, tour["planning"]
+    # The view budget: 24 × 6 candidates judged a step over 15 steps; refused moves are
+    # not rendered, and every view rendered is counted by part.
+    assert tour["planning"]["evaluations"] == 24 * 6 * 15, tour["planning"]
+    assert tour["views"]["search"] == tour["planning"]["views"] <= 24 * 6 * 15 + 2 * 24, tour["views"]
+    assert tour["views"]["start"] == 2
     policy = gait.Policy.load(str(POLICY), any_scene=True)
     with pytest.raises(gait.GaitError, match="no_policy"):
         gait.suggest_tour(room, policy=policy, no_policy=True)

@@ -43,7 +43,8 @@ pub struct AnytimeBenchArgs {
     /// Planners (comma-separated): `greedy-100` (λ = 100, σ = 1), `greedy-16` (λ = 16,
     /// σ = 1), each at every budget; once each, taking the time they take: `default`
     /// (what `gait tour` runs with no options: `HostScene::default_tour_spec`, on an
-    /// interior λ = 24, 6 generations per step, σ = 0.3 at 84 px, a fixed 2,160 views),
+    /// interior λ = 24, 6 generations per step, σ = 0.15, 4 candidates per rendered
+    /// view, at 84 px: a fixed 2,160 candidate views),
     /// `policy` (the built-in policy for the scene or its kind, alone) and
     /// `policy+search` (that policy, each step refined by `PolicySearch::default()`: the
     /// same 2,160 views).
@@ -77,6 +78,8 @@ struct Run {
     min_a: f32,
     below_floor: usize,
     subjects: usize,
+    /// Most consecutive keyframes on one main subject.
+    longest_run: u32,
     seconds: f64,
 }
 
@@ -94,6 +97,8 @@ struct Row {
     min_a: f32,
     below_floor: f32,
     subjects: f32,
+    /// The longest run of keyframes on one subject over the group's tours.
+    longest_run: u32,
     seconds: f64,
 }
 
@@ -138,7 +143,7 @@ pub fn run(args: AnytimeBenchArgs) -> anyhow::Result<()> {
             let tour = host.tour(tour_spec).with_context(|| format!("{label} tour of {spec}"))?.tour;
             let q: TourQuality = measure(host.stage(), &model, &tour, floor, t0.elapsed().as_secs_f64())?;
             eprintln!("{spec}: {label} at {:?} s: return {:.2} in {:.1} s", tour_spec.time_budget_s, q.total_return, q.seconds);
-            runs.push(Run { scene: spec.to_string(), seed, planner: label.to_string(), budget_s: tour_spec.time_budget_s, total_return: q.total_return, mean_a: q.mean_a, min_a: q.min_a, below_floor: q.below_floor, subjects: q.subjects, seconds: q.seconds });
+            runs.push(Run { scene: spec.to_string(), seed, planner: label.to_string(), budget_s: tour_spec.time_budget_s, total_return: q.total_return, mean_a: q.mean_a, min_a: q.min_a, below_floor: q.below_floor, subjects: q.subjects, longest_run: q.longest_run, seconds: q.seconds });
             Ok(())
         };
         tour_of(REFERENCE, &TourSpec { seed, policy: PolicyChoice::Planner, popsize: args.reference_popsize, generations: args.reference_generations, ..TourSpec::default() })?;
@@ -192,6 +197,7 @@ fn summarize(runs: &[Run]) -> Vec<Row> {
                 min_a: group.iter().map(|r| r.min_a).fold(f32::INFINITY, f32::min),
                 below_floor: m(&|r| r.below_floor as f64) as f32,
                 subjects: m(&|r| r.subjects as f64) as f32,
+                longest_run: group.iter().map(|r| r.longest_run).max().unwrap_or(0),
                 seconds: m(&|r| r.seconds),
                 planner,
                 budget_s,
@@ -211,10 +217,10 @@ fn budget_label(b: Option<f64>) -> String {
 
 fn tables(args: &AnytimeBenchArgs, scenes: &[String], runs: &[Run], rows: &[Row]) -> String {
     let mut t = format!("tour quality against wall-clock time on {} scenes ({}), tour seeds {seeds:?}; reference: {REFERENCE} (λ = {popsize}, {generations} generations per step)\n\n", scenes.len(), scenes.join(", "), seeds = args.seeds, popsize = args.reference_popsize, generations = args.reference_generations);
-    t.push_str("| planner | budget s | mean return | % of reference | worst scene % | mean A | min A | below floor | subjects | seconds |\n| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");
+    t.push_str("| planner | budget s | mean return | % of reference | worst scene % | mean A | min A | below floor | subjects | longest run | seconds |\n| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");
     for r in rows {
         t.push_str(&format!(
-            "| {} | {} | {:.2} | {:.0} | {:.0} | {:.3} | {:.3} | {:.1} | {:.1} | {:.1} |\n",
+            "| {} | {} | {:.2} | {:.0} | {:.0} | {:.3} | {:.3} | {:.1} | {:.1} | {} | {:.1} |\n",
             r.planner,
             budget_label(r.budget_s),
             r.mean_return,
@@ -224,12 +230,13 @@ fn tables(args: &AnytimeBenchArgs, scenes: &[String], runs: &[Run], rows: &[Row]
             r.min_a,
             r.below_floor,
             r.subjects,
+            r.longest_run,
             r.seconds
         ));
     }
-    t.push_str("\nper scene:\n\n| scene | seed | planner | budget s | return | mean A | min A | below floor | subjects | seconds |\n| --- | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");
+    t.push_str("\nper scene:\n\n| scene | seed | planner | budget s | return | mean A | min A | below floor | subjects | longest run | seconds |\n| --- | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");
     for r in runs {
-        t.push_str(&format!("| {} | {} | {} | {} | {:.2} | {:.3} | {:.3} | {} | {} | {:.1} |\n", r.scene, r.seed, r.planner, budget_label(r.budget_s), r.total_return, r.mean_a, r.min_a, r.below_floor, r.subjects, r.seconds));
+        t.push_str(&format!("| {} | {} | {} | {} | {:.2} | {:.3} | {:.3} | {} | {} | {} | {:.1} |\n", r.scene, r.seed, r.planner, budget_label(r.budget_s), r.total_return, r.mean_a, r.min_a, r.below_floor, r.subjects, r.longest_run, r.seconds));
     }
     t
 }

@@ -52,6 +52,8 @@ pub(crate) struct TourQuality {
     pub(crate) below_floor: usize,
     pub(crate) subject_coverage: f32,
     pub(crate) subjects: usize,
+    /// Most consecutive keyframes on one main subject (`Keyframe::subject`).
+    pub(crate) longest_run: u32,
     pub(crate) path_m: f32,
     pub(crate) jerk: f32,
     pub(crate) seconds: f64,
@@ -80,6 +82,7 @@ pub(crate) fn measure(env: &EnvScene, model: &CompositionModel, tour: &Tour, flo
         below_floor: a.iter().filter(|&&x| x < floor).count(),
         subject_coverage: coverage / poses.len().max(1) as f32,
         subjects: seen.len(),
+        longest_run: tour.keyframes.iter().map(|k| k.subject.length).max().unwrap_or(0),
         path_m,
         jerk: jerks.iter().sum::<f32>() / jerks.len().max(1) as f32,
         seconds,

@@ -39,9 +39,14 @@ pub struct EnvConfig {
     /// Level-of-detail error bound of observation renders in pixels
     /// ([`RenderSettings::lod_error_px`](crate::render::RenderSettings::lod_error_px)).
     /// Default [`DEFAULT_OBSERVATION_LOD_ERROR_PX`] (0.5); 0 renders observations at full
-    /// detail. Aesthetic views are always rendered at full detail.
+    /// detail.
     #[serde(default = "default_observation_lod_error_px")]
     pub observation_lod_error_px: f32,
+    /// Level-of-detail error bound of the aesthetic views in pixels. Default 0: the
+    /// judge sees full detail, as in training; a planner's search may coarsen its own
+    /// views ([`crate::plan::PlannerOptions::lod_error_px`]).
+    #[serde(default)]
+    pub aesthetic_lod_error_px: f32,
 }
 
 fn default_min_motion() -> f32 {
@@ -54,7 +59,7 @@ fn default_observation_lod_error_px() -> f32 {
 
 impl Default for EnvConfig {
     fn default() -> Self {
-        Self { steps: 15, action_scale: [0.25; 5], observation_size: 84, aesthetic_size: 240, clearance: crate::collide::DEFAULT_CLEARANCE_M, training_exclusions: false, exclusion_radius: [0.3, 1.3], min_motion: reward::DEFAULT_MIN_MOTION, observation_lod_error_px: DEFAULT_OBSERVATION_LOD_ERROR_PX }
+        Self { steps: 15, action_scale: [0.25; 5], observation_size: 84, aesthetic_size: 240, clearance: crate::collide::DEFAULT_CLEARANCE_M, training_exclusions: false, exclusion_radius: [0.3, 1.3], min_motion: reward::DEFAULT_MIN_MOTION, observation_lod_error_px: DEFAULT_OBSERVATION_LOD_ERROR_PX, aesthetic_lod_error_px: 0.0 }
     }
 }
 

@@ -21,4 +21,4 @@ mod tour_env;
 
 pub use config::{EnvConfig, EnvError, ACTION_HISTORY, EXCLUSION_FEATURES, EXCLUSION_SLOTS};
 pub use stage::{EnvScene, RIG_START_TRIES};
-pub use tour_env::{EpisodeSnapshot, Observation, ResetOptions, StepResult, StepReward, StepTimings, TourEnv, VecTourEnv};
+pub use tour_env::{EpisodeSnapshot, Observation, ResetOptions, StepResult, StepReward, StepTimings, SubjectRun, TourEnv, VecTourEnv};

@@ -11,6 +11,7 @@ use crate::collide::{CollisionWorld, Invalid};
 use crate::rig::RigConstraint;
 use crate::domain::CameraDomain;
 use crate::render::{Outputs, RenderSettings, Renderer, Views};
+use crate::roles::SubjectTable;
 use crate::scene::Scene;
 use super::config::{EnvConfig, EnvError};
 
@@ -29,6 +30,8 @@ pub struct EnvScene {
     /// Threads that score a batch of views: the cores (asking the OS reads cgroup files,
     /// too slow to repeat every step).
     score_threads: usize,
+    /// Which instances are subjects: what each aesthetic view is of.
+    subjects: Arc<SubjectTable>,
 }
 
 impl EnvScene {
@@ -43,7 +46,7 @@ impl EnvScene {
             None => Arc::new(CompositionModel::for_scene(scene, CompositionWeights::default())),
         };
         let score_threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-        Ok(Self { renderer: Arc::new(renderer), collision: Arc::new(collision), aesthetics, rig: None, domain: CameraDomain::Box(scene.camera_domain()), name: scene.metadata.name.clone(), score_threads })
+        Ok(Self { renderer: Arc::new(renderer), collision: Arc::new(collision), aesthetics, rig: None, domain: CameraDomain::Box(scene.camera_domain()), name: scene.metadata.name.clone(), score_threads, subjects: Arc::new(SubjectTable::new(&scene.roles())) })
     }
 
     /// The renderer.
@@ -88,6 +91,7 @@ impl EnvScene {
             domain: self.domain,
             name: self.name.clone(),
             score_threads: self.score_threads,
+            subjects: self.subjects.clone(),
         }
     }
 
@@ -162,10 +166,22 @@ impl EnvScene {
         Ok(scores.into_iter().enumerate().map(|(i, s)| (s, self.aesthetics.terms_json(&View::of(&views, i, poses[i].pitch)))).collect())
     }
 
-    /// Render settings for aesthetic views at `size`: the outputs the model reads.
+    /// Render settings for aesthetic views at `size`: the outputs the model reads, and
+    /// the ids, which say what each view is of ([`EnvScene::main_subject`]).
     pub(super) fn aesthetic_settings(&self, size: u32) -> RenderSettings {
         let needs = self.aesthetics.needs();
-        RenderSettings::square(size, Outputs { color: true, depth: needs.depth, ids: needs.ids })
+        RenderSettings::square(size, Outputs { color: true, depth: needs.depth, ids: true })
+    }
+
+    /// [`EnvScene::aesthetic_settings`] with a level-of-detail error bound in pixels.
+    pub(super) fn aesthetic_settings_lod(&self, size: u32, lod_error_px: f32) -> RenderSettings {
+        RenderSettings { lod_error_px, ..self.aesthetic_settings(size) }
+    }
+
+    /// The main subject of view `i` of `views` (rendered with ids):
+    /// [`SubjectTable::main_subject`].
+    pub fn main_subject(&self, views: &Views, i: usize) -> Option<u32> {
+        views.ids_of(i).and_then(|ids| self.subjects.main_subject(ids))
     }
 
     pub(super) fn score_views(&self, views: &Views, poses: &[Pose5]) -> Result<Vec<f32>, EnvError> {

@@ -46,6 +46,8 @@ pub struct StepResult {
     pub invalid: Option<Invalid>,
     /// The camera pose after the step (world units).
     pub pose: Pose5,
+    /// What the view after the step is of, and for how many keyframes it has been.
+    pub subject: SubjectRun,
     /// True after the T-th step.
     pub done: bool,
 }
@@ -61,8 +63,33 @@ pub struct StepReward {
     pub invalid: Option<Invalid>,
     /// The camera pose after the step (world units).
     pub pose: Pose5,
+    /// What the view after the step is of, and for how many keyframes it has been.
+    pub subject: SubjectRun,
     /// True after the T-th step.
     pub done: bool,
+}
+
+/// What a camera's view is of, and for how many consecutive keyframes of the episode
+/// (the start included) it has been: the planners' subject-run rule
+/// (`TourConstraints::max_subject_run`). Not part of the reward.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct SubjectRun {
+    /// The view's main subject (an instance id, [`crate::SubjectTable::main_subject`]);
+    /// `None` when no subject covers enough of the frame.
+    pub subject: Option<u32>,
+    /// Consecutive keyframes, ending here, whose main subject it is (0 without one).
+    pub length: u32,
+}
+
+impl SubjectRun {
+    /// The run after a view whose main subject is `next`.
+    pub fn then(self, next: Option<u32>) -> Self {
+        match next {
+            Some(id) if self.subject == Some(id) => Self { subject: next, length: self.length + 1 },
+            Some(_) => Self { subject: next, length: 1 },
+            None => Self::default(),
+        }
+    }
 }
 
 /// An opaque copy of one environment's episode state ([`VecTourEnv::snapshot`]).
@@ -93,6 +120,8 @@ struct Episode {
     exclusions: Vec<Exclusion>,
     past_ends: VecDeque<NormalizedPose>,
     active: bool,
+    /// What the current view is of.
+    subject: SubjectRun,
 }
 
 /// B GAIT episodes stepped together on one scene.
@@ -103,6 +132,8 @@ pub struct VecTourEnv {
     obs_views: Views,
     aesthetic_views: Views,
     timings: StepTimings,
+    /// Views this batch rendered ([`VecTourEnv::views_rendered`]).
+    views_rendered: u64,
 }
 
 /// Where the wall time of [`VecTourEnv::step`] went, in seconds, summed over the steps
@@ -134,6 +165,15 @@ fn clamp_action(a: [f32; 5]) -> [f32; 5] {
     a.map(|v| v.clamp(-1.0, 1.0))
 }
 
+/// S_t and D_t of the (clamped) action `a` that moved a camera with action `history`
+/// and `exclusions` from `before` to `after`. The kernel judges the commanded action
+/// (GAIT's S), the motion term the move made (reward version 3).
+fn smoothness_and_diversity(config: &EnvConfig, history: &VecDeque<[f32; 5]>, exclusions: &[Exclusion], before: &NormalizedPose, after: &NormalizedPose, a: &[f32; 5]) -> (f32, f32) {
+    let previous: Vec<[f32; 5]> = history.iter().copied().collect();
+    let made = reward::realized_action(before, after, &config.action_scale);
+    (reward::smoothness(a, &previous) * reward::motion(&made, config.min_motion), reward::diversity(after, exclusions))
+}
+
 impl VecTourEnv {
     /// `count` environments on `scene` (see [`EnvScene::new`]). Environment i starts with
     /// seed i until reset with another.
@@ -160,9 +200,9 @@ impl VecTourEnv {
         let observation = RenderSettings { lod_error_px: config.observation_lod_error_px, ..RenderSettings::square(1, Outputs::COLOR) };
         observation.check_lod_error_px().map_err(|e| EnvError::Config(format!("observation_{e}")))?;
         let episodes = (0..count)
-            .map(|i| Episode { rng: ChaCha8Rng::seed_from_u64(i as u64), pose: Pose5::new(glam::Vec3::ZERO, 0.0, 0.0), norm: [0.0; 5], joints: Vec::new(), t: 0, history: VecDeque::new(), exclusions: Vec::new(), past_ends: VecDeque::new(), active: false })
+            .map(|i| Episode { rng: ChaCha8Rng::seed_from_u64(i as u64), pose: Pose5::new(glam::Vec3::ZERO, 0.0, 0.0), norm: [0.0; 5], joints: Vec::new(), t: 0, history: VecDeque::new(), exclusions: Vec::new(), past_ends: VecDeque::new(), active: false, subject: SubjectRun::default() })
             .collect();
-        Ok(Self { scene, config, episodes, obs_views: Views::default(), aesthetic_views: Views::default(), timings: StepTimings::default() })
+        Ok(Self { scene, config, episodes, obs_views: Views::default(), aesthetic_views: Views::default(), timings: StepTimings::default(), views_rendered: 0 })
     }
 
     /// Number of environments.
@@ -199,6 +239,12 @@ impl VecTourEnv {
     /// [`EnvScene::with_rig`]).
     pub fn joints(&self, i: usize) -> Option<&[f32]> {
         self.episodes.get(i).map(|e| e.joints.as_slice())
+    }
+
+    /// Views this batch has rendered since it was made: aesthetic views (one per valid
+    /// move, one per reset for what the start is of) and observations.
+    pub fn views_rendered(&self) -> u64 {
+        self.views_rendered
     }
 
     /// Resets the environments listed in `which` (pairs of index and options) and returns
@@ -240,6 +286,13 @@ impl VecTourEnv {
             ep.active = true;
         }
         let idx: Vec<usize> = which.iter().map(|(i, _)| *i).collect();
+        // What the start views are of, seen as the steps' views are.
+        let poses: Vec<Pose5> = idx.iter().map(|&i| self.episodes[i].pose).collect();
+        self.scene.renderer.render_into(&poses, &self.scene.aesthetic_settings_lod(self.config.aesthetic_size, self.config.aesthetic_lod_error_px), &mut self.aesthetic_views)?;
+        self.views_rendered += poses.len() as u64;
+        for (k, &i) in idx.iter().enumerate() {
+            self.episodes[i].subject = SubjectRun::default().then(self.scene.main_subject(&self.aesthetic_views, k));
+        }
         self.observe(&idx)
     }
 
@@ -261,7 +314,7 @@ impl VecTourEnv {
         Ok(observations
             .into_iter()
             .zip(outcomes)
-            .map(|(observation, o)| StepResult { observation, reward: o.reward, parts: o.parts, invalid: o.invalid, pose: o.pose, done: o.done })
+            .map(|(observation, o)| StepResult { observation, reward: o.reward, parts: o.parts, invalid: o.invalid, pose: o.pose, subject: o.subject, done: o.done })
             .collect())
     }
 
@@ -287,6 +340,32 @@ impl VecTourEnv {
         Ok(())
     }
 
+    /// Where `action` takes the camera of `ep`: its normalized pose, pose and rig joints,
+    /// or why the move is refused.
+    fn move_of(&self, ep: &Episode, action: &[f32; 5]) -> Result<(NormalizedPose, Pose5, Vec<f32>), Invalid> {
+        let a = clamp_action(*action);
+        let mut n = ep.norm;
+        for k in 0..5 {
+            n[k] += a[k] * self.config.action_scale[k];
+        }
+        self.scene.domain.clamp(&mut n);
+        let next = self.scene.domain.pose(n);
+        let (reached, joints) = self.scene.check_move(&ep.pose, &ep.joints, next)?;
+        // A rig that moved to the nearest reachable pose sets the state.
+        let norm = if reached == next { n } else { self.scene.domain.normalize(reached) };
+        Ok((norm, reached, joints))
+    }
+
+    /// The factors of the reward of `action` from `state` that need no render: S_t and
+    /// D_t of a valid move (r_t = A_t · S_t · D_t), `None` for a refused one (r_t = B).
+    /// Exactly what [`VecTourEnv::step_rewards`] would compute; a search ranks
+    /// candidates by them before it renders any (docs/architecture.md § Planners).
+    pub fn preview(&self, state: &EpisodeSnapshot, action: &[f32; 5]) -> Option<(f32, f32)> {
+        let ep = &state.0;
+        let (norm, ..) = self.move_of(ep, action).ok()?;
+        Some(smoothness_and_diversity(&self.config, &ep.history, &ep.exclusions, &ep.norm, &norm, &clamp_action(*action)))
+    }
+
     /// Moves every camera, scores the valid views and updates the episodes; with
     /// `observe`, also renders the observations of the new poses into `obs_views`,
     /// beside the aesthetic render and score (a renderer with several devices runs them
@@ -307,23 +386,14 @@ impl VecTourEnv {
         let mut collision_s = 0.0;
         let mut invalid = Vec::with_capacity(actions.len());
         let before: Vec<NormalizedPose> = self.episodes.iter().map(|ep| ep.norm).collect();
-        for (ep, a) in self.episodes.iter_mut().zip(actions) {
-            let a = clamp_action(*a);
-            let mut n = ep.norm;
-            for k in 0..5 {
-                n[k] += a[k] * self.config.action_scale[k];
-            }
-            self.scene.domain.clamp(&mut n);
-            let next = self.scene.domain.pose(n);
+        for i in 0..actions.len() {
             let t0 = Instant::now();
-            let check = self.scene.check_move(&ep.pose, &ep.joints, next);
+            let moved = self.move_of(&self.episodes[i], &actions[i]);
             collision_s += t0.elapsed().as_secs_f64();
-            match check {
-                Ok((reached, joints)) => {
-                    // A rig that moved to the nearest reachable pose sets the state.
-                    ep.norm = if reached == next { n } else { self.scene.domain.normalize(reached) };
-                    ep.pose = reached;
-                    ep.joints = joints;
+            match moved {
+                Ok((norm, pose, joints)) => {
+                    let ep = &mut self.episodes[i];
+                    (ep.norm, ep.pose, ep.joints) = (norm, pose, joints);
                     invalid.push(None);
                 }
                 Err(reason) => invalid.push(Some(reason)),
@@ -337,13 +407,13 @@ impl VecTourEnv {
         let obs_poses: Vec<Pose5> = if observe { self.episodes.iter().map(|e| e.pose).collect() } else { Vec::new() };
         let obs_settings = self.observation_settings();
         let (scene, aesthetic_views, obs_views) = (&*self.scene, &mut self.aesthetic_views, &mut self.obs_views);
-        let aesthetic_size = self.config.aesthetic_size;
+        let (aesthetic_size, aesthetic_lod) = (self.config.aesthetic_size, self.config.aesthetic_lod_error_px);
         let score = |aesthetic_views: &mut Views| -> Result<(Vec<f32>, f64, f64), EnvError> {
             if valid_poses.is_empty() {
                 return Ok((Vec::new(), 0.0, 0.0));
             }
             let t0 = Instant::now();
-            scene.renderer.render_into(&valid_poses, &scene.aesthetic_settings(aesthetic_size), aesthetic_views)?;
+            scene.renderer.render_into(&valid_poses, &scene.aesthetic_settings_lod(aesthetic_size, aesthetic_lod), aesthetic_views)?;
             let t1 = Instant::now();
             let scores = scene.score_views(aesthetic_views, &valid_poses)?;
             Ok((scores, (t1 - t0).as_secs_f64(), t1.elapsed().as_secs_f64()))
@@ -366,19 +436,23 @@ impl VecTourEnv {
         };
         let (scores, aesthetic_render_s, score_s) = scored?;
         render_s += aesthetic_render_s + observed?;
+        self.views_rendered += (valid_poses.len() + obs_poses.len()) as u64;
         aesthetics_s += score_s;
-        for (&i, s) in valid_idx.iter().zip(scores) {
+        let mut subjects: Vec<Option<u32>> = vec![None; actions.len()];
+        for (k, (&i, s)) in valid_idx.iter().zip(scores).enumerate() {
             aesthetic[i] = s;
+            subjects[i] = self.scene.main_subject(&self.aesthetic_views, k);
         }
         let mut parts = Vec::with_capacity(actions.len());
         for (i, (ep, a)) in self.episodes.iter_mut().zip(actions).enumerate() {
             let a = clamp_action(*a);
-            let previous: Vec<[f32; 5]> = ep.history.iter().copied().collect();
-            // The kernel judges the commanded actions (GAIT's S); the motion term the move
-            // made (reward version 3).
-            let made = reward::realized_action(&before[i], &ep.norm, &self.config.action_scale);
-            let p = RewardParts { aesthetic: aesthetic[i], smoothness: reward::smoothness(&a, &previous) * reward::motion(&made, self.config.min_motion), diversity: reward::diversity(&ep.norm, &ep.exclusions), valid: invalid[i].is_none() };
+            let (smoothness, diversity) = smoothness_and_diversity(&self.config, &ep.history, &ep.exclusions, &before[i], &ep.norm, &a);
+            let p = RewardParts { aesthetic: aesthetic[i], smoothness, diversity, valid: invalid[i].is_none() };
             parts.push(p);
+            // A refused move leaves the camera, and so its subject, where it was.
+            if invalid[i].is_none() {
+                ep.subject = ep.subject.then(subjects[i]);
+            }
             ep.history.push_front(a);
             ep.history.truncate(ACTION_HISTORY);
             ep.t += 1;
@@ -398,7 +472,7 @@ impl VecTourEnv {
             .into_iter()
             .zip(invalid)
             .zip(&self.episodes)
-            .map(|((parts, invalid), ep)| StepReward { reward: parts.reward(), parts, invalid, pose: ep.pose, done: !ep.active })
+            .map(|((parts, invalid), ep)| StepReward { reward: parts.reward(), parts, invalid, pose: ep.pose, subject: ep.subject, done: !ep.active })
             .collect())
     }
 
@@ -411,6 +485,7 @@ impl VecTourEnv {
         let poses: Vec<Pose5> = idx.iter().map(|&i| self.episodes[i].pose).collect();
         let settings = self.observation_settings();
         self.scene.renderer.render_into(&poses, &settings, &mut self.obs_views)?;
+        self.views_rendered += poses.len() as u64;
         Ok(self.assemble_observations(idx))
     }
 
@@ -474,6 +549,16 @@ impl TourEnv {
         &self.inner.episodes[0].joints
     }
 
+    /// What the current view is of, and for how many keyframes.
+    pub fn subject(&self) -> SubjectRun {
+        self.inner.episodes[0].subject
+    }
+
+    /// Views rendered since the environment was made ([`VecTourEnv::views_rendered`]).
+    pub fn views_rendered(&self) -> u64 {
+        self.inner.views_rendered
+    }
+
     /// A copy of the episode state ([`VecTourEnv::snapshot`]).
     pub fn snapshot(&self) -> EpisodeSnapshot {
         EpisodeSnapshot(self.inner.episodes[0].clone())
@@ -498,5 +583,19 @@ impl TourEnv {
     /// The step timings accumulated since the last call ([`VecTourEnv::take_timings`]).
     pub fn take_timings(&mut self) -> StepTimings {
         self.inner.take_timings()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::SubjectRun;
+
+    #[test]
+    fn a_subject_run_counts_consecutive_views_of_one_subject() {
+        let run = SubjectRun::default().then(Some(4)).then(Some(4)).then(Some(4));
+        assert_eq!(run, SubjectRun { subject: Some(4), length: 3 });
+        assert_eq!(run.then(Some(5)), SubjectRun { subject: Some(5), length: 1 });
+        assert_eq!(run.then(None), SubjectRun::default());
+        assert_eq!(run.then(None).then(Some(4)).length, 1, "a view of no subject ends the run");
     }
 }

@@ -40,7 +40,7 @@ pub use shots::{suggest_shots, Shot, ShotOptions};
 pub use tour::{suggest_tour, suggest_tour_with_progress, Keyframe, PolicySearch, Tour, TourRequest, TourSource};
 
 use crate::collide::Invalid;
-use crate::env::{EnvError, Observation, EXCLUSION_SLOTS};
+use crate::env::{EnvError, Observation, SubjectRun, EXCLUSION_SLOTS};
 use crate::reward::RewardParts;
 
 /// Default [`TourConstraints::score_floor`].
@@ -63,18 +63,32 @@ pub struct TourConstraints {
     /// Replace a step of the final rollout that breaks the constraints or is refused
     /// (invalid) by the best step of a local search around it. Default true.
     pub repair: bool,
+    /// Most consecutive keyframes (the start included) whose main subject is the same
+    /// object ([`SubjectRun`]): a tour is a tour of the room, not a slow dolly past one
+    /// bookshelf, which GAIT's smoothness term alone would favour. Default
+    /// [`DEFAULT_MAX_SUBJECT_RUN`] (4); 0 turns the rule off.
+    #[serde(default = "default_max_subject_run")]
+    pub max_subject_run: u32,
+}
+
+/// Default [`TourConstraints::max_subject_run`]: at most 4 keyframes in a row on one
+/// subject (at 16 keyframes in 5 s, about 1.3 s).
+pub const DEFAULT_MAX_SUBJECT_RUN: u32 = 4;
+
+fn default_max_subject_run() -> u32 {
+    DEFAULT_MAX_SUBJECT_RUN
 }
 
 impl Default for TourConstraints {
     fn default() -> Self {
-        Self { score_floor: DEFAULT_SCORE_FLOOR, planning_margin: 0.05, avoid_exclusions: true, repair: true }
+        Self { score_floor: DEFAULT_SCORE_FLOOR, planning_margin: 0.05, avoid_exclusions: true, repair: true, max_subject_run: DEFAULT_MAX_SUBJECT_RUN }
     }
 }
 
 impl TourConstraints {
     /// No constraints: planners rank by the reward alone and nothing is repaired (GAIT's
     /// planners as published).
-    pub const NONE: Self = Self { score_floor: 0.0, planning_margin: 0.0, avoid_exclusions: false, repair: false };
+    pub const NONE: Self = Self { score_floor: 0.0, planning_margin: 0.0, avoid_exclusions: false, repair: false, max_subject_run: 0 };
 
     /// Checks the ranges.
     pub fn validate(&self) -> Result<(), PlanError> {
@@ -87,8 +101,8 @@ impl TourConstraints {
         Ok(())
     }
 
-    /// How far a valid step with reward parts `parts` is from satisfying the constraints
-    /// (0: it satisfies them), `margin` added to the floor.
+    /// How far a valid step with reward parts `parts` is from keeping the score floor
+    /// (`margin` added to it) and the exclusions (0: it keeps them).
     pub fn violation(&self, parts: &RewardParts, margin: f32) -> f32 {
         let mut v = 0.0;
         if self.score_floor > 0.0 {
@@ -100,15 +114,33 @@ impl TourConstraints {
         v
     }
 
-    /// The reward a planner ranks by: r for a valid step that satisfies the constraints,
-    /// r − 2 − violation for one that does not (below any satisfying step, above an
-    /// invalid one at B = −10), r itself for an invalid step.
-    pub fn ranked_reward(&self, reward: f32, parts: &RewardParts, margin: f32) -> f32 {
+    /// How far a step leaving the camera on `subject` is past
+    /// [`TourConstraints::max_subject_run`]: 0.1 per keyframe past it (0: within it).
+    pub fn run_violation(&self, subject: SubjectRun) -> f32 {
+        if self.max_subject_run > 0 && subject.length > self.max_subject_run {
+            0.1 * (subject.length - self.max_subject_run) as f32
+        } else {
+            0.0
+        }
+    }
+
+    /// The reward a planner ranks by, for a valid step: r when it keeps every
+    /// constraint; r − 2 − run violation when it only runs too long on one subject;
+    /// r − 4 − both violations when it breaks the floor or an exclusion. So the floor and
+    /// the exclusions come first, the run second, and every valid step ranks above an
+    /// invalid one (r itself, B = −10).
+    pub fn ranked_reward(&self, reward: f32, parts: &RewardParts, subject: SubjectRun, margin: f32) -> f32 {
         if !parts.valid {
             return reward;
         }
-        let v = self.violation(parts, margin);
-        if v > 0.0 { reward - 2.0 - v } else { reward }
+        let (v, run) = (self.violation(parts, margin), self.run_violation(subject));
+        if v > 0.0 {
+            reward - 4.0 - v - run
+        } else if run > 0.0 {
+            reward - 2.0 - run
+        } else {
+            reward
+        }
     }
 }
 

@@ -84,6 +84,26 @@ pub struct PlannerOptions {
     /// (every generation runs).
     #[serde(default)]
     pub stagnation_generations: Option<u64>,
+    /// Greedy mode: candidates CMA-ES draws per view it renders, 1 to
+    /// [`MAX_PRESCREEN`]. Above 1, each generation renders only the `popsize`
+    /// candidates with the highest estimated reward ([`VecTourEnv::preview`], the
+    /// pre-screening of [`search_step`]); the views and their count are unchanged.
+    /// Default 1 (GAIT: every candidate rendered).
+    #[serde(default = "no_prescreen")]
+    pub prescreen: usize,
+    /// Level-of-detail error bound in pixels of the search's views
+    /// ([`RenderSettings::lod_error_px`](crate::render::RenderSettings::lod_error_px)):
+    /// dense scenes render faster, and the final rollout still scores every keyframe at
+    /// full detail. Default 0 (full detail, GAIT).
+    #[serde(default)]
+    pub lod_error_px: f32,
+}
+
+/// Largest [`PlannerOptions::prescreen`].
+pub const MAX_PRESCREEN: usize = 64;
+
+fn no_prescreen() -> usize {
+    1
 }
 
 /// Improvement of a greedy step's best ranked reward (reward units; r ∈ [0, 1] per step)
@@ -92,7 +112,7 @@ pub const STAGNATION_TOLERANCE: f64 = 1e-3;
 
 impl Default for PlannerOptions {
     fn default() -> Self {
-        Self { mode: PlannerMode::Greedy, popsize: 100, sigma: 1.0, max_generations: 20, time_budget: None, seed: 0, aesthetic_size: Some(120), stagnation_generations: None }
+        Self { mode: PlannerMode::Greedy, popsize: 100, sigma: 1.0, max_generations: 20, time_budget: None, seed: 0, aesthetic_size: Some(120), stagnation_generations: None, prescreen: 1, lod_error_px: 0.0 }
     }
 }
 
@@ -111,6 +131,12 @@ impl PlannerOptions {
         if self.aesthetic_size == Some(0) {
             return Err(PlanError::BadOption { name: "aesthetic_size", reason: "must be positive".into() });
         }
+        if !(self.lod_error_px.is_finite() && self.lod_error_px >= 0.0) {
+            return Err(PlanError::BadOption { name: "lod_error_px", reason: format!("must be finite and >= 0 pixels, got {}", self.lod_error_px) });
+        }
+        if !(1..=MAX_PRESCREEN).contains(&self.prescreen) {
+            return Err(PlanError::BadOption { name: "prescreen", reason: format!("must be in 1..={MAX_PRESCREEN}, got {}", self.prescreen) });
+        }
         if self.stagnation_generations == Some(0) {
             return Err(PlanError::BadOption { name: "stagnation_generations", reason: "must be at least 1 (None turns it off)".into() });
         }
@@ -127,9 +153,13 @@ pub struct PlanOutcome {
     pub planned_return: f32,
     /// Generations run (summed over the steps in greedy mode).
     pub generations: u64,
-    /// Episodes (sequence) or single steps (greedy) evaluated.
+    /// Episodes (sequence) or single steps (greedy) evaluated: with pre-screening, the
+    /// ones judged from a render, not those ranked by their estimate. Without a clock or
+    /// a stagnation stop, exactly `popsize × max_generations` (× T in greedy mode): the
+    /// view budget.
     pub evaluations: u64,
-    /// Aesthetic views rendered by the search.
+    /// Views the search rendered (refused moves are not rendered; the batch's reset
+    /// renders its start once per environment).
     pub views: u64,
     /// Why the (last) CMA-ES stopped.
     pub stop_reason: Option<StopReason>,
@@ -138,7 +168,7 @@ pub struct PlanOutcome {
 }
 
 fn planning_config(config: &EnvConfig, options: &PlannerOptions) -> EnvConfig {
-    EnvConfig { aesthetic_size: options.aesthetic_size.unwrap_or(config.aesthetic_size), training_exclusions: false, ..config.clone() }
+    EnvConfig { aesthetic_size: options.aesthetic_size.unwrap_or(config.aesthetic_size), aesthetic_lod_error_px: options.lod_error_px, training_exclusions: false, ..config.clone() }
 }
 
 fn reset_options(start: Pose5, exclusions: &[Exclusion]) -> ResetOptions {
@@ -168,7 +198,7 @@ fn run_sequences(env: &mut VecTourEnv, start: Pose5, exclusions: &[Exclusion], s
         let actions: Vec<[f32; 5]> = sequences.iter().map(|s| s[t]).collect();
         for (r, o) in returns.iter_mut().zip(env.step_rewards(&actions)?) {
             *r += match ranked {
-                Some((c, margin)) => c.ranked_reward(o.reward, &o.parts, margin),
+                Some((c, margin)) => c.ranked_reward(o.reward, &o.parts, o.subject, margin),
                 None => o.reward,
             };
         }
@@ -200,6 +230,8 @@ pub fn plan_actions_with_progress(scene: &Arc<EnvScene>, config: &EnvConfig, sta
         PlannerMode::Greedy => plan_greedy(&mut env, start, exclusions, options, constraints, progress)?,
     };
     outcome.seconds = started.elapsed().as_secs_f64();
+    // Counted where they are rendered, so refused moves and the reset are exact.
+    outcome.views = env.views_rendered();
     Ok(outcome)
 }
 
@@ -216,12 +248,10 @@ fn plan_sequence(env: &mut VecTourEnv, start: Pose5, exclusions: &[Exclusion], o
     };
     let mut es = CmaEs::new(vec![0.0; dim], options.sigma, cma)?;
     let mut best: Option<(f32, Vec<[f32; 5]>)> = None;
-    let mut views = 0u64;
     while es.stop_reason().is_none() {
         let xs = es.ask();
         let sequences: Vec<Vec<[f32; 5]>> = xs.iter().map(|x| to_actions(x)).collect();
         let returns = run_sequences(env, start, exclusions, &sequences, Some((constraints, constraints.planning_margin)))?;
-        views += (sequences.len() * steps) as u64;
         for (r, s) in returns.iter().zip(&sequences) {
             if best.as_ref().is_none_or(|(b, _)| r > b) {
                 best = Some((*r, s.clone()));
@@ -234,7 +264,7 @@ fn plan_sequence(env: &mut VecTourEnv, start: Pose5, exclusions: &[Exclusion], o
         }
     }
     let (planned_return, actions) = best.unwrap_or((f32::NEG_INFINITY, vec![[0.0; 5]; steps]));
-    Ok(PlanOutcome { actions, planned_return, generations: es.generation(), evaluations: es.evaluations(), views, stop_reason: es.stop_reason(), seconds: 0.0 })
+    Ok(PlanOutcome { actions, planned_return, generations: es.generation(), evaluations: es.evaluations(), views: 0, stop_reason: es.stop_reason(), seconds: 0.0 })
 }
 
 /// The best single step a [`search_step`] found.
@@ -253,7 +283,7 @@ pub(crate) struct StepSearch {
 }
 
 /// Options of one [`search_step`] (its population is the batch's size): step size,
-/// generations, budget, seed and the margin above the score floor.
+/// generations, budget, seed, the margin above the score floor and the pre-screening.
 pub(crate) struct StepSearchOptions {
     pub sigma: f64,
     pub max_generations: u64,
@@ -262,15 +292,28 @@ pub(crate) struct StepSearchOptions {
     pub margin: f32,
     /// Generations without improvement that end the search, if any.
     pub stagnation_generations: Option<u64>,
+    /// Candidates CMA-ES draws per rendered view ([`PlannerOptions::prescreen`]); 1
+    /// renders every candidate.
+    pub prescreen: usize,
 }
 
 /// A CMA-ES over the 5-D action of one step from `state`, started at `mean`, ranking by
 /// [`TourConstraints::ranked_reward`]; `env`'s environments are overwritten. The greedy
 /// planner runs one per step, the tour rollout one to repair a step that breaks the
 /// constraints.
+///
+/// With `prescreen` k > 1 each generation draws k × `env.len()` candidates and renders
+/// only the `env.len()` with the highest estimated reward Â · S · D: S and D are exact
+/// without a render ([`VecTourEnv::preview`]), Â is a kernel regression of the A of the
+/// views this search rendered (bandwidth the current step size; 1 before any). The
+/// others are told their estimates. S is sharp around the previous actions and A smooth
+/// in the action, so the renders go where the reward can be high (docs/architecture.md
+/// § Planners). Views rendered per generation: `env.len()` either way.
 pub(crate) fn search_step(env: &mut VecTourEnv, state: &EpisodeSnapshot, mean: &[f32; 5], o: &StepSearchOptions, constraints: &TourConstraints, progress: &mut dyn FnMut(u64) -> ControlFlow<()>) -> Result<StepSearch, PlanError> {
+    let batch = env.len().max(1);
+    let prescreen = o.prescreen.max(1);
     let cma = CmaOptions {
-        popsize: Some(env.len().max(2)),
+        popsize: Some((batch * prescreen).max(2)),
         seed: o.seed,
         bounds: Some((vec![-1.0; 5], vec![1.0; 5])),
         max_generations: Some(o.max_generations),
@@ -281,19 +324,50 @@ pub(crate) fn search_step(env: &mut VecTourEnv, state: &EpisodeSnapshot, mean: &
     };
     let mut es = CmaEs::new(mean.iter().map(|&v| v as f64).collect(), o.sigma, cma)?;
     let mut best: Option<(f32, f32, [f32; 5], EpisodeSnapshot)> = None;
+    // (action, A) of every view rendered, for the estimate Â.
+    let mut seen: Vec<([f32; 5], f32)> = Vec::new();
+    let mut rendered = 0u64;
     while es.stop_reason().is_none() {
         let xs = es.ask();
+        let candidates: Vec<[f32; 5]> = xs.iter().map(|x| to_actions(x)[0]).collect();
+        // Which candidates to render, and every candidate's ranked reward (estimated
+        // for those not rendered).
+        let (chosen, mut ranked): (Vec<usize>, Vec<f32>) = if prescreen > 1 {
+            let bandwidth = es.sigma().max(0.05) as f32;
+            let estimates: Vec<f32> = candidates.iter().map(|a| match env.preview(state, a) {
+                Some((s, d)) => estimated_aesthetic(&seen, a, bandwidth) * s * d,
+                None => crate::reward::INVALID_REWARD,
+            }).collect();
+            let mut order: Vec<usize> = (0..candidates.len()).collect();
+            order.sort_by(|&a, &b| estimates[b].total_cmp(&estimates[a]).then(a.cmp(&b)));
+            order.truncate(batch);
+            order.sort_unstable();
+            (order, estimates)
+        } else {
+            ((0..candidates.len()).collect(), vec![0.0; candidates.len()])
+        };
         for i in 0..env.len() {
             env.restore(i, state)?;
         }
-        let candidates: Vec<[f32; 5]> = xs.iter().map(|x| to_actions(x)[0]).collect();
-        let results = env.step_rewards(&candidates)?;
-        let ranked: Vec<f32> = results.iter().map(|r| constraints.ranked_reward(r.reward, &r.parts, o.margin)).collect();
-        // The generation's best (first on ties), snapshotted once.
-        let top = (0..ranked.len()).fold(None, |b: Option<usize>, i| if b.is_none_or(|b| ranked[i] > ranked[b]) { Some(i) } else { b });
-        if let Some(i) = top.filter(|&i| best.as_ref().is_none_or(|(b, ..)| ranked[i] > *b)) {
-            if let Some(snap) = env.snapshot(i) {
-                best = Some((ranked[i], results[i].reward, candidates[i], snap));
+        // The batch is always full: unused environments repeat the first candidate.
+        let actions: Vec<[f32; 5]> = (0..env.len()).map(|i| candidates[chosen.get(i).or(chosen.first()).copied().unwrap_or(0)]).collect();
+        let results = env.step_rewards(&actions)?;
+        rendered += chosen.len().min(env.len()) as u64;
+        let mut top: Option<usize> = None;
+        for (slot, &j) in chosen.iter().enumerate().take(env.len()) {
+            let r = &results[slot];
+            ranked[j] = constraints.ranked_reward(r.reward, &r.parts, r.subject, o.margin);
+            if r.parts.valid {
+                seen.push((candidates[j], r.parts.aesthetic));
+            }
+            // The generation's best rendered candidate (first on ties).
+            if top.is_none_or(|t| ranked[j] > ranked[chosen[t]]) {
+                top = Some(slot);
+            }
+        }
+        if let Some(slot) = top.filter(|&slot| best.as_ref().is_none_or(|(b, ..)| ranked[chosen[slot]] > *b)) {
+            if let Some(snap) = env.snapshot(slot) {
+                best = Some((ranked[chosen[slot]], results[slot].reward, candidates[chosen[slot]], snap));
             }
         }
         let fitness: Vec<f64> = ranked.iter().map(|&r| -(r as f64)).collect();
@@ -305,7 +379,21 @@ pub(crate) fn search_step(env: &mut VecTourEnv, state: &EpisodeSnapshot, mean: &
     let Some((ranked, reward, action, after)) = best else {
         return Err(PlanError::BadOption { name: "max_generations", reason: "the search evaluated nothing".into() });
     };
-    Ok(StepSearch { ranked, reward, action, after, generations: es.generation(), evaluations: es.evaluations(), stop: es.stop_reason() })
+    Ok(StepSearch { ranked, reward, action, after, generations: es.generation(), evaluations: rendered, stop: es.stop_reason() })
+}
+
+/// Â(a): the Gaussian-kernel-weighted mean of the aesthetic scores `seen` at their
+/// actions, bandwidth `h` (action units); 1 (no evidence against a view) when nothing
+/// was seen or every kernel weight underflows.
+fn estimated_aesthetic(seen: &[([f32; 5], f32)], a: &[f32; 5], h: f32) -> f32 {
+    let (mut sw, mut swa) = (0.0f32, 0.0f32);
+    for (b, score) in seen {
+        let d2: f32 = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum();
+        let w = (-d2 / (2.0 * h * h)).exp();
+        sw += w;
+        swa += w * score;
+    }
+    if sw > 1e-12 { swa / sw } else { 1.0 }
 }
 
 fn plan_greedy(env: &mut VecTourEnv, start: Pose5, exclusions: &[Exclusion], options: &PlannerOptions, constraints: &TourConstraints, progress: &mut dyn FnMut(Progress) -> ControlFlow<()>) -> Result<PlanOutcome, PlanError> {
@@ -318,7 +406,7 @@ fn plan_greedy(env: &mut VecTourEnv, start: Pose5, exclusions: &[Exclusion], opt
     let mut stop = None;
     let mut mean = [0.0f32; 5];
     for t in 0..steps {
-        let o = StepSearchOptions { sigma: options.sigma, max_generations: options.max_generations, time_budget: per_step_budget, seed: mix_seed(options.seed, t as u64), margin: constraints.planning_margin, stagnation_generations: options.stagnation_generations };
+        let o = StepSearchOptions { sigma: options.sigma, max_generations: options.max_generations, time_budget: per_step_budget, seed: mix_seed(options.seed, t as u64), margin: constraints.planning_margin, stagnation_generations: options.stagnation_generations, prescreen: options.prescreen };
         let total_generations = steps as u64 * options.max_generations;
         let found = search_step(env, &state, &mean, &o, constraints, &mut |g| progress(Progress { unit: "generations", done: t as u64 * options.max_generations + g, total: total_generations }))?;
         generations += found.generations;
@@ -329,6 +417,5 @@ fn plan_greedy(env: &mut VecTourEnv, start: Pose5, exclusions: &[Exclusion], opt
         mean = found.action;
         state = found.after;
     }
-    let views = evaluations;
-    Ok(PlanOutcome { actions, planned_return: total, generations, evaluations, views, stop_reason: stop, seconds: 0.0 })
+    Ok(PlanOutcome { actions, planned_return: total, generations, evaluations, views: 0, stop_reason: stop, seconds: 0.0 })
 }

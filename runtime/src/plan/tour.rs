@@ -12,7 +12,7 @@ use std::sync::Arc;
 
 use crate::camera::{NormalizedPose, Pose5};
 use crate::collide::Invalid;
-use crate::env::{EnvConfig, EnvScene, EpisodeSnapshot, Observation, ResetOptions, StepResult, TourEnv, VecTourEnv};
+use crate::env::{EnvConfig, EnvScene, EpisodeSnapshot, Observation, ResetOptions, StepResult, SubjectRun, TourEnv, VecTourEnv};
 use crate::plan::interp::{self, Interpolation, SegmentRepair};
 use crate::plan::rig_path::{self, RigTrack};
 use crate::plan::planner::{self, PlanOutcome, PlannerMode, PlannerOptions, StepSearchOptions};
@@ -74,7 +74,7 @@ impl Default for TourRequest {
 /// samples by the step's reward, and its best is kept when, replayed at the configured
 /// size, it ranks above the proposal: the policy says where to look, the search makes
 /// the step good on a scene the policy never saw. Deterministic: a fixed number of views
-/// (`popsize · generations` a step; [`PolicySearch::views`] a tour), no clock. With the
+/// (`popsize · generations` candidates a step; [`PolicySearch::evaluations`] a tour), no clock. With the
 /// interior policy shipped today it returns less than the same search started from the
 /// previous action (docs/benchmarks.md § Anytime), so no default uses it.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -98,8 +98,9 @@ impl Default for PolicySearch {
 }
 
 impl PolicySearch {
-    /// Views the search renders over a tour of `steps` steps.
-    pub fn views(&self, steps: usize) -> u64 {
+    /// Candidate moves the search judges over a tour of `steps` steps (each rendered,
+    /// unless the move is refused).
+    pub fn evaluations(&self, steps: usize) -> u64 {
         self.popsize as u64 * self.generations * steps as u64
     }
 
@@ -171,10 +172,36 @@ pub struct Keyframe {
     /// The rig's joint values here (empty without a rig; [`crate::rig::Rig::dofs`]).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub joints: Vec<f32>,
+    /// What the view is of, and for how many keyframes in a row
+    /// ([`TourConstraints::max_subject_run`]).
+    pub subject: SubjectRun,
 }
 
 /// CMA-ES statistics of a planned tour.
 pub type PlanStats = PlanOutcome;
+
+/// The views a tour rendered, by what rendered them; each pose of a batch is one view,
+/// whatever its size and outputs. A search's share is fixed by its options (population
+/// × generations × steps candidate moves, less the refused ones, which are not
+/// rendered), the others by the scene: [`Tour::views`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct TourViews {
+    /// Start candidates scored (or the given start).
+    pub start: u64,
+    /// The planner's or the policy search's views.
+    pub search: u64,
+    /// The final rollout: each keyframe's aesthetic view and observation.
+    pub rollout: u64,
+    /// Local searches that repaired keyframes.
+    pub repair: u64,
+}
+
+impl TourViews {
+    /// Every view the tour rendered.
+    pub fn total(&self) -> u64 {
+        self.start + self.search + self.rollout + self.repair
+    }
+}
 
 /// A camera tour: keyframes, rewards and the dense path.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -193,6 +220,8 @@ pub struct Tour {
     pub source: TourSource,
     /// Planner statistics (CMA-ES tours only).
     pub planning: Option<PlanStats>,
+    /// The views rendered to make the tour.
+    pub views: TourViews,
     /// The interpolation of the dense path.
     pub interpolation: Interpolation,
     /// Dense path: every keyframe and `frames_between` poses between consecutive ones,
@@ -256,16 +285,16 @@ impl Tour {
 
 /// Picks the start: the given one (validated) or the best of the sampled candidates,
 /// preferring those that satisfy the constraints (sampling up to [`START_ROUNDS`] times
-/// as many while none does). Returns the pose and its aesthetic score at the configured
-/// size.
-fn choose_start(scene: &EnvScene, config: &EnvConfig, request: &TourRequest) -> Result<(Pose5, f32), PlanError> {
+/// as many while none does). Returns the pose, its aesthetic score at the configured
+/// size and the views scored.
+fn choose_start(scene: &EnvScene, config: &EnvConfig, request: &TourRequest) -> Result<(Pose5, f32, u64), PlanError> {
     if let Some(p) = request.start {
         if !p.to_array().iter().all(|v| v.is_finite()) {
             return Err(PlanError::BadOption { name: "start", reason: format!("pose {:?} is not finite", p.to_array()) });
         }
         let (p, _) = scene.check_pose(p).map_err(|reason| PlanError::InvalidStart { pose: p.to_array(), reason })?;
         let score = scene.score_poses(&[p], config.aesthetic_size)?;
-        return Ok((p, score.first().copied().unwrap_or(0.0)));
+        return Ok((p, score.first().copied().unwrap_or(0.0), 1));
     }
     if request.start_candidates == 0 {
         return Err(PlanError::BadOption { name: "start_candidates", reason: "must be at least 1 when no start is given".into() });
@@ -275,10 +304,12 @@ fn choose_start(scene: &EnvScene, config: &EnvConfig, request: &TourRequest) -> 
     let n = request.start_candidates as u64;
     // (satisfies the constraints, A · D, pose, A)
     let mut best: Option<(bool, f32, Pose5, f32)> = None;
+    let mut views = 0u64;
     for round in 0..START_ROUNDS {
         let candidates: Vec<Pose5> = (round * n..(round + 1) * n).filter_map(|i| scene.sample_start_pose(mix_seed(request.seed, 0x5747_0000 + i)).map(|(p, _)| p)).collect();
         for chunk in candidates.chunks(64) {
             let scores = scene.score_poses(chunk, config.aesthetic_size)?;
+            views += chunk.len() as u64;
             for (p, &a) in chunk.iter().zip(&scores) {
                 let d = reward::diversity(&domain.normalize(*p), &request.exclusions);
                 let parts = RewardParts { aesthetic: a, smoothness: 1.0, diversity: d, valid: true };
@@ -294,14 +325,14 @@ fn choose_start(scene: &EnvScene, config: &EnvConfig, request: &TourRequest) -> 
         }
     }
     let (_, _, pose, score) = best.ok_or(PlanError::NoStart)?;
-    Ok((pose, score))
+    Ok((pose, score, views))
 }
 
 /// Runs one episode, asking `next` for each action. A step that breaks `constraints`
 /// (or is refused) is replaced by the best step of a local CMA-ES around it when that
 /// one ranks higher ([`TourConstraints::ranked_reward`]).
 #[allow(clippy::too_many_arguments)]
-fn rollout(scene: &Arc<EnvScene>, config: &EnvConfig, search_size: Option<u32>, start: Pose5, start_score: f32, exclusions: &[Exclusion], seed: u64, constraints: &TourConstraints, refine: Option<&PolicySearch>, mut next: impl FnMut(usize, &Observation) -> Result<[f32; 5], PlanError>) -> Result<(Vec<Keyframe>, Vec<f32>, Option<SearchSpent>), PlanError> {
+fn rollout(scene: &Arc<EnvScene>, config: &EnvConfig, search_size: Option<u32>, start: Pose5, start_score: f32, exclusions: &[Exclusion], seed: u64, constraints: &TourConstraints, refine: Option<&PolicySearch>, mut next: impl FnMut(usize, &Observation) -> Result<[f32; 5], PlanError>) -> Result<Rollout, PlanError> {
     let env_config = EnvConfig { training_exclusions: false, ..config.clone() };
     let repair_config = EnvConfig { aesthetic_size: search_size.unwrap_or(config.aesthetic_size), ..env_config.clone() };
     // A search at a smaller size aims above the floor, as the planners' do.
@@ -315,7 +346,7 @@ fn rollout(scene: &Arc<EnvScene>, config: &EnvConfig, search_size: Option<u32>, 
     };
     let mut spent = refine.map(|_| SearchSpent::default());
     let domain = scene.domain();
-    let mut keyframes = vec![Keyframe { pose: start, normalized: domain.normalize(start), aesthetic: start_score, action: None, parts: None, reward: None, invalid: None, repaired: false, joints: env.joints().to_vec() }];
+    let mut keyframes = vec![Keyframe { pose: start, normalized: domain.normalize(start), aesthetic: start_score, action: None, parts: None, reward: None, invalid: None, repaired: false, joints: env.joints().to_vec(), subject: env.subject() }];
     let mut rewards = Vec::with_capacity(config.steps);
     for t in 0..config.steps {
         let mut a = next(t, &obs)?;
@@ -323,22 +354,22 @@ fn rollout(scene: &Arc<EnvScene>, config: &EnvConfig, search_size: Option<u32>, 
         let mut r = env.step(a)?;
         if let (Some(rf), Some(re), Some(spent)) = (refine, refine_env.as_mut(), spent.as_mut()) {
             let margin = if rf.aesthetic_size == config.aesthetic_size { 0.0 } else { constraints.planning_margin };
-            let o = StepSearchOptions { sigma: rf.sigma, max_generations: rf.generations, time_budget: None, seed: mix_seed(seed, 0x5EA7C4 + t as u64), margin, stagnation_generations: None };
+            let o = StepSearchOptions { sigma: rf.sigma, max_generations: rf.generations, time_budget: None, seed: mix_seed(seed, 0x5EA7C4 + t as u64), margin, stagnation_generations: None, prescreen: 1 };
             let found = planner::search_step(re, &before, &a.map(|v| v.clamp(-1.0, 1.0)), &o, constraints, &mut |_| ControlFlow::Continue(()))?;
             spent.generations += found.generations;
-            spent.views += found.evaluations;
-            if let Some(better) = replay_if_higher(&mut env, &before, found.action, constraints.ranked_reward(r.reward, &r.parts, 0.0), constraints)? {
+            spent.evaluations += found.evaluations;
+            if let Some(better) = replay_if_higher(&mut env, &before, found.action, constraints.ranked_reward(r.reward, &r.parts, r.subject, 0.0), constraints)? {
                 (a, r) = (found.action, better);
             }
         }
         let mut repaired = false;
-        let ranked = constraints.ranked_reward(r.reward, &r.parts, 0.0);
+        let ranked = constraints.ranked_reward(r.reward, &r.parts, r.subject, 0.0);
         if constraints.repair && (ranked < r.reward || !r.parts.valid) {
             if repair_env.is_none() {
                 repair_env = Some(VecTourEnv::with_scene(scene.clone(), REPAIR_POPSIZE, repair_config.clone())?);
             }
             let search = repair_env.as_mut().map(|re| {
-                let o = StepSearchOptions { sigma: REPAIR_SIGMA, max_generations: REPAIR_GENERATIONS, time_budget: None, seed: mix_seed(seed, 0x4E9A + t as u64), margin: repair_margin, stagnation_generations: None };
+                let o = StepSearchOptions { sigma: REPAIR_SIGMA, max_generations: REPAIR_GENERATIONS, time_budget: None, seed: mix_seed(seed, 0x4E9A + t as u64), margin: repair_margin, stagnation_generations: None, prescreen: 1 };
                 planner::search_step(re, &before, &a.map(|v| v.clamp(-1.0, 1.0)), &o, constraints, &mut |_| ControlFlow::Continue(()))
             });
             if let Some(found) = search.transpose()?.filter(|found| found.ranked > ranked) {
@@ -348,11 +379,26 @@ fn rollout(scene: &Arc<EnvScene>, config: &EnvConfig, search_size: Option<u32>, 
             }
         }
         let aesthetic = if r.parts.valid { r.parts.aesthetic } else { keyframes.last().map_or(0.0, |k| k.aesthetic) };
-        keyframes.push(Keyframe { pose: r.pose, normalized: r.observation.pose, aesthetic, action: Some(a.map(|v| v.clamp(-1.0, 1.0))), parts: Some(r.parts), reward: Some(r.reward), invalid: r.invalid, repaired, joints: env.joints().to_vec() });
+        keyframes.push(Keyframe { pose: r.pose, normalized: r.observation.pose, aesthetic, action: Some(a.map(|v| v.clamp(-1.0, 1.0))), parts: Some(r.parts), reward: Some(r.reward), invalid: r.invalid, repaired, joints: env.joints().to_vec(), subject: r.subject });
         rewards.push(r.reward);
         obs = r.observation;
     }
-    Ok((keyframes, rewards, spent))
+    let views = TourViews {
+        search: refine_env.as_ref().map_or(0, |e| e.views_rendered()),
+        rollout: env.views_rendered(),
+        repair: repair_env.as_ref().map_or(0, |e| e.views_rendered()),
+        start: 0,
+    };
+    Ok(Rollout { keyframes, rewards, spent, views })
+}
+
+/// What [`rollout`] made: the keyframes, their rewards, what a policy search spent and
+/// the views rendered (all but the start's).
+struct Rollout {
+    keyframes: Vec<Keyframe>,
+    rewards: Vec<f32>,
+    spent: Option<SearchSpent>,
+    views: TourViews,
 }
 
 /// An action a search found at its own (smaller) size, replayed from `before` at the
@@ -362,7 +408,7 @@ fn replay_if_higher(env: &mut TourEnv, before: &EpisodeSnapshot, action: [f32; 5
     let current = env.snapshot();
     env.restore(before);
     let candidate = env.step(action)?;
-    if constraints.ranked_reward(candidate.reward, &candidate.parts, 0.0) > ranked {
+    if constraints.ranked_reward(candidate.reward, &candidate.parts, candidate.subject, 0.0) > ranked {
         Ok(Some(candidate))
     } else {
         env.restore(&current);
@@ -374,8 +420,8 @@ fn replay_if_higher(env: &mut TourEnv, before: &EpisodeSnapshot, action: [f32; 5
 #[derive(Clone, Copy, Debug, Default)]
 struct SearchSpent {
     generations: u64,
-    /// Views rendered (one per evaluated action).
-    views: u64,
+    /// Candidate actions evaluated (refused ones included).
+    evaluations: u64,
 }
 
 /// Plans a tour on `scene` with the environment settings `config` (T, step sizes,
@@ -413,16 +459,16 @@ pub fn suggest_tour_with_progress(scene: &Arc<EnvScene>, config: &EnvConfig, req
     if request.start.is_none() && request.start_candidates > MAX_START_CANDIDATES {
         return Err(PlanError::BadOption { name: "start_candidates", reason: format!("at most {MAX_START_CANDIDATES}, got {}", request.start_candidates) });
     }
-    let (start, start_score) = choose_start(scene, config, request)?;
+    let (start, start_score, start_views) = choose_start(scene, config, request)?;
     let seed = mix_seed(request.seed, 0xE17);
-    let (keyframes, rewards, source, planning) = match actor {
+    let (keyframes, rewards, views, source, planning) = match actor {
         Some(actor) => {
             let total = config.steps as u64;
             if let Some(rf) = &request.policy_search {
                 rf.validate()?;
             }
             let started = std::time::Instant::now();
-            let (k, r, spent) = rollout(scene, config, request.planner.aesthetic_size, start, start_score, &request.exclusions, seed, &request.constraints, request.policy_search.as_ref(), |step, obs| {
+            let ro = rollout(scene, config, request.planner.aesthetic_size, start, start_score, &request.exclusions, seed, &request.constraints, request.policy_search.as_ref(), |step, obs| {
                 if progress(Progress { unit: "steps", done: step as u64, total }).is_break() {
                     return Err(PlanError::Cancelled);
                 }
@@ -433,34 +479,34 @@ pub fn suggest_tour_with_progress(scene: &Arc<EnvScene>, config: &EnvConfig, req
                     other => Err(PlanError::BadAction { step, reason: format!("expected 1 action for 1 observation, got {}", other.len()) }),
                 }
             })?;
-            // With a search, the tour reports what it rendered, as a planner's does.
-            let planning = spent.map(|sp| PlanOutcome {
-                actions: k.iter().filter_map(|kf| kf.action).collect(),
-                planned_return: r.iter().sum(),
+            // With a search, the tour reports what it evaluated, as a planner's does.
+            let planning = ro.spent.map(|sp| PlanOutcome {
+                actions: ro.keyframes.iter().filter_map(|kf| kf.action).collect(),
+                planned_return: ro.rewards.iter().sum(),
                 generations: sp.generations,
-                evaluations: sp.views,
-                views: sp.views,
+                evaluations: sp.evaluations,
+                views: ro.views.search,
                 stop_reason: None,
                 seconds: started.elapsed().as_secs_f64(),
             });
-            (k, r, TourSource::Policy, planning)
+            (ro.keyframes, ro.rewards, ro.views, TourSource::Policy, planning)
         }
         None => {
             let outcome = planner::plan_actions_with_progress(scene, config, start, &request.exclusions, &request.planner, &request.constraints, progress)?;
             let actions = outcome.actions.clone();
-            let (k, r, _) = rollout(scene, config, request.planner.aesthetic_size, start, start_score, &request.exclusions, seed, &request.constraints, None, |step, _| Ok(actions.get(step).copied().unwrap_or([0.0; 5])))?;
+            let ro = rollout(scene, config, request.planner.aesthetic_size, start, start_score, &request.exclusions, seed, &request.constraints, None, |step, _| Ok(actions.get(step).copied().unwrap_or([0.0; 5])))?;
             let source = match request.planner.mode {
                 PlannerMode::Sequence => TourSource::CmaEsSequence,
                 PlannerMode::Greedy => TourSource::CmaEsGreedy,
             };
-            (k, r, source, Some(outcome))
+            (ro.keyframes, ro.rewards, TourViews { search: outcome.views, ..ro.views }, source, Some(outcome))
         }
     };
-    Ok(finish_tour(scene, request, keyframes, rewards, source, planning))
+    Ok(finish_tour(scene, request, keyframes, rewards, TourViews { start: start_views, ..views }, source, planning))
 }
 
 /// The tour of `keyframes`: returns, the dense collision-checked path, timing.
-fn finish_tour(scene: &EnvScene, request: &TourRequest, keyframes: Vec<Keyframe>, rewards: Vec<f32>, source: TourSource, planning: Option<PlanOutcome>) -> Tour {
+fn finish_tour(scene: &EnvScene, request: &TourRequest, keyframes: Vec<Keyframe>, rewards: Vec<f32>, views: TourViews, source: TourSource, planning: Option<PlanOutcome>) -> Tour {
     let total_return: f32 = rewards.iter().sum();
     let discounted_return: f32 = rewards.iter().rev().fold(0.0, |acc, r| r + DISCOUNT * acc);
     let (frames, repairs, frames_between, duration_s, rig) = match scene.rig() {
@@ -477,7 +523,7 @@ fn finish_tour(scene: &EnvScene, request: &TourRequest, keyframes: Vec<Keyframe>
         }
     };
     let fps = (frames.len().saturating_sub(1)) as f32 / duration_s;
-    Tour { keyframes, rewards, total_return, discounted_return, exclusions: request.exclusions.clone(), source, planning, interpolation: request.interpolation, frames, frames_between, repairs, duration_s, fps, rig }
+    Tour { keyframes, rewards, total_return, discounted_return, exclusions: request.exclusions.clone(), source, planning, views, interpolation: request.interpolation, frames, frames_between, repairs, duration_s, fps, rig }
 }
 
 /// A tour of given actions from a given start (an object's orbit or turntable,
@@ -490,7 +536,7 @@ pub(crate) fn scripted_tour(scene: &Arc<EnvScene>, config: &EnvConfig, request: 
         return Err(PlanError::BadOption { name: "duration_s", reason: format!("must be finite and > 0 seconds, got {}", request.duration_s) });
     }
     let config = EnvConfig { steps: actions.len(), ..config.clone() };
-    let (start, start_score) = choose_start(scene, &config, request)?;
-    let (keyframes, rewards, _) = rollout(scene, &config, request.planner.aesthetic_size, start, start_score, &request.exclusions, mix_seed(request.seed, 0xE17), &TourConstraints::NONE, None, |step, _| Ok(actions[step]))?;
-    Ok(finish_tour(scene, request, keyframes, rewards, source, None))
+    let (start, start_score, start_views) = choose_start(scene, &config, request)?;
+    let ro = rollout(scene, &config, request.planner.aesthetic_size, start, start_score, &request.exclusions, mix_seed(request.seed, 0xE17), &TourConstraints::NONE, None, |step, _| Ok(actions[step]))?;
+    Ok(finish_tour(scene, request, ro.keyframes, ro.rewards, TourViews { start: start_views, ..ro.views }, source, None))
 }

@@ -342,6 +342,8 @@ pub struct Renderer {
     shards: Vec<Shard>,
     texture_layer_size: u32,
     upload_seconds: f64,
+    /// Views rendered since creation ([`Renderer::views_rendered`]).
+    views_rendered: std::sync::atomic::AtomicU64,
 }
 
 /// Name and backend of the adapter the process renders with, e.g.
@@ -378,13 +380,19 @@ impl Renderer {
         let prepared = PreparedScene::new(scene, options.max_texture_size.min(first.limits.max_texture_dimension_2d));
         let shards: Vec<Shard> = gpu::devices(count)?.into_iter().map(|gpu| Shard::new(gpu, &prepared)).collect::<Result<_, _>>()?;
         shards.iter().for_each(Shard::wait_idle);
-        Ok(Self { shards, texture_layer_size: prepared.texture_layer_size, upload_seconds: t0.elapsed().as_secs_f64() })
+        Ok(Self { shards, texture_layer_size: prepared.texture_layer_size, upload_seconds: t0.elapsed().as_secs_f64(), views_rendered: Default::default() })
     }
 
     /// Seconds the scene upload took (buffers, texture resampling and mipmaps, on every
     /// device).
     pub fn upload_seconds(&self) -> f64 {
         self.upload_seconds
+    }
+
+    /// Views rendered by every call so far, from every thread (each pose of a batch is
+    /// one view, whatever its outputs): what a planner's view count is checked against.
+    pub fn views_rendered(&self) -> u64 {
+        self.views_rendered.load(std::sync::atomic::Ordering::Relaxed)
     }
 
     /// Side in pixels of the common base-color texture layer.
@@ -483,10 +491,12 @@ impl Renderer {
             results.extend(others.into_iter().map(|h| h.join().unwrap_or_else(|_| Err(RenderError::Readback("a render thread panicked".into())))));
             results
         });
-        results.into_iter().try_fold(RenderTimings::default(), |acc, r| {
+        let timings = results.into_iter().try_fold(RenderTimings::default(), |acc, r| -> Result<RenderTimings, RenderError> {
             let t = r?;
             Ok(RenderTimings { upload: acc.upload.max(t.upload), draw: acc.draw.max(t.draw), readback: acc.readback.max(t.readback), triangles: acc.triangles + t.triangles })
-        })
+        })?;
+        self.views_rendered.fetch_add(poses.len() as u64, std::sync::atomic::Ordering::Relaxed);
+        Ok(timings)
     }
 }
 
