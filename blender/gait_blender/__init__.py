@@ -54,14 +54,19 @@ class _PlanningOperator:
     _timer = None
     _request: core.Request | None = None
 
+    # The three hooks each operator defines (both do; bpy's Operator metaclass rules
+    # out abc.ABC here, so a missing one raises at the first call instead).
     def gather(self, context) -> core.Request:
-        raise NotImplementedError
+        """The request, read from the operator's options and the scene."""
+        raise NotImplementedError(f"{type(self).__name__} defines no gather()")
 
     def work(self, request: core.Request, progress):
-        raise NotImplementedError
+        """Plans `request` (on the worker thread when invoked), reporting `progress`."""
+        raise NotImplementedError(f"{type(self).__name__} defines no work()")
 
     def apply(self, context, request: core.Request, answer) -> str:
-        raise NotImplementedError
+        """Writes `answer` into the scene; returns the report's text."""
+        raise NotImplementedError(f"{type(self).__name__} defines no apply()")
 
     def _request_or_report(self, context):
         try:

@@ -154,28 +154,24 @@ impl EnvScene {
 
     /// Aesthetic scores of `poses` rendered at `size`.
     pub fn score_poses(&self, poses: &[Pose5], size: u32) -> Result<Vec<f32>, EnvError> {
-        let views = self.renderer.render(poses, &self.aesthetic_settings(size))?;
+        let views = self.renderer.render(poses, &self.aesthetic_settings(size, 0.0))?;
         self.score_views(&views, poses)
     }
 
     /// Scores of `poses` rendered at `size`, each with the judge's terms
     /// ([`AestheticModel::terms_json`]).
     pub fn explain_poses(&self, poses: &[Pose5], size: u32) -> Result<Vec<(f32, serde_json::Value)>, EnvError> {
-        let views = self.renderer.render(poses, &self.aesthetic_settings(size))?;
+        let views = self.renderer.render(poses, &self.aesthetic_settings(size, 0.0))?;
         let scores = self.score_views(&views, poses)?;
         Ok(scores.into_iter().enumerate().map(|(i, s)| (s, self.aesthetics.terms_json(&View::of(&views, i, poses[i].pitch)))).collect())
     }
 
-    /// Render settings for aesthetic views at `size`: the outputs the model reads, and
-    /// the ids, which say what each view is of ([`EnvScene::main_subject`]).
-    pub(super) fn aesthetic_settings(&self, size: u32) -> RenderSettings {
+    /// Render settings for aesthetic views at `size` with a level-of-detail error bound
+    /// in pixels (0: full detail): the outputs the model reads, and the ids, which say
+    /// what each view is of ([`EnvScene::main_subject`]).
+    pub(super) fn aesthetic_settings(&self, size: u32, lod_error_px: f32) -> RenderSettings {
         let needs = self.aesthetics.needs();
-        RenderSettings::square(size, Outputs { color: true, depth: needs.depth, ids: true })
-    }
-
-    /// [`EnvScene::aesthetic_settings`] with a level-of-detail error bound in pixels.
-    pub(super) fn aesthetic_settings_lod(&self, size: u32, lod_error_px: f32) -> RenderSettings {
-        RenderSettings { lod_error_px, ..self.aesthetic_settings(size) }
+        RenderSettings { lod_error_px, ..RenderSettings::square(size, Outputs { color: true, depth: needs.depth, ids: true }) }
     }
 
     /// The main subject of view `i` of `views` (rendered with ids):

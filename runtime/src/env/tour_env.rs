@@ -288,7 +288,7 @@ impl VecTourEnv {
         let idx: Vec<usize> = which.iter().map(|(i, _)| *i).collect();
         // What the start views are of, seen as the steps' views are.
         let poses: Vec<Pose5> = idx.iter().map(|&i| self.episodes[i].pose).collect();
-        self.scene.renderer.render_into(&poses, &self.scene.aesthetic_settings_lod(self.config.aesthetic_size, self.config.aesthetic_lod_error_px), &mut self.aesthetic_views)?;
+        self.scene.renderer.render_into(&poses, &self.scene.aesthetic_settings(self.config.aesthetic_size, self.config.aesthetic_lod_error_px), &mut self.aesthetic_views)?;
         self.views_rendered += poses.len() as u64;
         for (k, &i) in idx.iter().enumerate() {
             self.episodes[i].subject = SubjectRun::default().then(self.scene.main_subject(&self.aesthetic_views, k));
@@ -413,7 +413,7 @@ impl VecTourEnv {
                 return Ok((Vec::new(), 0.0, 0.0));
             }
             let t0 = Instant::now();
-            scene.renderer.render_into(&valid_poses, &scene.aesthetic_settings_lod(aesthetic_size, aesthetic_lod), aesthetic_views)?;
+            scene.renderer.render_into(&valid_poses, &scene.aesthetic_settings(aesthetic_size, aesthetic_lod), aesthetic_views)?;
             let t1 = Instant::now();
             let scores = scene.score_views(aesthetic_views, &valid_poses)?;
             Ok((scores, (t1 - t0).as_secs_f64(), t1.elapsed().as_secs_f64()))
